@@ -1,0 +1,5 @@
+import sys
+
+from cara.cli import main
+
+sys.exit(main())

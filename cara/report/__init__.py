@@ -1,0 +1,1 @@
+"""cara.report"""
