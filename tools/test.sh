@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Install cara with everything its tests need, then run the default test suite.
+# Used verbatim by the README and by .ci/run.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+if ! command -v chromium >/dev/null 2>&1; then
+  # Browser tests load report.html in real headless Chromium (Debian package).
+  if [ "$(id -u)" = 0 ]; then
+    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium) >/dev/null
+  else
+    echo "tools/test.sh: Debian 'chromium' is needed for the browser tests: sudo apt-get install chromium" >&2
+    exit 1
+  fi
+fi
+python -m pip install -q -e '.[test]'
+python -m ruff check cara tests benchmarks
+exec python -m pytest -q "$@"
