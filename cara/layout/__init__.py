@@ -1,1 +1,66 @@
-"""cara.layout"""
+"""cara.layout: the cell layout file (``layout.yaml``): schema, loading, validation.
+
+``Layout`` and its parts are frozen pydantic models (:mod:`cara.layout.schema`);
+:func:`load_layout` reads a file and returns a :class:`LoadedLayout` or raises
+:class:`cara.errors.LayoutError` listing every problem with its key path and line.
+"""
+
+from cara.layout.schema import (
+    BUILTIN_MODEL_IDS,
+    DEVICE_KINDS,
+    EDGE_KINDS,
+    FORMAT_VERSION,
+    OBJECT_KINDS,
+    Area,
+    AssessmentOptions,
+    Box,
+    Capsule,
+    Cell,
+    Exposure,
+    HumanAccess,
+    Layout,
+    ObjectBox,
+    ObjectMesh,
+    ObjectSpec,
+    Openings,
+    Population,
+    Pose,
+    Region,
+    RobotSpec,
+    SafetyDevice,
+    Sphere,
+    Stopping,
+    Task,
+    Tool,
+    ToolMesh,
+)
+
+__all__ = [
+    "BUILTIN_MODEL_IDS",
+    "DEVICE_KINDS",
+    "EDGE_KINDS",
+    "FORMAT_VERSION",
+    "OBJECT_KINDS",
+    "Area",
+    "AssessmentOptions",
+    "Box",
+    "Capsule",
+    "Cell",
+    "Exposure",
+    "HumanAccess",
+    "Layout",
+    "ObjectBox",
+    "ObjectMesh",
+    "ObjectSpec",
+    "Openings",
+    "Population",
+    "Pose",
+    "Region",
+    "RobotSpec",
+    "SafetyDevice",
+    "Sphere",
+    "Stopping",
+    "Task",
+    "Tool",
+    "ToolMesh",
+]
