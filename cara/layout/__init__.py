@@ -5,6 +5,7 @@
 :class:`cara.errors.LayoutError` listing every problem with its key path and line.
 """
 
+from cara.layout.loader import LoadedLayout, load_layout, parse_layout
 from cara.layout.schema import (
     BUILTIN_MODEL_IDS,
     DEVICE_KINDS,
@@ -33,6 +34,7 @@ from cara.layout.schema import (
     Task,
     Tool,
     ToolMesh,
+    layout_json_schema,
 )
 
 __all__ = [
@@ -63,4 +65,8 @@ __all__ = [
     "Task",
     "Tool",
     "ToolMesh",
+    "layout_json_schema",
+    "LoadedLayout",
+    "load_layout",
+    "parse_layout",
 ]

@@ -63,6 +63,7 @@ __all__ = [
     "AssessmentOptions",
     "Layout",
     "rpy_matrix",
+    "layout_json_schema",
 ]
 
 FORMAT_VERSION = 1
@@ -537,3 +538,14 @@ class Layout(CaraModel):
             if r.id == robot_id:
                 return r
         raise KeyError(f"no robot {robot_id!r}; robots: {[r.id for r in self.robots]}")
+
+
+def layout_json_schema() -> dict:
+    """JSON Schema (draft 2020-12) of ``layout.yaml``, with titles and descriptions, for editors
+    (e.g. the YAML language server's ``# yaml-language-server: $schema=...``)."""
+    schema = Layout.model_json_schema()
+    return {
+        "$schema": "https://json-schema.org/draft/2020-12/schema",
+        "$id": "https://cara.invalid/schemas/layout-1.json",
+        **schema,
+    }

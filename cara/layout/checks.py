@@ -1,0 +1,402 @@
+"""Checks of a structurally valid :class:`~cara.layout.schema.Layout` that need more than one
+field, the file system, or the geometry: ids and references, files and the folder-tree rule,
+shapes against the cell floor, and the warnings (legal but suspicious input).
+
+Every finding is a :class:`Finding` with the key path as a ``loc`` tuple; the loader adds the
+YAML line and renders it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from cara.layout.schema import Layout, ObjectSpec, rpy_matrix
+
+__all__ = [
+    "Finding",
+    "check_layout",
+    "box_corners",
+    "object_bounds",
+    "HUGE_CELL_M",
+    "RESOLUTION_WARN",
+    "FLOAT_TOL_M",
+]
+
+#: A cell side longer than this (metres) is suspicious (a unit mix-up: millimetres?).
+HUGE_CELL_M = 50.0
+#: Voxel edges outside this range (metres) are legal but suspicious.
+RESOLUTION_WARN = (0.005, 0.1)
+#: Tolerance (metres) for "resting on the floor / on another object" and "inside the floor".
+FLOAT_TOL_M = 0.01
+
+
+@dataclass(frozen=True)
+class Finding:
+    """One problem (``error=True``) or warning at a key path."""
+
+    loc: tuple
+    message: str
+    found: str | None = None
+    expected: str | None = None
+    error: bool = True
+
+
+def box_corners(size, xyz, rpy) -> np.ndarray:
+    """(8, 3) float corners of a box, metres, cell frame (``xyz`` = centre, rpy degrees)."""
+    half = np.asarray(size, dtype=float) / 2.0
+    signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+    return (signs * half) @ rpy_matrix(rpy).T + np.asarray(xyz, dtype=float)
+
+
+def object_bounds(obj: ObjectSpec) -> np.ndarray:
+    """(2, 3) float axis-aligned bounds [[xmin, ymin, zmin], [xmax, ymax, zmax]] of an object,
+    metres, cell frame. Mesh objects are read from disk (``mesh.file`` must be absolute)."""
+    if obj.box is not None:
+        pts = box_corners(obj.box.size, obj.box.xyz, obj.box.rpy)
+    else:
+        import trimesh
+
+        mesh = trimesh.load(obj.mesh.file, force="mesh")
+        pts = np.asarray(mesh.vertices, dtype=float) * obj.mesh.scale
+        if len(pts) == 0:
+            raise ValueError("mesh has no vertices")
+        pts = pts @ rpy_matrix(obj.mesh.rpy).T + np.asarray(obj.mesh.xyz)
+    return np.stack([pts.min(axis=0), pts.max(axis=0)])
+
+
+def _inside(path: Path, roots: Iterable[Path]) -> bool:
+    real = path.resolve()
+    return any(real == r or r in real.parents for r in roots)
+
+
+def _check_file(
+    loc: tuple, path: Path, roots: list[Path], where: str, *, directory: bool = False
+) -> list[Finding]:
+    if not path.exists():
+        return [
+            Finding(
+                loc, "file not found", str(path), f"an existing {'folder' if directory else 'file'}"
+            )
+        ]
+    if directory and not path.is_dir():
+        return [Finding(loc, "not a folder", str(path), "a folder")]
+    if not directory and not path.is_file():
+        return [Finding(loc, "not a file", str(path), "a file")]
+    if not _inside(path, roots):
+        return [
+            Finding(
+                loc,
+                "file lies outside the layout's folder tree (refused: a shared layout must "
+                "not read arbitrary files)",
+                str(path.resolve()),
+                f"a file inside {where}",
+            )
+        ]
+    return []
+
+
+def _ids(layout: Layout) -> list[Finding]:
+    out: list[Finding] = []
+    seen: dict[str, str] = {}
+    groups = [
+        ("robots", layout.robots),
+        ("objects", layout.objects),
+        ("human_access.areas", layout.human_access.areas if layout.human_access else ()),
+        ("tasks", layout.tasks),
+        ("safety_devices", layout.safety_devices),
+    ]
+    for name, items in groups:
+        for i, item in enumerate(items):
+            where = f"{name}[{i}]"
+            if item.id in seen:
+                out.append(
+                    Finding(
+                        (*name.split("."), i, "id"),
+                        "duplicate id",
+                        f"{item.id!r} (already used by {seen[item.id]})",
+                        "ids unique across robots, objects, areas, tasks and safety devices",
+                    )
+                )
+            else:
+                seen[item.id] = where
+    robot_ids = [r.id for r in layout.robots]
+    object_ids = [o.id for o in layout.objects]
+    for i, task in enumerate(layout.tasks):
+        if task.robot not in robot_ids:
+            out.append(
+                Finding(
+                    ("tasks", i, "robot"), "unknown robot", repr(task.robot), f"one of {robot_ids}"
+                )
+            )
+    for i, dev in enumerate(layout.safety_devices):
+        for j, rid in enumerate(dev.robots or ()):
+            if rid not in robot_ids:
+                out.append(
+                    Finding(
+                        ("safety_devices", i, "robots", j),
+                        "unknown robot",
+                        repr(rid),
+                        f"one of {robot_ids}",
+                    )
+                )
+        if dev.object is not None and dev.object not in object_ids:
+            out.append(
+                Finding(
+                    ("safety_devices", i, "object"),
+                    "unknown object",
+                    repr(dev.object),
+                    f"one of {object_ids}",
+                )
+            )
+    return out
+
+
+def _files(layout: Layout, root: Path) -> list[Finding]:
+    out: list[Finding] = []
+    tree = [root.resolve()]
+    where = f"the layout's folder {root}"
+    for i, robot in enumerate(layout.robots):
+        pkg_roots = []
+        for j, pd in enumerate(robot.package_dirs):
+            found = _check_file(
+                ("robots", i, "package_dirs", j), pd, [Path("/")], "", directory=True
+            )
+            out += found
+            if not found:
+                pkg_roots.append(pd.resolve())
+                if not _inside(pd, tree):
+                    out.append(
+                        Finding(
+                            ("robots", i, "package_dirs", j),
+                            f"package folder outside the layout's folder: files of robot "
+                            f"{robot.id!r} may be read from {pd.resolve()}",
+                            error=False,
+                        )
+                    )
+        roots = tree + pkg_roots
+        rwhere = where + (" or the robot's package_dirs" if robot.package_dirs else "")
+        for key in ("urdf", "mjcf"):
+            path = getattr(robot, key)
+            if path is not None:
+                out += _check_file(("robots", i, key), path, roots, rwhere)
+        if robot.tool is not None and robot.tool.mesh is not None:
+            out += _check_file(
+                ("robots", i, "tool", "mesh", "file"), robot.tool.mesh.file, roots, rwhere
+            )
+    for i, obj in enumerate(layout.objects):
+        if obj.mesh is not None:
+            out += _check_file(("objects", i, "mesh", "file"), obj.mesh.file, tree, where)
+    for i, rule in enumerate(layout.assessment.rules):
+        out += _check_file(("assessment", "rules", i), rule, tree, where)
+    return out
+
+
+def _geometry(layout: Layout, bounds: dict[int, np.ndarray]) -> list[Finding]:
+    from shapely.geometry import MultiPoint, Point
+    from shapely.geometry import Polygon as ShPolygon
+
+    out: list[Finding] = []
+    floor = ShPolygon(layout.cell.floor)
+    floor_tol = floor.buffer(FLOAT_TOL_M)
+    lo, hi = np.min(layout.cell.floor, axis=0), np.max(layout.cell.floor, axis=0)
+    if np.max(hi - lo) > HUGE_CELL_M:
+        out.append(
+            Finding(
+                ("cell", "floor"),
+                f"huge cell: {hi[0] - lo[0]:g} m x {hi[1] - lo[1]:g} m (over {HUGE_CELL_M:g} m a "
+                "side; lengths are metres, not millimetres)",
+                error=False,
+            )
+        )
+    res = layout.assessment.resolution
+    if not RESOLUTION_WARN[0] <= res <= RESOLUTION_WARN[1]:
+        what = (
+            "coarse: small gaps and body parts are lost"
+            if res > RESOLUTION_WARN[1]
+            else ("fine: memory and time grow with 1/resolution^3")
+        )
+        out.append(
+            Finding(
+                ("assessment", "resolution"),
+                f"resolution {res:g} m is very {what} (usual: {RESOLUTION_WARN[0]:g} to "
+                f"{RESOLUTION_WARN[1]:g} m)",
+                error=False,
+            )
+        )
+    for i, task in enumerate(layout.tasks):
+        b = task.region.box
+        corners = box_corners(b.size, b.xyz, b.rpy)
+        hull = MultiPoint([tuple(p) for p in corners[:, :2]]).convex_hull
+        if not floor_tol.covers(hull):
+            out.append(
+                Finding(
+                    ("tasks", i, "region", "box"),
+                    "task region lies outside the cell floor",
+                    f"x {corners[:, 0].min():g}..{corners[:, 0].max():g}, "
+                    f"y {corners[:, 1].min():g}..{corners[:, 1].max():g}",
+                    "a region whose footprint is inside cell.floor",
+                )
+            )
+        if corners[:, 2].min() < -FLOAT_TOL_M:
+            out.append(
+                Finding(
+                    ("tasks", i, "region", "box"),
+                    "task region reaches below the floor",
+                    f"lowest z {corners[:, 2].min():g} m",
+                    "z >= 0 (floor at z = 0)",
+                )
+            )
+    if layout.human_access is not None:
+        for i, area in enumerate(layout.human_access.areas):
+            poly = ShPolygon(area.polygon)
+            loc = ("human_access", "areas", i, "polygon")
+            if not poly.intersects(floor) or poly.intersection(floor).area <= 1e-9:
+                out.append(
+                    Finding(
+                        loc,
+                        "area lies outside the cell floor",
+                        str([list(p) for p in area.polygon]),
+                        "a polygon overlapping cell.floor",
+                    )
+                )
+            elif not floor_tol.covers(poly):
+                out.append(
+                    Finding(
+                        loc,
+                        f"area {area.id!r} lies partly outside the cell floor (only the part on the floor is used)",
+                        error=False,
+                    )
+                )
+    for i, robot in enumerate(layout.robots):
+        x, y, z = robot.base.xyz
+        if not floor_tol.covers(Point(x, y)):
+            out.append(
+                Finding(
+                    ("robots", i, "base", "xyz"),
+                    f"robot {robot.id!r} base is outside the cell floor",
+                    error=False,
+                )
+            )
+        if z > FLOAT_TOL_M and not _supported_point(x, y, z, bounds):
+            out.append(
+                Finding(
+                    ("robots", i, "base", "xyz"),
+                    f"robot {robot.id!r} base at z = {z:g} m stands on no object of the layout "
+                    "(pedestal or table not modelled: crushing against it is not assessed)",
+                    error=False,
+                )
+            )
+    for i, obj in enumerate(layout.objects):
+        if i not in bounds:
+            continue
+        zmin = bounds[i][0, 2]
+        if zmin < -FLOAT_TOL_M:
+            out.append(
+                Finding(
+                    ("objects", i),
+                    f"object {obj.id!r} reaches below the floor (z = {zmin:g} m)",
+                    error=False,
+                )
+            )
+        elif zmin > FLOAT_TOL_M and not _supported_box(i, bounds):
+            out.append(
+                Finding(
+                    ("objects", i),
+                    f"object {obj.id!r} floats: its lowest point is at z = {zmin:g} m and it "
+                    "rests on no other object",
+                    error=False,
+                )
+            )
+    return out
+
+
+def _supported_point(x: float, y: float, z: float, bounds: dict[int, np.ndarray]) -> bool:
+    for b in bounds.values():
+        if (
+            abs(b[1, 2] - z) <= FLOAT_TOL_M
+            and b[0, 0] - FLOAT_TOL_M <= x <= b[1, 0] + FLOAT_TOL_M
+            and (b[0, 1] - FLOAT_TOL_M <= y <= b[1, 1] + FLOAT_TOL_M)
+        ):
+            return True
+    return False
+
+
+def _supported_box(i: int, bounds: dict[int, np.ndarray]) -> bool:
+    me = bounds[i]
+    for j, b in bounds.items():
+        if j == i:
+            continue
+        if (
+            abs(b[1, 2] - me[0, 2]) <= FLOAT_TOL_M
+            and b[0, 0] < me[1, 0]
+            and me[0, 0] < b[1, 0]
+            and b[0, 1] < me[1, 1]
+            and me[0, 1] < b[1, 1]
+        ):
+            return True
+    return False
+
+
+def _defaults(layout: Layout) -> list[Finding]:
+    out: list[Finding] = []
+    if layout.human_access is None:
+        out.append(
+            Finding(
+                ("human_access",),
+                "no human_access given: people are assumed anywhere on the cell floor not "
+                "closed off by objects and fences",
+                error=False,
+            )
+        )
+    for i, robot in enumerate(layout.robots):
+        missing = [k for k in ("stopping", "tcp_speed", "payload") if getattr(robot, k) is None]
+        if missing:
+            source = (
+                f"the worst-case defaults of built-in model {robot.model!r}"
+                if robot.model
+                else "cara's conservative defaults (no datasheet for a URDF/MJCF robot)"
+            )
+            out.append(
+                Finding(
+                    ("robots", i),
+                    f"robot {robot.id!r}: {', '.join(missing)} not given: {source} are used",
+                    error=False,
+                )
+            )
+        if robot.tool is not None and "edges" not in robot.tool.model_fields_set:
+            out.append(
+                Finding(
+                    ("robots", i, "tool"),
+                    f"robot {robot.id!r}: tool edges not given: 'pointed' (the most conservative) is used",
+                    error=False,
+                )
+            )
+    return out
+
+
+def check_layout(layout: Layout, root: Path) -> list[Finding]:
+    """Every cross-field, file and geometry finding of ``layout`` (file paths absolute).
+
+    root : the folder of the layout file. Geometry checks run only when the files are fine.
+    """
+    findings = _ids(layout) + _files(layout, root)
+    bounds: dict[int, np.ndarray] = {}
+    if not any(f.error for f in findings):
+        for i, obj in enumerate(layout.objects):
+            try:
+                bounds[i] = object_bounds(obj)
+            except Exception as exc:  # noqa: BLE001 - any reader failure is bad user input
+                findings.append(
+                    Finding(
+                        ("objects", i, "mesh", "file"),
+                        f"cannot read mesh ({exc})",
+                        str(obj.mesh.file),
+                        "a mesh file trimesh reads (STL, OBJ, PLY, ...)",
+                    )
+                )
+        findings += _geometry(layout, bounds)
+    return findings + _defaults(layout)
