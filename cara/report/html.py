@@ -1,0 +1,551 @@
+"""report.html: one self-contained page from an assessment document and its voxel grids.
+
+The page has no external resource (no CDN, fonts or images); CSS and the WebGL viewer are
+inlined from ``cara/report/assets``. Every string from the document is escaped
+(:mod:`cara.report.escape`). Nothing is computed here: numbers are shown as the document
+gives them.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from collections.abc import Mapping, Sequence
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from cara.body import REGION_TITLES
+from cara.io import atomic_write_text
+from cara.report.document import AssessmentError, check_document
+from cara.report.escape import script_json
+from cara.report.escape import text as t
+from cara.report.levels import level_colour, level_of, level_rank
+from cara.report.plan import OBJECT_STYLE, REACH_COLOUR, floor_plan_svg, zone_anchor
+from cara.report.scene import DEFAULT_MAX_QUADS, build_scene
+
+__all__ = ["render_report", "write_report", "check_grids"]
+
+_RISK_PARAMS = ("severity", "frequency", "avoidance", "probability", "exposure")
+
+
+def _asset(name: str) -> str:
+    return resources.files("cara.report").joinpath("assets", name).read_text(encoding="utf-8")
+
+
+def check_grids(
+    grids: Mapping[str, np.ndarray] | None, origin, voxel_size
+) -> tuple[dict[str, np.ndarray], np.ndarray | None, float | None]:
+    """Validate the grids: 3-D, one shape, bool-able; origin (3,); voxel_size > 0."""
+    if not grids:
+        return {}, None, None
+    if origin is None or voxel_size is None:
+        raise AssessmentError(
+            "grids need their origin and voxel_size",
+            key_path="origin",
+            found="nothing",
+            expected="origin (3,) metres and voxel_size > 0",
+        )
+    o = np.asarray(origin, dtype=float).reshape(-1)
+    if o.shape != (3,) or not np.all(np.isfinite(o)):
+        raise AssessmentError(
+            "bad grid origin",
+            key_path="origin",
+            found=repr(origin),
+            expected="3 finite numbers (metres)",
+        )
+    vs = float(voxel_size)
+    if not vs > 0:
+        raise AssessmentError(
+            "bad voxel size",
+            key_path="voxel_size",
+            found=repr(voxel_size),
+            expected="a voxel edge in metres > 0",
+        )
+    out: dict[str, np.ndarray] = {}
+    shape = None
+    for name, g in grids.items():
+        a = np.asarray(g)
+        if a.ndim != 3 or (shape is not None and a.shape != shape):
+            raise AssessmentError(
+                "bad grid",
+                key_path=str(name),
+                found=f"shape {a.shape}",
+                expected=f"a 3-D bool array{'' if shape is None else f' of shape {shape}'}",
+            )
+        shape = a.shape
+        out[str(name)] = a.astype(bool, copy=False)
+    return out, o, vs
+
+
+def _num(v) -> str:
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, float):
+        return f"{v:.6g}"
+    return t(v)
+
+
+def _value(v) -> str:
+    """Any JSON value as escaped HTML (nested objects as small tables)."""
+    if isinstance(v, Mapping):
+        if not v:
+            return "—"
+        rows = "".join(f"<tr><th>{t(k)}</th><td>{_value(x)}</td></tr>" for k, x in v.items())
+        return f"<table>{rows}</table>"
+    if isinstance(v, (list, tuple)):
+        if all(isinstance(x, (int, float, str)) and not isinstance(x, bool) for x in v):
+            if all(isinstance(x, str) for x in v):
+                return ", ".join(t(x) for x in v) if v else "—"
+            return "[" + ", ".join(_num(x) for x in v) + "]"
+        return "[" + ", ".join(_value(x) for x in v) + "]"
+    if v is None:
+        return "—"
+    return _num(v)
+
+
+def _level(level: str | None) -> str:
+    if level is None:
+        return '<span class="level" style="background:#757575">?</span>'
+    return f'<span class="level" style="background:{level_colour(level)}">{t(level)}</span>'
+
+
+def _levels(document: Mapping) -> tuple[dict[str, str | None], dict[str, str | None]]:
+    before, after = {}, {}
+    for rk in document.get("risks") or []:
+        zid = rk["hazard_zone"]
+        before[zid] = level_of(rk.get("before"))
+        after[zid] = level_of(rk.get("after")) if rk.get("after") else None
+    return before, after
+
+
+def _quantity(q: Mapping) -> str:
+    if not isinstance(q, Mapping):
+        return f"<p>{_value(q)}</p>"
+    flags = ' <span class="tag unverified">unverified</span>' if q.get("unverified") else ""
+    head = (
+        f"<h4><b>{t(q.get('name', '?'))}</b> {t(q.get('title', ''))} = "
+        f"<b>{_num(q.get('value'))} {t(q.get('unit', ''))}</b>{flags}</h4>"
+    )
+    rows = []
+    for name, inp in (q.get("inputs") or {}).items():
+        if isinstance(inp, Mapping):
+            rows.append(
+                f"<tr><td>{t(name)}</td><td class=num>{_num(inp.get('value'))}</td>"
+                f"<td>{t(inp.get('unit', ''))}</td><td>{t(inp.get('source', ''))}</td></tr>"
+            )
+        else:
+            rows.append(
+                f"<tr><td>{t(name)}</td><td class=num>{_value(inp)}</td><td></td><td></td></tr>"
+            )
+    std = " ".join(x for x in (t(q.get("standard", "")), t(q.get("clause", ""))) if x)
+    notes = "".join(f"<li>{t(n)}</li>" for n in q.get("notes") or [])
+    return (
+        f'<div class="quantity">{head}<p>Formula: <span class="formula">{t(q.get("formula", "—"))}</span>'
+        f"{' · ' + std if std else ''}</p>"
+        + (
+            "<table><tr><th>input</th><th>value</th><th>unit</th><th>source</th></tr>"
+            + "".join(rows)
+            + "</table>"
+            if rows
+            else ""
+        )
+        + (f'<ul class="tight note">{notes}</ul>' if notes else "")
+        + "</div>"
+    )
+
+
+def _measure(m: Mapping, anchor: bool) -> str:
+    mid = t(m.get("id"))
+    params = {k: v for k, v in (m.get("parameters") or {}).items()}
+    qs = "".join(_quantity(q) for q in m.get("quantities") or [])
+    ident = f' id="measure-{mid}"' if anchor else ""
+    return (
+        f'<div class="card"{ident}><h3>{t(m.get("title") or m.get("id"))} '
+        f'<span class="tag">{t(m.get("kind"))}</span></h3>'
+        f"<p>id <code>{mid}</code> · standard {t(m.get('standard', '—'))}</p>"
+        + (f"<h4>Parameters</h4>{_value(params)}" if params else "")
+        + (f"<h4>Computed quantities</h4>{qs}" if qs else "")
+        + "</div>"
+    )
+
+
+def _summary(document: Mapping, before: Mapping, after: Mapping) -> str:
+    cell = document.get("cell") or {}
+    out = ["<section id=summary><h2>Summary</h2><div class=grid2><div>"]
+    floor = cell.get("floor") or []
+    if floor:
+        a = np.asarray(floor, dtype=float)
+        ext = a.max(axis=0) - a.min(axis=0)
+        out.append(f"<p>Cell floor {ext[0]:.2f} m × {ext[1]:.2f} m; ")
+    else:
+        out.append("<p>")
+    out.append(
+        f"{len(cell.get('objects') or [])} objects, {len(cell.get('areas') or [])} access areas, "
+        f"{len(document.get('robots') or [])} robots, {len(document.get('hazard_zones') or [])} "
+        f"hazard zones, {len(document.get('measures') or [])} measures.</p>"
+    )
+    method = (document.get("assessment") or {}).get("method")
+    if method:
+        out.append(f"<p>Risk estimation: <b>{t(method)}</b>.</p>")
+    # counts by level
+    levels = sorted(
+        {lv for lv in list(before.values()) + list(after.values()) if lv is not None},
+        key=lambda s: (level_rank(s) is None, level_rank(s) or 0, s),
+    )
+    cb, ca = Counter(before.values()), Counter(after.values())
+    out.append("<table><tr><th>risk level</th><th>before</th><th>after</th></tr>")
+    for lv in levels:
+        out.append(
+            f"<tr><td>{_level(lv)}</td><td class=num>{cb.get(lv, 0)}</td>"
+            f"<td class=num>{ca.get(lv, 0)}</td></tr>"
+        )
+    if ca.get(None):
+        out.append(f"<tr><td>no estimate after</td><td></td><td class=num>{ca[None]}</td></tr>")
+    out.append("</table>")
+    n = max(len(before), 1)
+    out.append('<div class="bars">')
+    for label, counts in (("before", cb), ("after", ca)):
+        spans = "".join(
+            f'<span style="width:{100 * counts.get(lv, 0) / n:.2f}%;background:{level_colour(lv)}" '
+            f'title="{t(lv)}: {counts.get(lv, 0)}"></span>'
+            for lv in levels
+        )
+        out.append(f"<div>{label}</div><div class=bar>{spans}</div>")
+    out.append("</div></div><div>")
+    # robots
+    for r in document.get("robots") or []:
+        model = r.get("model")
+        mname = model.get("name") or model.get("id") if isinstance(model, Mapping) else model
+        out.append(f"<h3>Robot <code>{t(r['id'])}</code>: {t(mname or '')}</h3>")
+        base = r.get("base") or {}
+        reach = r.get("reach") or {}
+        out.append(
+            f"<p>base xyz {_value(base.get('xyz'))} m, rpy {_value(base.get('rpy', [0, 0, 0]))}°; "
+            f"reach volume {_num(reach.get('volume_m3'))} m³, bounds {_value(reach.get('bounds'))} m"
+            f"{', dilation ' + _num(reach.get('dilation_m')) + ' m' if 'dilation_m' in reach else ''}</p>"
+        )
+        sheet = (
+            (model.get("datasheet") if isinstance(model, Mapping) else None)
+            or r.get("datasheet")
+            or {}
+        )
+        if sheet:
+            out.append("<table><tr><th>figure</th><th>value</th><th>unit</th><th>source</th></tr>")
+            for name, fig in sheet.items():
+                if isinstance(fig, Mapping):
+                    tag = (
+                        ' <span class="tag default">cara default</span>'
+                        if fig.get("default")
+                        else ""
+                    )
+                    out.append(
+                        f"<tr><td>{t(name)}{tag}</td><td class=num>{_num(fig.get('value'))}</td>"
+                        f"<td>{t(fig.get('unit', ''))}</td><td>{t(fig.get('source', ''))}</td></tr>"
+                    )
+                else:
+                    out.append(
+                        f"<tr><td>{t(name)}</td><td class=num>{_value(fig)}</td><td></td><td></td></tr>"
+                    )
+            out.append("</table>")
+        used = (model.get("defaults_used") if isinstance(model, Mapping) else None) or r.get(
+            "defaults_used"
+        )
+        if used:
+            out.append(
+                "<p class=warn>Defaults used: "
+                + ", ".join(f'<span class="tag default">{t(d)}</span>' for d in used)
+                + "</p>"
+            )
+    out.append("</div></div></section>")
+    return "".join(out)
+
+
+def _plan(document, grids, origin, voxel_size, after_or_before) -> str:
+    plan = floor_plan_svg(document, grids, origin, voxel_size, after_or_before)
+    items = [
+        ("#f1f3f5", "cell floor"),
+        ("#cfe0f0", "access area (hatched)"),
+        (REACH_COLOUR + "40", "reach envelope (floor projection, dashed)"),
+        ("#d81b6033", "scanner protective field (dashed)"),
+        ("#ef8f0033", "scanner warning field (dotted)"),
+        ("#17324d", "robot base"),
+        ("#ffd54f", "safety device"),
+    ]
+    items += [(OBJECT_STYLE[k][0], f"{k}") for k in ("table", "fixture", "fence")]
+    items += [(level_colour(lv), f"hazard zone, residual {lv}") for lv in "abcde"]
+    legend = "".join(f'<span><i style="background:{c}"></i>{t(label)}</span>' for c, label in items)
+    notes = "".join(f"<li>{t(n)}</li>" for n in plan.notes)
+    return (
+        f"<section id=plan class=plan><h2>Floor plan</h2><div class=legend>{legend}</div>{plan.svg}"
+        f"<ul class='tight note'>{notes}</ul></section>"
+    )
+
+
+def _viewer(scene) -> str:
+    notes = "".join(f"<li>{t(n)}</li>" for n in scene.notes)
+    return (
+        "<section id=view3d class=viewer><h2>3D view</h2>"
+        "<p class=note>Drag to orbit, shift-drag or right-drag to pan, wheel to zoom. "
+        "Tick layers to show or hide them.</p><div id=cara-layers></div>"
+        '<canvas id="cara-canvas" aria-label="3D view of the cell"></canvas>'
+        '<div id="cara-fallback">The 3D view needs WebGL, which this browser does not offer. '
+        "The floor plan and the tables hold the same information.</div>"
+        f"<ul class='tight note'>{notes}</ul>"
+        f'<script type="application/json" id="cara-scene">{script_json(scene.data)}</script>'
+        "</section>"
+    )
+
+
+def _justification(params: Mapping | None, key: str) -> str:
+    j = (params or {}).get("justification")
+    if isinstance(j, Mapping):
+        return t(j.get(key, ""))
+    return ""
+
+
+def _hazards(document: Mapping, before, after) -> str:
+    risks = {rk["hazard_zone"]: rk for rk in document.get("risks") or []}
+    measures = {m["id"]: m for m in document.get("measures") or []}
+    findings: dict[str, list] = {}
+    for f in document.get("findings") or []:
+        if isinstance(f, Mapping) and f.get("hazard_zone"):
+            findings.setdefault(str(f["hazard_zone"]), []).append(f)
+    out = ["<section id=hazards><h2>Hazards</h2>"]
+    for i, z in enumerate(document["hazard_zones"]):
+        zid = z["id"]
+        lv = after.get(zid) or before.get(zid)
+        regions = ", ".join(t(REGION_TITLES.get(r, r)) for r in z.get("body_regions") or []) or "—"
+        out.append(
+            f'<div class="hazard" id="hazard-{i}" style="border-left-color:{level_colour(lv)}">'
+            f"<h3>{t(zid)} — {t(z['type'])} <span class=note>robot {t(z['robot'])}</span> "
+            f"{_level(before.get(zid))} → {_level(after.get(zid))}</h3>"
+            f'<p><a href="#{zone_anchor(i)}">show on plan</a> · '
+            f'<a href="#view3d" class="noprint" data-cara-highlight="{t(zid)}">highlight in 3D</a></p>'
+            "<table>"
+            f"<tr><th>body regions</th><td>{regions}</td></tr>"
+            f"<tr><th>access areas</th><td>{_value(z.get('areas') or [])}</td></tr>"
+            f"<tr><th>volume</th><td>{_num(z.get('volume_m3'))} m³</td></tr>"
+            f"<tr><th>bounds</th><td>{_value(z.get('bounds'))} m</td></tr>"
+        )
+        for key, label, unit in (
+            ("height_range_m", "height range", " m"),
+            ("clamping_objects", "clamping objects", ""),
+            ("min_gap_m", "minimum gap", " m"),
+            ("nearest_approach_m", "nearest approach", " m"),
+        ):
+            if key in z:
+                out.append(
+                    f"<tr><th>{label}</th><td>{_value(z[key])}{unit if z[key] is not None else ''}</td></tr>"
+                )
+        out.append("</table>")
+        rk = risks.get(zid)
+        if rk is None:
+            out.append("<p class=warn>No risk estimate for this zone in the document.</p>")
+        else:
+            b, a = rk.get("before") or {}, rk.get("after") or {}
+            keys = [k for k in _RISK_PARAMS if k in b or k in a]
+            keys += [
+                k
+                for k in list(b) + list(a)
+                if k not in keys
+                and k != "justification"
+                and not isinstance((b.get(k) if k in b else a.get(k)), (dict, list))
+            ]
+            out.append(
+                "<table><tr><th>parameter</th><th>before</th><th>justification</th>"
+                "<th>after</th><th>justification</th></tr>"
+            )
+            for k in dict.fromkeys(keys):
+                cell_b = (
+                    _level(b.get(k)) if k in ("plr", "sil", "band", "level") else _value(b.get(k))
+                )
+                cell_a = (
+                    _level(a.get(k))
+                    if k in ("plr", "sil", "band", "level") and a
+                    else _value(a.get(k))
+                )
+                out.append(
+                    f"<tr><th>{t(k)}</th><td>{cell_b}</td><td>{_justification(b, k)}</td>"
+                    f"<td>{cell_a}</td><td>{_justification(a, k)}</td></tr>"
+                )
+            out.append("</table>")
+            for j_params, when in ((b, "before"), (a, "after")):
+                j = j_params.get("justification") if isinstance(j_params, Mapping) else None
+                if isinstance(j, str) and j:
+                    out.append(f"<p><b>Justification ({when}):</b> {t(j)}</p>")
+            ids = rk.get("measures") or []
+            for mid in ids:
+                m = measures.get(mid)
+                if m is None:
+                    out.append(
+                        f"<p class=warn>Measure <code>{t(mid)}</code> is not in the document.</p>"
+                    )
+                else:
+                    out.append(_measure(m, anchor=False))
+        fs = findings.get(zid, [])
+        if fs:
+            out.append("<h4>Findings</h4><ul class=tight>")
+            for f in fs:
+                out.append(
+                    f"<li>{t(f.get('text', ''))} <span class=note>({t(f.get('rule'))}; "
+                    f"{t(f.get('standard', ''))} {t(f.get('clause', ''))})</span></li>"
+                )
+            out.append("</ul>")
+        out.append("</div>")
+    out.append("</section>")
+    return "".join(out)
+
+
+def _lists(document: Mapping, report_notes: Sequence[str]) -> str:
+    out = ["<section id=findings><h2>Findings</h2>"]
+    fs = [f for f in document.get("findings") or [] if isinstance(f, Mapping)]
+    if fs:
+        out.append(
+            "<table><tr><th>rule</th><th>standard</th><th>clause</th><th>zone</th><th>finding</th><th>facts</th></tr>"
+        )
+        for f in fs:
+            out.append(
+                f"<tr><td><code>{t(f.get('rule'))}</code></td><td>{t(f.get('standard', ''))}</td>"
+                f"<td>{t(f.get('clause', ''))}</td><td>{t(f.get('hazard_zone') or '—')}</td>"
+                f"<td>{t(f.get('text', ''))}</td><td>{_value(f.get('facts') or {})}</td></tr>"
+            )
+        out.append("</table>")
+    else:
+        out.append("<p>No findings.</p>")
+    out.append("</section><section id=measures><h2>Measures</h2>")
+    for m in document["measures"]:
+        out.append(_measure(m, anchor=True))
+    out.append("</section><section id=assumptions><h2>Assumptions, defaults and warnings</h2>")
+    out.append("<h3>Assumptions</h3><ul class=tight>")
+    out.extend(f"<li>{t(a)}</li>" for a in document.get("assumptions") or [])
+    out.append("</ul><h3>Defaults used</h3><ul class=tight>")
+    any_default = False
+    for r in document.get("robots") or []:
+        model = r.get("model") if isinstance(r.get("model"), Mapping) else {}
+        for d in model.get("defaults_used") or r.get("defaults_used") or []:
+            any_default = True
+            out.append(f"<li><code>{t(r['id'])}</code>: {t(d)}</li>")
+    if not any_default:
+        out.append("<li>none</li>")
+    out.append("</ul><h3>Warnings</h3><ul class=tight>")
+    warnings = document.get("warnings") or []
+    out.extend(f"<li class=warn>{t(w)}</li>" for w in warnings)
+    if not warnings:
+        out.append("<li>none</li>")
+    out.append("</ul><h3>How this report approximates</h3><ul class=tight>")
+    out.extend(f"<li>{t(n)}</li>" for n in report_notes)
+    out.append("</ul></section><section id=standards><h2>Standards applied</h2>")
+    out.append("<table><tr><th>standard</th><th>edition</th><th>unverified values</th></tr>")
+    for s in document.get("standards") or []:
+        if isinstance(s, Mapping):
+            uv = s.get("unverified_values") or []
+            cell = "".join(f'<span class="tag unverified">{t(v)}</span>' for v in uv) or "none"
+            out.append(
+                f"<tr><td>{t(s.get('id'))}</td><td>{t(s.get('edition', '?'))}</td><td>{cell}</td></tr>"
+            )
+    out.append("</table>")
+    unverified = [
+        (m["id"], q)
+        for m in document["measures"]
+        for q in m.get("quantities") or []
+        if isinstance(q, Mapping) and q.get("unverified")
+    ]
+    out.append("<h3>Unverified computed values</h3>")
+    if unverified:
+        out.append(
+            "<table><tr><th>measure</th><th>quantity</th><th>value</th><th>standard</th></tr>"
+        )
+        for mid, q in unverified:
+            out.append(
+                f"<tr><td>{t(mid)}</td><td>{t(q.get('name'))} {t(q.get('title', ''))}</td>"
+                f"<td class=num>{_num(q.get('value'))} {t(q.get('unit', ''))}</td>"
+                f"<td>{t(q.get('standard', ''))} {t(q.get('clause', ''))}</td></tr>"
+            )
+        out.append("</table>")
+    else:
+        out.append("<p>None of the computed quantities is marked unverified.</p>")
+    out.append("</section>")
+    return "".join(out)
+
+
+def render_report(
+    document: Mapping,
+    grids: Mapping[str, np.ndarray] | None = None,
+    origin: Sequence[float] | np.ndarray | None = None,
+    voxel_size: float | None = None,
+    *,
+    max_quads: int = DEFAULT_MAX_QUADS,
+    file: str | Path | None = None,
+) -> str:
+    """The report page for ``document`` (an ``assessment.json`` dict) as one HTML string.
+
+    grids : {name: (nx, ny, nz) bool} -- ``<robot>_reach`` and ``<zone id>`` grids from
+        ``zones.npz``, or None (zones and reach then drawn from their bounds).
+    origin : (3,) metres, cell frame, lower corner of voxel (0, 0, 0); voxel_size : metres.
+    max_quads : budget of boundary rectangles in the 3D view (keeps the file small).
+    file : the document's path, used in error messages only.
+
+    Raises :class:`~cara.report.document.AssessmentError` if a required field is missing.
+    """
+    check_document(document, file=file)
+    grids, o, vs = check_grids(grids, origin, voxel_size)
+    before, after = _levels(document)
+    residual = {
+        z["id"]: after.get(z["id"]) or before.get(z["id"]) for z in document["hazard_zones"]
+    }
+    scene = build_scene(document, grids, o, vs, residual, max_quads=max_quads)
+    layout = document["layout"]
+    generated = document.get("generated") or "unknown"
+    title = f"Risk assessment: {layout['name']}"
+    report_notes = [
+        "The report renders the assessment document as written; it computes no risk, "
+        "distance or speed.",
+        "Zone colours show the residual risk (after measures; before, where no after is given).",
+        *scene.notes,
+    ]
+    meta = (
+        f"layout <code>{t(layout.get('path', ''))}</code> · sha256 <code>{t(layout['sha256'])}</code>"
+        f"<br>cara {t(document.get('cara_version', '?'))} · generated {t(generated)} · "
+        f"schema {t(document['schema'])}"
+    )
+    res = (document.get("assessment") or {}).get("resolution")
+    if res is not None:
+        meta += f" · resolution {_num(res)} m"
+    parts = [
+        "<!DOCTYPE html><html lang=en><head><meta charset=utf-8>",
+        '<meta name="viewport" content="width=device-width, initial-scale=1">',
+        '<meta http-equiv="Content-Security-Policy" content="default-src \'none\'; '
+        "script-src 'unsafe-inline'; style-src 'unsafe-inline'; img-src data:\">",
+        '<link rel="icon" href="data:,">',
+        f"<title>{t(title)}</title><style>{_asset('report.css')}</style></head><body>",
+        f'<header class="top"><h1>{t(title)}</h1><div class="meta">{meta}</div></header>',
+        '<nav class="toc"><a href="#summary">Summary</a><a href="#plan">Floor plan</a>'
+        '<a href="#view3d">3D view</a><a href="#hazards">Hazards</a><a href="#findings">Findings</a>'
+        '<a href="#measures">Measures</a><a href="#assumptions">Assumptions</a>'
+        '<a href="#standards">Standards</a></nav><main>',
+        _summary(document, before, after),
+        _plan(document, grids, o, vs, residual),
+        _viewer(scene),
+        _hazards(document, before, after),
+        _lists(document, report_notes),
+        f"<footer>Layout sha256 {t(layout['sha256'])} · cara {t(document.get('cara_version', '?'))}"
+        f" · assessed {t(generated)}</footer></main>",
+        f"<script>{_asset('viewer.js')}</script></body></html>",
+    ]
+    return "".join(parts)
+
+
+def write_report(
+    path: str | Path,
+    document: Mapping,
+    grids: Mapping[str, np.ndarray] | None = None,
+    origin: Sequence[float] | np.ndarray | None = None,
+    voxel_size: float | None = None,
+    **kwargs,
+) -> Path:
+    """Render and write report.html atomically (see :func:`render_report`); returns the path."""
+    html = render_report(document, grids, origin, voxel_size, **kwargs)
+    path = Path(path)
+    atomic_write_text(path, html)
+    return path
