@@ -1,0 +1,52 @@
+"""The result of one risk-estimation scheme for one hazard."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any
+
+__all__ = ["SchemeResult"]
+
+
+@dataclass(frozen=True)
+class SchemeResult:
+    """Risk parameters of one hazard in one scheme.
+
+    scheme : str
+        ``iso13849`` | ``iec62061`` | ``hrn``.
+    standard : str
+        Standard and edition, e.g. ``"ISO 13849-1:2015"``.
+    fields : mapping
+        The scheme's parameters (``severity``, ``frequency``, ``avoidance``, ``plr`` for
+        ``iso13849``; ``Se``, ``Fr``, ``Pr``, ``Av``, ``Cl``, ``sil`` for ``iec62061``;
+        ``LO``, ``FE``, ``DPH``, ``NP``, ``hrn``, ``band`` for ``hrn``).
+    level : str
+        The headline result (PLr letter, SIL / OM / ``-``, HRN band, or ``none`` when nobody is
+        exposed).
+    rank : float
+        A number that orders results of the same scheme by risk (higher = more risk).
+    unverified : tuple of str
+        Table values used that are marked [M] (unverified).
+    justification : tuple of str
+        How each parameter was chosen.
+    """
+
+    scheme: str
+    standard: str
+    fields: MappingProxyType
+    level: str
+    rank: float
+    unverified: tuple[str, ...] = ()
+    justification: tuple[str, ...] = field(default_factory=tuple)
+
+    def to_dict(self) -> dict[str, Any]:
+        out: dict[str, Any] = dict(self.fields)
+        out.update(
+            scheme=self.scheme,
+            standard=self.standard,
+            level=self.level,
+            unverified=list(self.unverified),
+            justification=list(self.justification),
+        )
+        return out

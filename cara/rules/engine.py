@@ -1,0 +1,391 @@
+"""The expert rule engine: rules are data (YAML) whose ``when`` conditions are expressions of
+the ``rule-engine`` language over the fact record of one hazard zone (:data:`FACT_FIELDS`).
+Nothing is ever ``eval``-ed.
+
+Rule file format (``cara_rules: 1``)::
+
+    cara_rules: 1
+    rules:
+      - id: HZ-HEAD-01                # unique, letters, digits, - _ .
+        when: "head_face_exposed"     # rule-engine expression over the fact record
+        standard: ISO/TS 15066:2016   # the standard and clause the rule implements
+        clause: "5.5.5.4, A.3.2"
+        text: "Contact with the head or face is never acceptable in $zone_id"
+        sets: {severity: irreversible_major}     # optional ISO 12100 element determinations
+        recommend: [ssm]              # optional measure kinds (see MEASURE_KINDS)
+        phase: both                   # before | after | both (default both)
+
+``text`` may name facts as ``$name`` (``string.Template``; no other formatting).
+"""
+
+from __future__ import annotations
+
+import re
+import string
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import MappingProxyType
+from typing import Any
+
+import rule_engine
+import yaml
+
+from cara.errors import RuleError
+from cara.risk.elements import SCALES
+from cara.rules.record import FACT_FIELDS
+
+__all__ = [
+    "MEASURE_KINDS",
+    "Rule",
+    "RuleSet",
+    "Finding",
+    "load_rules",
+    "builtin_rules",
+    "BUILTIN_DIR",
+]
+
+MEASURE_KINDS: tuple[str, ...] = ("ssm", "pfl", "guard", "axis_limits", "reduced_speed")
+PHASES: tuple[str, ...] = ("before", "after", "both")
+BUILTIN_DIR = Path(__file__).resolve().parent / "builtin"
+_ID = re.compile(r"^[A-Za-z][A-Za-z0-9_.\-]*$")
+_KEYS = ("id", "when", "standard", "clause", "text", "sets", "recommend", "phase", "title")
+_REQUIRED = ("id", "when", "standard", "clause", "text")
+
+_TYPES = {
+    "string": rule_engine.DataType.STRING,
+    "float": rule_engine.DataType.FLOAT,
+    "boolean": rule_engine.DataType.BOOLEAN,
+    "array": rule_engine.DataType.ARRAY(rule_engine.DataType.STRING),
+}
+
+
+def _context() -> rule_engine.Context:
+    types = {name: _TYPES[t] for name, (t, _) in FACT_FIELDS.items()}
+    return rule_engine.Context(
+        type_resolver=rule_engine.type_resolver_from_dict(types), resolver=_resolve
+    )
+
+
+def _resolve(thing: Any, name: str) -> Any:
+    # ``thing`` is a _Tracking record: it records which facts an expression read.
+    return thing.get(name)
+
+
+class _Tracking(dict):
+    def __init__(self, record: dict[str, Any]):
+        super().__init__(record)
+        self.read: dict[str, Any] = {}
+
+    def get(self, name: str, default: Any = None) -> Any:
+        value = super().get(name, default)
+        self.read[name] = list(value) if isinstance(value, tuple) else value
+        return value
+
+
+@dataclass(frozen=True)
+class Rule:
+    """One parsed rule; ``file`` and ``index`` say where it came from."""
+
+    id: str
+    when: str
+    standard: str
+    clause: str
+    text: str
+    sets: MappingProxyType
+    recommend: tuple[str, ...]
+    phase: str
+    file: str
+    index: int
+    line: int | None
+    compiled: Any = field(repr=False, compare=False)
+
+
+@dataclass(frozen=True)
+class Finding:
+    """A rule that fired on one hazard zone: ``rule`` id, the ``standard`` and ``clause`` it
+    implements, ``facts`` (the fact values its expression read), ``hazard_zone``, ``text``,
+    ``sets`` and ``recommend`` copied from the rule, ``phase``, ``source`` (file of the rule)."""
+
+    rule: str
+    standard: str
+    clause: str
+    facts: MappingProxyType
+    hazard_zone: str
+    text: str
+    sets: MappingProxyType
+    recommend: tuple[str, ...]
+    phase: str
+    source: str
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "rule": self.rule,
+            "standard": self.standard,
+            "clause": self.clause,
+            "facts": dict(self.facts),
+            "hazard_zone": self.hazard_zone,
+            "text": self.text,
+            "sets": dict(self.sets),
+            "recommend": list(self.recommend),
+            "phase": self.phase,
+            "source": self.source,
+        }
+
+
+@dataclass(frozen=True)
+class RuleSet:
+    """An ordered, validated collection of rules (ids unique across files)."""
+
+    rules: tuple[Rule, ...]
+
+    def __add__(self, other: RuleSet) -> RuleSet:
+        return _merge((self, other))
+
+    def evaluate(self, record: dict[str, Any]) -> tuple[Finding, ...]:
+        """Findings of every rule whose ``when`` holds on ``record`` (see
+        :func:`cara.rules.record.zone_record`) and whose phase matches ``record['phase']``."""
+        out = []
+        for r in self.rules:
+            if r.phase not in ("both", record["phase"]):
+                continue
+            tracked = _Tracking(record)
+            try:
+                hit = r.compiled.matches(tracked)
+            except rule_engine.EngineError as exc:
+                raise RuleError(
+                    f"rule {r.id!r} cannot be evaluated on zone {record['zone_id']!r}: "
+                    f"{exc.message}",
+                    file=r.file,
+                    key_path=f"rules[{r.index}].when",
+                    line=r.line,
+                    found=f"{r.when!r} with facts {tracked.read}",
+                    expected="an expression valid for these facts (guard nullable facts, "
+                    "e.g. 'clamping and min_gap_mm < 100')",
+                ) from None
+            if not hit:
+                continue
+            text = string.Template(r.text).safe_substitute(
+                {k: (", ".join(v) if isinstance(v, tuple) else v) for k, v in record.items()}
+            )
+            out.append(
+                Finding(
+                    r.id,
+                    r.standard,
+                    r.clause,
+                    MappingProxyType(dict(tracked.read)),
+                    record["zone_id"],
+                    text,
+                    r.sets,
+                    r.recommend,
+                    record["phase"],
+                    r.file,
+                )
+            )
+        return tuple(out)
+
+
+def _merge(sets) -> RuleSet:
+    seen: dict[str, Rule] = {}
+    for rs in sets:
+        for r in rs.rules:
+            if r.id in seen:
+                o = seen[r.id]
+                raise RuleError(
+                    f"duplicate rule id {r.id!r}",
+                    file=r.file,
+                    key_path=f"rules[{r.index}].id",
+                    line=r.line,
+                    found=repr(r.id),
+                    expected=f"an id not used already (first defined in {o.file} rules[{o.index}])",
+                )
+            seen[r.id] = r
+    return RuleSet(tuple(seen.values()))
+
+
+def _lines(text: str):
+    """Map key paths to 1-based lines using the YAML node tree."""
+    try:
+        root = yaml.compose(text, Loader=yaml.SafeLoader)
+    except yaml.YAMLError:
+        return {}
+    lines: dict[str, int] = {}
+
+    def walk(node, path):
+        lines[path] = node.start_mark.line + 1
+        if isinstance(node, yaml.MappingNode):
+            for k, v in node.value:
+                key = f"{path}.{k.value}" if path else str(k.value)
+                lines[key] = k.start_mark.line + 1
+                walk(v, key)
+                lines[key] = k.start_mark.line + 1
+        elif isinstance(node, yaml.SequenceNode):
+            for i, v in enumerate(node.value):
+                walk(v, f"{path}[{i}]")
+
+    if root is not None:
+        walk(root, "")
+    return lines
+
+
+def _syntax_position(exc: rule_engine.RuleSyntaxError, expr: str) -> str:
+    tok = getattr(exc, "token", None)
+    if tok is None:
+        return f"{expr!r} (unexpected end of the expression)"
+    pos = getattr(tok, "lexpos", 0)
+    return f"{expr!r} at position {pos + 1} ({tok.value!r}):\n    {expr}\n    {' ' * pos}^"
+
+
+def load_rules(path: str | Path) -> RuleSet:
+    """Load and validate one rule file. Raises :class:`cara.errors.RuleError` naming the file,
+    the key path (``rules[3].when``), the line, what was found and what was expected."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise RuleError(
+            "cannot read rule file", file=path, found=str(exc), expected="a readable YAML file"
+        ) from None
+    try:
+        doc = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        raise RuleError(
+            "not valid YAML",
+            file=path,
+            line=None if mark is None else mark.line + 1,
+            found=str(getattr(exc, "problem", exc)),
+            expected="a YAML mapping with cara_rules: 1 and rules: [...]",
+        ) from None
+    lines = _lines(text)
+
+    def err(key: str, message: str, found: Any, expected: str) -> RuleError:
+        return RuleError(
+            message, file=path, key_path=key, line=lines.get(key), found=found, expected=expected
+        )
+
+    if not isinstance(doc, dict):
+        raise err(
+            "",
+            "a rule file must be a mapping",
+            type(doc).__name__,
+            "cara_rules: 1 and rules: [...]",
+        )
+    unknown = sorted(set(doc) - {"cara_rules", "rules"})
+    if unknown:
+        raise err(unknown[0], "unknown top-level key", repr(unknown[0]), "cara_rules, rules")
+    if doc.get("cara_rules") != 1:
+        raise err("cara_rules", "unsupported rule-file version", repr(doc.get("cara_rules")), "1")
+    items = doc.get("rules")
+    if not isinstance(items, list):
+        raise err("rules", "rules must be a list", type(items).__name__, "a list of rules")
+    ctx = _context()
+    parsed = []
+    for i, item in enumerate(items):
+        kp = f"rules[{i}]"
+        if not isinstance(item, dict):
+            raise err(kp, "a rule must be a mapping", repr(item), f"keys {_KEYS}")
+        for k in item:
+            if k not in _KEYS:
+                raise err(f"{kp}.{k}", "unknown rule key", repr(k), f"one of {', '.join(_KEYS)}")
+        for k in _REQUIRED:
+            if k not in item:
+                raise err(
+                    kp,
+                    f"missing required key {k!r}",
+                    f"keys {sorted(item)}",
+                    f"all of {', '.join(_REQUIRED)}",
+                )
+            if not isinstance(item[k], str) or not item[k].strip():
+                raise err(
+                    f"{kp}.{k}",
+                    f"{k} must be a non-empty string",
+                    repr(item[k]),
+                    "a non-empty string",
+                )
+        if not _ID.match(item["id"]):
+            raise err(
+                f"{kp}.id",
+                "bad rule id",
+                repr(item["id"]),
+                "letters, digits, '-', '_', '.', starting with a letter",
+            )
+        sets = item.get("sets") or {}
+        if not isinstance(sets, dict):
+            raise err(
+                f"{kp}.sets", "sets must be a mapping", repr(sets), f"keys from {sorted(SCALES)}"
+            )
+        for k, v in sets.items():
+            if k not in SCALES:
+                raise err(
+                    f"{kp}.sets.{k}",
+                    "unknown risk element",
+                    repr(k),
+                    f"one of {', '.join(sorted(SCALES))}",
+                )
+            if v not in SCALES[k]:
+                raise err(
+                    f"{kp}.sets.{k}",
+                    f"unknown {k} value",
+                    repr(v),
+                    f"one of {', '.join(SCALES[k])}",
+                )
+        rec = item.get("recommend") or []
+        if not isinstance(rec, list) or any(m not in MEASURE_KINDS for m in rec):
+            raise err(
+                f"{kp}.recommend",
+                "unknown measure kind",
+                repr(rec),
+                f"a list of {', '.join(MEASURE_KINDS)}",
+            )
+        phase = item.get("phase", "both")
+        if phase not in PHASES:
+            raise err(f"{kp}.phase", "unknown phase", repr(phase), f"one of {', '.join(PHASES)}")
+        expr = item["when"]
+        try:
+            compiled = rule_engine.Rule(expr, context=ctx)
+        except rule_engine.RuleSyntaxError as exc:
+            raise err(
+                f"{kp}.when",
+                "syntax error in the expression",
+                _syntax_position(exc, expr),
+                "a rule-engine expression, e.g. \"zone_type == 'impact' and tcp_speed > 0.25\"",
+            ) from None
+        except rule_engine.SymbolResolutionError as exc:
+            hint = (
+                f" (did you mean {exc.suggestion!r}?)" if getattr(exc, "suggestion", None) else ""
+            )
+            raise err(
+                f"{kp}.when",
+                f"unknown fact {exc.symbol_name!r}{hint}",
+                repr(expr),
+                f"a fact name, one of: {', '.join(FACT_FIELDS)}",
+            ) from None
+        except rule_engine.EngineError as exc:
+            raise err(
+                f"{kp}.when",
+                f"invalid expression: {exc.message}",
+                repr(expr),
+                "operands of matching types (see the fact list in docs/risk-and-measures.md)",
+            ) from None
+        parsed.append(
+            Rule(
+                item["id"],
+                expr,
+                item["standard"],
+                item["clause"],
+                item["text"],
+                MappingProxyType(dict(sets)),
+                tuple(rec),
+                phase,
+                str(path),
+                i,
+                lines.get(kp),
+                compiled,
+            )
+        )
+    return _merge([RuleSet(tuple(parsed))])
+
+
+def builtin_rules() -> RuleSet:
+    """cara's built-in rule set (every ``cara/rules/builtin/*.yaml``, in file-name order)."""
+    return _merge([load_rules(p) for p in sorted(BUILTIN_DIR.glob("*.yaml"))])

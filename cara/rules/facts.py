@@ -1,0 +1,203 @@
+"""Plain fact records the assessment pipeline builds from the geometry; the rule engine, the risk
+estimation and the measures read only these.
+
+Units: metres, kilograms, seconds, m/s, newtons. Frame: the cell frame (x, y on the floor, z up).
+Polygons are tuples of (x, y) floor points in metres.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from cara.body import BODY_REGIONS
+
+__all__ = [
+    "TOOL_EDGES",
+    "ZONE_TYPES",
+    "METHODS",
+    "ISO13855_EDITIONS",
+    "RobotFacts",
+    "AreaFacts",
+    "DeviceFacts",
+    "CellFacts",
+    "ZoneFacts",
+]
+
+TOOL_EDGES: tuple[str, ...] = ("blunt", "edged", "pointed")
+ZONE_TYPES: tuple[str, ...] = ("impact", "crushing")
+METHODS: tuple[str, ...] = ("iso13849", "iec62061", "hrn")
+ISO13855_EDITIONS: tuple[str, ...] = ("2010", "2024")
+
+Polygon = tuple[tuple[float, float], ...]
+
+
+def _check(cond: bool, what: str, found, expected: str) -> None:
+    if not cond:
+        raise ValueError(f"{what}: found {found!r}; expected {expected}")
+
+
+def _nonneg(obj, names) -> None:
+    for n in names:
+        v = getattr(obj, n)
+        _check(
+            v is not None and math.isfinite(v) and v >= 0,
+            f"{type(obj).__name__}.{n}",
+            v,
+            "a finite number >= 0",
+        )
+
+
+@dataclass(frozen=True)
+class RobotFacts:
+    """One robot as the assessment sees it.
+
+    tcp_speed : highest programmed TCP speed (m/s).
+    stopping_time, stopping_distance : worst-case stop (s, m); ``stopping_is_default`` True when
+        they are the built-in model's defaults rather than the layout's figures.
+    payload, tool_mass : kg. tool_edges : ``blunt`` | ``edged`` | ``pointed``.
+    effective_mass : effective mass at the TCP (kg, payload and tool included, from the robot
+        model's operational-space inertia; the worst (largest) over the reachable poses).
+    moving_mass : total mass of the moving parts (kg).
+    reach_radius : horizontal reach from the base axis (m); base_xy : base position (m, cell frame).
+    max_force : highest quasi-static force the robot can exert at the TCP (N), None if unknown.
+    defaults_used : names of the figures that are defaults (shown in the report).
+    """
+
+    id: str
+    tcp_speed: float
+    stopping_time: float
+    stopping_distance: float
+    payload: float = 0.0
+    tool_edges: str = "blunt"
+    tool_mass: float = 0.0
+    effective_mass: float = 1.0
+    moving_mass: float = 1.0
+    reach_radius: float = 1.0
+    base_xy: tuple[float, float] = (0.0, 0.0)
+    max_force: float | None = None
+    stopping_is_default: bool = False
+    defaults_used: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        _nonneg(
+            self,
+            (
+                "tcp_speed",
+                "stopping_time",
+                "stopping_distance",
+                "payload",
+                "tool_mass",
+                "reach_radius",
+            ),
+        )
+        _check(self.effective_mass > 0, "RobotFacts.effective_mass", self.effective_mass, "> 0 kg")
+        _check(self.moving_mass > 0, "RobotFacts.moving_mass", self.moving_mass, "> 0 kg")
+        _check(
+            self.tool_edges in TOOL_EDGES,
+            "RobotFacts.tool_edges",
+            self.tool_edges,
+            f"one of {TOOL_EDGES}",
+        )
+        if self.max_force is not None:
+            _check(self.max_force > 0, "RobotFacts.max_force", self.max_force, "> 0 N or None")
+
+
+@dataclass(frozen=True)
+class AreaFacts:
+    """An access area: exposure ``per_hour`` (entries per hour of operation), ``duration_s`` (s
+    each), ``persons``, floor ``polygon`` (m, cell frame)."""
+
+    id: str
+    per_hour: float
+    duration_s: float
+    persons: int = 1
+    polygon: Polygon = ()
+    activity: str = ""
+
+    def __post_init__(self) -> None:
+        _nonneg(self, ("per_hour", "duration_s", "persons"))
+
+
+@dataclass(frozen=True)
+class DeviceFacts:
+    """An installed safety device: ``kind`` (``scanner``, ``light_curtain``, ``fence``,
+    ``interlock``, ...), ``safety_rated``, ``response_time`` (s), ``detection_capability``
+    (d, mm), ``robots`` it acts on (empty = all)."""
+
+    id: str
+    kind: str
+    safety_rated: bool = True
+    response_time: float | None = None
+    detection_capability: float | None = None
+    robots: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class CellFacts:
+    """The cell: ``robots``, ``areas``, ``devices``, ``floor`` polygon (m), the risk ``method``
+    (``iso13849`` | ``iec62061`` | ``hrn``) and the ``iso13855_edition`` (``2010`` | ``2024``)."""
+
+    robots: tuple[RobotFacts, ...]
+    areas: tuple[AreaFacts, ...] = ()
+    devices: tuple[DeviceFacts, ...] = ()
+    floor: Polygon = ()
+    method: str = "iso13849"
+    iso13855_edition: str = "2010"
+
+    def __post_init__(self) -> None:
+        _check(self.method in METHODS, "CellFacts.method", self.method, f"one of {METHODS}")
+        _check(
+            self.iso13855_edition in ISO13855_EDITIONS,
+            "CellFacts.iso13855_edition",
+            self.iso13855_edition,
+            f"one of {ISO13855_EDITIONS}",
+        )
+        ids = [r.id for r in self.robots]
+        _check(len(set(ids)) == len(ids), "CellFacts.robots ids", ids, "unique ids")
+
+    def robot(self, robot_id: str) -> RobotFacts:
+        for r in self.robots:
+            if r.id == robot_id:
+                return r
+        raise ValueError(
+            f"robot {robot_id!r} not in the cell; known: {[r.id for r in self.robots]}"
+        )
+
+
+@dataclass(frozen=True)
+class ZoneFacts:
+    """A hazard zone (reach ∩ access) of one robot.
+
+    type : ``impact`` (transient contact) | ``crushing`` (quasi-static clamping).
+    body_regions : ISO/TS 15066 region ids that can be in the zone. areas : access-area ids.
+    volume_m3 ; bounds : ((xmin, ymin, zmin), (xmax, ymax, zmax)) m, cell frame.
+    clamping_objects : ids of fixed objects a person can be clamped against.
+    min_gap_m : smallest gap between robot and a clamping object (m), None if no clamping.
+    nearest_approach_m : closest horizontal distance of an access area to the zone (m).
+    height_range_m : (zmin, zmax) of the zone (m). footprint : floor polygon of the zone (m).
+    joints : joints whose motion sweeps the zone (for proposing axis limits).
+    """
+
+    id: str
+    robot: str
+    type: str
+    body_regions: tuple[str, ...]
+    areas: tuple[str, ...] = ()
+    volume_m3: float = 0.0
+    bounds: tuple[tuple[float, float, float], tuple[float, float, float]] | None = None
+    clamping_objects: tuple[str, ...] = ()
+    min_gap_m: float | None = None
+    nearest_approach_m: float = 0.0
+    height_range_m: tuple[float, float] = (0.0, 0.0)
+    footprint: Polygon = ()
+    joints: tuple[str, ...] = field(default_factory=tuple)
+
+    def __post_init__(self) -> None:
+        _check(
+            self.type in ZONE_TYPES, f"ZoneFacts({self.id}).type", self.type, f"one of {ZONE_TYPES}"
+        )
+        bad = [r for r in self.body_regions if r not in BODY_REGIONS]
+        _check(not bad, f"ZoneFacts({self.id}).body_regions", bad, f"ids from {BODY_REGIONS}")
+        if self.min_gap_m is not None:
+            _check(self.min_gap_m >= 0, f"ZoneFacts({self.id}).min_gap_m", self.min_gap_m, ">= 0")
