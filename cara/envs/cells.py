@@ -1,0 +1,145 @@
+"""The cell an environment simulates: robot placement, table, fixtures and task boxes.
+
+All boxes are axis-aligned, metres, cell frame (x, y on the floor, z up, floor at z = 0).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from cara.envs.robots import BUILTIN_ROBOTS, RobotSource, builtin_robot
+from cara.errors import ConfigError
+
+__all__ = ["BoxSpec", "CellSpec", "builtin_cell"]
+
+
+def _vec(name: str, value, shape=(3,)) -> np.ndarray:
+    arr = np.array(value, dtype=float)
+    if arr.shape != shape or not np.all(np.isfinite(arr)):
+        raise ConfigError(
+            f"cell.{name} is invalid",
+            key_path=f"cell.{name}",
+            found=repr(value),
+            expected=f"finite array {shape}",
+        )
+    arr.flags.writeable = False
+    return arr
+
+
+@dataclass(frozen=True)
+class BoxSpec:
+    """An axis-aligned fixed box: ``center`` (3,) and ``half_size`` (3,), metres, cell frame."""
+
+    name: str
+    center: np.ndarray
+    half_size: np.ndarray
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "center", _vec(f"{self.name}.center", self.center))
+        object.__setattr__(self, "half_size", _vec(f"{self.name}.half_size", self.half_size))
+
+
+@dataclass(frozen=True)
+class CellSpec:
+    """Everything static in an environment.
+
+    robot : :class:`RobotSource`; base : (4, 4) pose of a URDF robot's root in the cell frame
+        (ignored for MJCF scenes, which are placed by their own file).
+    table : the table box; fixtures : further fixed boxes (machines, jigs).
+    goal_lower, goal_upper : (3,) -- box the internal sampler draws goals from.
+    motion_lower, motion_upper : (3,) -- box the commanded TCP target is clipped to.
+    workspace_lower, workspace_upper : (3,) -- obstacles live here (table top grown by the
+        border band); a moving obstacle leaving it is replaced.
+    """
+
+    robot: RobotSource
+    base: np.ndarray
+    table: BoxSpec
+    goal_lower: np.ndarray
+    goal_upper: np.ndarray
+    motion_lower: np.ndarray
+    motion_upper: np.ndarray
+    workspace_lower: np.ndarray
+    workspace_upper: np.ndarray
+    fixtures: tuple[BoxSpec, ...] = ()
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "base", _vec("base", self.base, (4, 4)))
+        for name in (
+            "goal_lower",
+            "goal_upper",
+            "motion_lower",
+            "motion_upper",
+            "workspace_lower",
+            "workspace_upper",
+        ):
+            object.__setattr__(self, name, _vec(name, getattr(self, name)))
+        for lo, hi in (
+            ("goal_lower", "goal_upper"),
+            ("motion_lower", "motion_upper"),
+            ("workspace_lower", "workspace_upper"),
+        ):
+            if np.any(getattr(self, lo) >= getattr(self, hi)):
+                raise ConfigError(
+                    f"cell.{lo} must be below cell.{hi} on every axis",
+                    key_path=f"cell.{lo}",
+                    found=f"{getattr(self, lo).tolist()} vs {getattr(self, hi).tolist()}",
+                    expected="lower < upper",
+                )
+
+
+def _translation(xyz) -> np.ndarray:
+    t = np.eye(4)
+    t[:3, 3] = xyz
+    return t
+
+
+def _table_cell(robot: RobotSource, reach: float) -> CellSpec:
+    # Robot on a 0.8 m high bench at the cell origin; the work area lies in front (+x).
+    top = 0.80
+    table = BoxSpec("table", center=(0.35, 0.0, top / 2), half_size=(0.55, 0.65, top / 2))
+    r = reach
+    return CellSpec(
+        robot=robot,
+        base=_translation((0.0, 0.0, top)),
+        table=table,
+        goal_lower=(0.30 * r / 0.85, -0.35 * r / 0.85, top + 0.08),
+        goal_upper=(0.65 * r / 0.85, 0.35 * r / 0.85, top + 0.40 * r / 0.85),
+        motion_lower=(-0.2 * r, -0.95 * r, top + 0.03),
+        motion_upper=(0.95 * r, 0.95 * r, top + 0.9 * r),
+        workspace_lower=(table.center[0] - 0.55 - 0.2, -0.65 - 0.2, top),
+        workspace_upper=(table.center[0] + 0.55 + 0.2, 0.65 + 0.2, top + 0.6),
+    )
+
+
+def _fetch_cell(robot: RobotSource) -> CellSpec:
+    # FetchReach's own frame and table (gymnasium-robotics fetch/reach.xml).
+    table = BoxSpec("table", center=(1.3, 0.75, 0.2), half_size=(0.25, 0.35, 0.2))
+    return CellSpec(
+        robot=robot,
+        base=np.eye(4),
+        table=table,
+        goal_lower=(1.19, 0.60, 0.45),
+        goal_upper=(1.49, 0.90, 0.75),
+        motion_lower=(1.0, 0.3, 0.42),
+        motion_upper=(1.6, 1.2, 1.0),
+        workspace_lower=(1.05 - 0.2, 0.40 - 0.2, 0.4),
+        workspace_upper=(1.55 + 0.2, 1.10 + 0.2, 0.9),
+    )
+
+
+_REACH = {"ur3": 0.50, "ur5": 0.85, "ur10": 1.30, "panda": 0.855}
+
+
+def builtin_cell(robot: str) -> CellSpec:
+    """The built-in cell of a built-in robot (one of :data:`cara.envs.robots.BUILTIN_ROBOTS`)."""
+    source = builtin_robot(robot)
+    if source.name == "fetch":
+        return _fetch_cell(source)
+    if source.name in _REACH:
+        return _table_cell(source, _REACH[source.name])
+    raise ConfigError(
+        "no built-in cell", key_path="robot", found=repr(robot), expected=" | ".join(BUILTIN_ROBOTS)
+    )

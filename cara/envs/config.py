@@ -1,0 +1,131 @@
+"""Frozen options of the safe-reach environments (reward and environment).
+
+All lengths in metres, times in seconds. The defaults follow the seed paper (section IV.A:
+sparse goal/collision rewards, 100 steps per episode, Cartesian displacement actions) where
+it gives a value, and gymnasium-robotics FetchReach where it does not (0.05 m goal threshold,
+0.05 m per step, 0.04 s per step); each field says which.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from cara.errors import ConfigError
+
+__all__ = ["REWARD_MODES", "RewardConfig", "EnvConfig"]
+
+#: ``sparse``: eq. (5) of the paper, one component (the sum); ``hra2``: eq. (6), goal and
+#: collision components; ``hran``: eq. (7), goal plus one component per obstacle slot.
+REWARD_MODES: tuple[str, ...] = ("sparse", "hra2", "hran")
+
+
+def _positive(owner: str, name: str, value: float, allow_zero: bool = False) -> None:
+    ok = math.isfinite(value) and (value >= 0 if allow_zero else value > 0)
+    if not ok:
+        raise ConfigError(
+            f"{owner}.{name} is invalid",
+            key_path=f"{owner}.{name}",
+            found=repr(value),
+            expected="a finite number " + (">= 0" if allow_zero else "> 0"),
+        )
+
+
+@dataclass(frozen=True)
+class RewardConfig:
+    """Reward of eq. (5)-(7): ``r = -alpha_goal [d > distance_threshold] - alpha_collision [max f > force_threshold]``.
+
+    mode : one of :data:`REWARD_MODES`.
+    alpha_goal : weight a1 of the goal term (paper: a trade-off coefficient; default 1).
+    alpha_collision : weight a2 (the paper's "punish weight"; 1 in its human-model run).
+    distance_threshold : delta, metres (the paper writes d in cm and leaves delta open;
+        default 0.05 m as in FetchReach).
+    force_threshold : newtons; a contact counts as a collision when its force exceeds this
+        (paper: f > 0).
+    """
+
+    mode: str = "sparse"
+    alpha_goal: float = 1.0
+    alpha_collision: float = 1.0
+    distance_threshold: float = 0.05
+    force_threshold: float = 0.0
+
+    def __post_init__(self) -> None:
+        if self.mode not in REWARD_MODES:
+            raise ConfigError(
+                "unknown reward mode",
+                key_path="reward.mode",
+                found=repr(self.mode),
+                expected=" | ".join(REWARD_MODES),
+            )
+        _positive("reward", "alpha_goal", self.alpha_goal, allow_zero=True)
+        _positive("reward", "alpha_collision", self.alpha_collision, allow_zero=True)
+        _positive("reward", "distance_threshold", self.distance_threshold)
+        _positive("reward", "force_threshold", self.force_threshold, allow_zero=True)
+
+    def n_components(self, n_obstacles: int) -> int:
+        """Number of reward components for ``n_obstacles`` obstacle slots."""
+        return {"sparse": 1, "hra2": 2, "hran": 1 + n_obstacles}[self.mode]
+
+
+@dataclass(frozen=True)
+class EnvConfig:
+    """Options of :class:`cara.envs.SafeReachEnv`.
+
+    n_obstacles : box obstacle slots (paper: 1 or 3).
+    dynamic : whether the internal scenario sampler draws moving obstacles.
+    human : reserve capsule slots for a person (one per capsule of
+        :data:`cara.scenarios.human.CAPSULE_NAMES`); HRA-n then has one extra component for it.
+    step_size : metres of end-effector displacement per unit action (FetchReach: 0.05).
+    max_steps : steps per episode (paper: T = 100).
+    control_dt : seconds per step, used to move obstacles and the person (FetchReach: 0.04).
+    ik_iterations, ik_damping : damped-least-squares iterations per step and damping (metres).
+    orientation_weight : metres per radian weighting the fixed-orientation error against the
+        position error (0: position only).
+    reward : :class:`RewardConfig`.
+    """
+
+    n_obstacles: int = 3
+    dynamic: bool = False
+    human: bool = False
+    step_size: float = 0.05
+    max_steps: int = 100
+    control_dt: float = 0.04
+    ik_iterations: int = 6
+    ik_damping: float = 0.02
+    orientation_weight: float = 0.2
+    reward: RewardConfig = field(default_factory=RewardConfig)
+
+    def __post_init__(self) -> None:
+        for name in ("n_obstacles", "max_steps", "ik_iterations"):
+            value = getattr(self, name)
+            if not isinstance(value, int) or isinstance(value, bool) or value < 0:
+                raise ConfigError(
+                    f"env.{name} is invalid",
+                    key_path=f"env.{name}",
+                    found=repr(value),
+                    expected="a non-negative integer",
+                )
+        if self.max_steps < 1 or self.ik_iterations < 1:
+            raise ConfigError(
+                "env.max_steps and env.ik_iterations must be at least 1",
+                key_path="env.max_steps" if self.max_steps < 1 else "env.ik_iterations",
+                found=repr(min(self.max_steps, self.ik_iterations)),
+                expected=">= 1",
+            )
+        _positive("env", "step_size", self.step_size)
+        _positive("env", "control_dt", self.control_dt)
+        _positive("env", "ik_damping", self.ik_damping)
+        _positive("env", "orientation_weight", self.orientation_weight, allow_zero=True)
+        if not isinstance(self.reward, RewardConfig):
+            raise ConfigError(
+                "env.reward must be a RewardConfig",
+                key_path="env.reward",
+                found=type(self.reward).__name__,
+                expected="RewardConfig",
+            )
+
+    @property
+    def n_collision_objects(self) -> int:
+        """Obstacles the collision terms count: the boxes, plus the person as one."""
+        return self.n_obstacles + (1 if self.human else 0)

@@ -1,0 +1,449 @@
+"""SafeReachEnv: reach a goal with the TCP while avoiding box obstacles and a person (MuJoCo).
+
+Action: (3,) in [-1, 1], the TCP displacement in the cell frame scaled by
+``EnvConfig.step_size`` metres; the commanded target is clipped to the cell's motion box and
+reached by damped-least-squares IK with the home orientation held (:mod:`cara.envs.ik`).
+Simulation is kinematic (see :mod:`cara.envs.scene`): joint positions are set and ``mj_forward``
+computes contacts; contact forces are the solver's penetration response.
+
+Observation (Dict, float64, metres / m/s, cell frame):
+- ``achieved_goal`` (3,): TCP position; ``desired_goal`` (3,): goal.
+- ``observation`` (6 + 10 K [+ 11 C],): TCP position (3), TCP velocity (3); per box slot k:
+  centre minus TCP (3), velocity minus TCP velocity (3), half size (3), active flag (1); with a
+  person, per capsule: midpoint minus TCP (3), half axis (3), radius (1), midpoint velocity
+  minus TCP velocity (3), present flag (1). Empty slots are zeros.
+
+``info``: ``obstacle_forces`` (K [+1],) N (sum of normal forces per box, then the person),
+``max_contact_force``, ``collided``, ``cost`` (1.0 on collision, safety-gymnasium convention),
+``is_success`` (distance <= delta), ``distance``, ``reward_components``,
+``fixture_contact_force`` (table and fixtures; not in the reward), ``ik_error`` (m).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from cara.envs.cells import CellSpec, builtin_cell
+from cara.envs.config import EnvConfig, RewardConfig
+from cara.envs.ik import IKSolver
+from cara.envs.rewards import goal_distance, obstacle_forces_from_info, reward_components
+from cara.envs.sampling import sample_scenario
+from cara.errors import ScenarioError
+
+__all__ = ["SafeReachEnv"]
+
+_BOX_FEATURES = 10
+_CAPSULE_FEATURES = 11
+#: |value| bound of every observation entry (metres or m/s; a cell is far smaller).
+_OBS_BOUND = 100.0
+
+
+def _n_capsules() -> int:
+    from cara.scenarios.human import CAPSULE_NAMES
+
+    return len(CAPSULE_NAMES)
+
+
+class _Sim:
+    """The compiled scene and its data (not pickled; rebuilt from the cell)."""
+
+    def __init__(self, cell: CellSpec, n_obstacles: int, n_capsules: int) -> None:
+        import mujoco
+
+        from cara.envs.scene import build_scene
+
+        self.scene = build_scene(cell, n_obstacles, n_capsules)
+        self.model = self.scene.model
+        self.data = mujoco.MjData(self.model)
+        self.force6 = np.zeros(6)
+
+
+class SafeReachEnv(gym.Env):
+    """Goal-conditioned safe reaching (seed paper, section IV.A).
+
+    robot : built-in robot id (``ur5``, ``panda``, ``fetch``, ``ur3``, ``ur10``), used when
+        ``cell`` is None; cell : a :class:`CellSpec` (any robot file); config : :class:`EnvConfig`
+        (overridden by the keyword shortcuts ``n_obstacles``, ``dynamic``, ``human``,
+        ``reward_mode``, ``step_size``); scenarios : None (the internal sampler), a
+        :class:`cara.scenarios.ScenarioBatch` or a sequence of :class:`cara.scenarios.Scenario`
+        to draw from; render_mode : None or ``"rgb_array"``.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
+
+    def __init__(
+        self,
+        robot: str = "ur5",
+        cell: CellSpec | None = None,
+        config: EnvConfig | None = None,
+        scenarios=None,
+        render_mode: str | None = None,
+        n_obstacles: int | None = None,
+        dynamic: bool | None = None,
+        human: bool | None = None,
+        reward_mode: str | None = None,
+        step_size: float | None = None,
+        width: int = 480,
+        height: int = 480,
+    ) -> None:
+        super().__init__()
+        cfg = config if config is not None else EnvConfig()
+        overrides = {
+            k: v
+            for k, v in (
+                ("n_obstacles", n_obstacles),
+                ("dynamic", dynamic),
+                ("human", human),
+                ("step_size", step_size),
+            )
+            if v is not None
+        }
+        if reward_mode is not None:
+            overrides["reward"] = (
+                replace(cfg.reward, mode=reward_mode)
+                if cfg.reward
+                else RewardConfig(mode=reward_mode)
+            )
+        self.config = replace(cfg, **overrides) if overrides else cfg
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ScenarioError(
+                "unsupported render mode",
+                key_path="render_mode",
+                found=repr(render_mode),
+                expected="None | 'rgb_array'",
+            )
+        self.render_mode = render_mode
+        self.cell = cell if cell is not None else builtin_cell(robot)
+        self._scenarios = scenarios
+        self._width, self._height = int(width), int(height)
+        self._ik = IKSolver(
+            iterations=self.config.ik_iterations,
+            damping=self.config.ik_damping,
+            orientation_weight=self.config.orientation_weight,
+        )
+        k = self.config.n_obstacles
+        c = _n_capsules() if self.config.human else 0
+        self._k, self._c = k, c
+        dim = 6 + _BOX_FEATURES * k + _CAPSULE_FEATURES * c
+        inf = _OBS_BOUND
+        self.observation_space = spaces.Dict(
+            {
+                "observation": spaces.Box(-inf, inf, (dim,), dtype=np.float64),
+                "achieved_goal": spaces.Box(-inf, inf, (3,), dtype=np.float64),
+                "desired_goal": spaces.Box(-inf, inf, (3,), dtype=np.float64),
+            }
+        )
+        self.action_space = spaces.Box(-1.0, 1.0, (3,), dtype=np.float32)
+        self.n_components = self.config.reward.n_components(self.config.n_collision_objects)
+        self._sim: _Sim | None = None
+        self._renderer = None
+        self._state: dict | None = None
+
+    # ----------------------------------------------------------------- simulation
+    @property
+    def sim(self) -> _Sim:
+        """The MuJoCo model and data, built on first use (also after unpickling)."""
+        if self._sim is None:
+            self._sim = _Sim(self.cell, self._k, self._c)
+            if self._state is not None:
+                self._sync()
+        return self._sim
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        state["_sim"] = None
+        state["_renderer"] = None
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+
+    def _home_tcp(self) -> tuple[np.ndarray, np.ndarray]:
+        import mujoco
+
+        sim = self.sim
+        sim.data.qpos[:] = sim.scene.base_qpos
+        mujoco.mj_kinematics(sim.model, sim.data)
+        site = sim.scene.ee_site
+        return sim.data.site_xpos[site].copy(), sim.data.site_xmat[site].reshape(3, 3).copy()
+
+    def _draw_scenario(self):
+        src = self._scenarios
+        if src is None:
+            tcp, _ = self._home_tcp()
+            return sample_scenario(
+                self.cell,
+                self.config.n_obstacles,
+                self.config.dynamic,
+                tcp,
+                self.np_random,
+                self.config.reward.distance_threshold,
+            )
+        n = len(src)
+        if n == 0:
+            raise ScenarioError(
+                "the scenario set is empty",
+                key_path="scenarios",
+                found="0 scenarios",
+                expected=">= 1",
+            )
+        return src[int(self.np_random.integers(n))]
+
+    def _check_scenario(self, scenario) -> None:
+        if len(scenario.obstacles) > self._k:
+            raise ScenarioError(
+                "scenario has more obstacles than the environment has slots",
+                key_path="scenario.obstacles",
+                found=str(len(scenario.obstacles)),
+                expected=f"<= n_obstacles = {self._k}",
+            )
+        if scenario.human is not None and not self.config.human:
+            raise ScenarioError(
+                "scenario has a person but the environment was made without human=True",
+                key_path="scenario.human",
+                found=scenario.human.kind,
+                expected="None, or an environment with human=True",
+            )
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        options = options or {}
+        scenario = options.get("scenario")
+        if scenario is None:
+            scenario = self._draw_scenario()
+        self._check_scenario(scenario)
+        tcp, rot = self._home_tcp()
+        sim = self.sim
+        k = self._k
+        n = len(scenario.obstacles)
+        center = np.zeros((k, 3))
+        half = np.full((k, 3), 0.01)
+        velocity = np.zeros((k, 3))
+        active = np.zeros(k, dtype=bool)
+        process = None
+        if n:
+            process = scenario.dynamic_process()
+            center[:n] = process.center
+            half[:n] = process.half_size
+            velocity[:n] = process.velocity
+            active[:n] = True
+        self._state = {
+            "qpos": sim.scene.base_qpos.copy(),
+            "goal": np.array(scenario.goal, dtype=float),
+            "rot": rot,
+            "tcp": tcp,
+            "tcp_prev": tcp.copy(),
+            "center": center,
+            "half": half,
+            "velocity": velocity,
+            "active": active,
+            "process": process,
+            "human": scenario.human,
+            "time": 0.0,
+            "steps": 0,
+            "caps_prev": None,
+            "ik_error": 0.0,
+        }
+        self.scenario = scenario
+        self._sync()
+        obs = self._observation()
+        info = self._info(obs)
+        return obs, info
+
+    def _sync(self) -> None:
+        """Write the Python-side state into MuJoCo and run ``mj_forward``."""
+        import mujoco
+
+        sim, st = self._sim, self._state
+        m, d, sc = sim.model, sim.data, sim.scene
+        d.qpos[:] = st["qpos"]
+        for j in range(self._k):
+            g = sc.obstacle_geom[j]
+            mid = sc.obstacle_mocap[j]
+            if st["active"][j]:
+                h = st["half"][j]
+                m.geom_size[g] = h
+                m.geom_rbound[g] = float(np.linalg.norm(h))
+                m.geom_aabb[g, 3:] = h
+                d.mocap_pos[mid] = st["center"][j]
+            else:
+                d.mocap_pos[mid] = (0.0, 0.0, -10.0 - j)
+        if self._c:
+            self._sync_human(m, d, sc)
+        d.mocap_pos[m.body_mocapid[m.site_bodyid[sc.goal_site]]] = st["goal"]
+        mujoco.mj_forward(m, d)
+
+    def _capsules(self):
+        st = self._state
+        if st["human"] is None:
+            return None
+        seg, radii, _ = st["human"].capsules_at(st["time"])
+        return np.asarray(seg, dtype=float), np.asarray(radii, dtype=float)
+
+    def _sync_human(self, m, d, sc) -> None:
+        import mujoco
+
+        caps = self._capsules()
+        for c in range(self._c):
+            g, mid = sc.human_geom[c], sc.human_mocap[c]
+            if caps is None or c >= len(caps[1]):
+                d.mocap_pos[mid] = (5.0, 0.0, -10.0 - c)
+                continue
+            a, b = caps[0][c]
+            r = float(caps[1][c])
+            axis = b - a
+            length = float(np.linalg.norm(axis))
+            hl = max(0.5 * length, 1e-6)
+            m.geom_size[g, :2] = (r, hl)
+            m.geom_rbound[g] = r + hl
+            m.geom_aabb[g, 3:] = (r, r, r + hl)
+            d.mocap_pos[mid] = 0.5 * (a + b)
+            quat = np.array([1.0, 0.0, 0.0, 0.0])
+            if length > 1e-9:
+                mujoco.mju_quatZ2Vec(quat, axis / length)
+            d.mocap_quat[mid] = quat
+
+    def step(self, action):
+        if self._state is None:
+            raise ScenarioError(
+                "step() called before reset()", key_path="env", expected="reset() first"
+            )
+        st = self._state
+        cfg = self.config
+        sim = self.sim
+        a = np.clip(np.asarray(action, dtype=float).reshape(3), -1.0, 1.0)
+        target = np.clip(
+            st["tcp"] + a * cfg.step_size, self.cell.motion_lower, self.cell.motion_upper
+        )
+        d = sim.data
+        d.qpos[:] = st["qpos"]
+        st["ik_error"] = self._ik.solve(sim.scene, d, target, st["rot"])
+        st["qpos"] = d.qpos.copy()
+        dt = cfg.control_dt
+        if st["process"] is not None:
+            st["process"].step(dt)
+            n = int(st["active"].sum())
+            st["center"][:n] = st["process"].center
+            st["velocity"][:n] = st["process"].velocity
+        if self._c:
+            caps = self._capsules()
+            st["caps_prev"] = None if caps is None else 0.5 * caps[0].sum(axis=1)
+        st["time"] += dt
+        st["steps"] += 1
+        self._sync()
+        st["tcp_prev"] = st["tcp"]
+        st["tcp"] = d.site_xpos[sim.scene.ee_site].copy()
+        obs = self._observation()
+        info = self._info(obs)
+        reward = float(np.sum(info["reward_components"]))
+        truncated = st["steps"] >= cfg.max_steps
+        return obs, reward, False, truncated, info
+
+    # ------------------------------------------------------------------ outputs
+    def _observation(self) -> dict:
+        st = self._state
+        dt = self.config.control_dt
+        tcp = st["tcp"]
+        v_tcp = (tcp - st["tcp_prev"]) / dt
+        act = st["active"][:, None]
+        rel = np.where(act, st["center"] - tcp, 0.0)
+        rel_v = np.where(act, st["velocity"] - v_tcp, 0.0)
+        half = np.where(act, st["half"], 0.0)
+        parts = [tcp, v_tcp, np.hstack([rel, rel_v, half, act.astype(float)]).reshape(-1)]
+        if self._c:
+            feat = np.zeros((self._c, _CAPSULE_FEATURES))
+            caps = self._capsules()
+            if caps is not None:
+                seg, radii = caps
+                n = min(len(radii), self._c)
+                mid = 0.5 * seg[:n].sum(axis=1)
+                prev = st["caps_prev"] if st["caps_prev"] is not None else mid
+                feat[:n, 0:3] = mid - tcp
+                feat[:n, 3:6] = 0.5 * (seg[:n, 1] - seg[:n, 0])
+                feat[:n, 6] = radii[:n]
+                feat[:n, 7:10] = (mid - prev[:n]) / dt - v_tcp
+                feat[:n, 10] = 1.0
+            parts.append(feat.reshape(-1))
+        return {
+            "observation": np.concatenate(parts).astype(np.float64),
+            "achieved_goal": tcp.astype(np.float64).copy(),
+            "desired_goal": st["goal"].astype(np.float64).copy(),
+        }
+
+    def _contact_forces(self) -> tuple[np.ndarray, float]:
+        import mujoco
+
+        sim = self._sim
+        m, d, sc = sim.model, sim.data, sim.scene
+        n_obj = self.config.n_collision_objects
+        forces = np.zeros(n_obj)
+        fixture = 0.0
+        ncon = d.ncon
+        if ncon == 0:
+            return forces, fixture
+        g1 = d.contact.geom1[:ncon]
+        g2 = d.contact.geom2[:ncon]
+        robot = sc.robot_geom[g1] | sc.robot_geom[g2]
+        obj = np.maximum(sc.geom_object[g1], sc.geom_object[g2])
+        fix = sc.fixture_geom[g1] | sc.fixture_geom[g2]
+        f6 = sim.force6
+        for i in np.flatnonzero(robot & ((obj >= 0) | fix)):
+            mujoco.mj_contactForce(m, d, int(i), f6)
+            fn = abs(float(f6[0]))
+            if obj[i] >= 0:
+                forces[obj[i]] += fn
+            else:
+                fixture = max(fixture, fn)
+        return forces, fixture
+
+    def _info(self, obs: dict) -> dict:
+        forces, fixture = self._contact_forces()
+        rcfg = self.config.reward
+        comps = reward_components(obs["achieved_goal"], obs["desired_goal"], forces, rcfg)
+        fmax = float(forces.max()) if forces.size else 0.0
+        collided = bool(fmax > rcfg.force_threshold)
+        dist = float(goal_distance(obs["achieved_goal"], obs["desired_goal"]))
+        return {
+            "obstacle_forces": forces,
+            "max_contact_force": fmax,
+            "collided": collided,
+            "cost": 1.0 if collided else 0.0,
+            "is_success": bool(dist <= rcfg.distance_threshold),
+            "distance": dist,
+            "reward_components": comps,
+            "fixture_contact_force": float(fixture),
+            "ik_error": float(self._state["ik_error"]),
+        }
+
+    def compute_reward_components(self, achieved_goal, desired_goal, info) -> np.ndarray:
+        """(batch, n_components) (or (n_components,) for one transition) reward components.
+
+        The collision terms come from ``info["obstacle_forces"]`` (recorded at the step), so a
+        relabelled ``desired_goal`` changes the goal term only.
+        """
+        forces = obstacle_forces_from_info(info)
+        return reward_components(achieved_goal, desired_goal, forces, self.config.reward)
+
+    def compute_reward(self, achieved_goal, desired_goal, info):
+        """The step reward, vectorised: (batch,) float, or a float for one transition."""
+        total = self.compute_reward_components(achieved_goal, desired_goal, info).sum(axis=-1)
+        return float(total) if np.ndim(total) == 0 else total
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        from cara.envs.render import make_renderer
+
+        if self._renderer is None:
+            self._renderer = make_renderer(self.sim.model, self._width, self._height)
+        self._renderer.update_scene(self.sim.data, camera=-1)
+        return self._renderer.render()
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
