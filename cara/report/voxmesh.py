@@ -78,8 +78,9 @@ def _merge_runs(m: np.ndarray) -> tuple[np.ndarray, ...]:
     padded = np.zeros((P * U, V + 2), dtype=np.int8)
     padded[:, 1:-1] = flat
     d = np.diff(padded, axis=1)
-    rs, v0 = np.nonzero(d == 1)
-    _, v1 = np.nonzero(d == -1)
+    rows, cols = np.nonzero(d)
+    rising = d[rows, cols] == 1
+    rs, v0, v1 = rows[rising], cols[rising], cols[~rising]
     p, u = np.divmod(rs, U)
     order = np.lexsort((u, v1, v0, p))
     p, u, v0, v1 = p[order], u[order], v0[order], v1[order]
@@ -97,6 +98,11 @@ def boundary_quads(occupancy: np.ndarray, step: float, factor: int = 1) -> QuadM
         raise ValueError(f"occupancy must be 3-D, got shape {occ.shape}")
     if max(occ.shape) >= 65535:
         raise ValueError(f"grid too large to index with uint16: {occ.shape}")
+    idx = [np.flatnonzero(occ.any(axis=tuple(b for b in range(3) if b != a))) for a in range(3)]
+    if any(len(i) == 0 for i in idx):
+        return QuadMesh(np.zeros((0, 6), np.uint16), float(step), int(factor))
+    lo_i = np.array([i[0] for i in idx])
+    occ = occ[idx[0][0] : idx[0][-1] + 1, idx[1][0] : idx[1][-1] + 1, idx[2][0] : idx[2][-1] + 1]
     pad = np.pad(occ, 1)
     parts = []
     for a in range(3):
@@ -111,7 +117,9 @@ def boundary_quads(occupancy: np.ndarray, step: float, factor: int = 1) -> QuadM
             m = np.transpose(mask, (a, u_ax, v_ax))
             p, u0, v0, du, dv = _merge_runs(m)
             code = np.full(len(p), 2 * a + positive)
-            parts.append(np.stack([code, p, u0, v0, du, dv], axis=1))
+            parts.append(
+                np.stack([code, p + lo_i[a], u0 + lo_i[u_ax], v0 + lo_i[v_ax], du, dv], axis=1)
+            )
     quads = (
         np.concatenate(parts, axis=0).astype(np.uint16) if parts else np.zeros((0, 6), np.uint16)
     )
