@@ -426,3 +426,15 @@ def test_subprocess_exit_2_no_traceback(tmp_path, case):
     assert proc.stdout == ""
     for fragment in fragments:
         assert fragment in proc.stderr
+
+
+def test_unreadable_mesh_is_layout_error(tmp_path, capsys):
+    (tmp_path / "meshes").mkdir()
+    (tmp_path / "meshes" / "bad.stl").write_text("not a mesh at all\n")
+    text = MINIMAL + (
+        "objects:\n  - id: jig\n    kind: fixture\n    mesh: {file: meshes/bad.stl, xyz: [2, 2, 0]}\n"
+    )
+    assert main(["check", str(_write(tmp_path, text))]) == 2
+    err = capsys.readouterr().err
+    assert "layout.yaml:12: objects[0].mesh.file: cannot read mesh" in err
+    assert "Traceback" not in err
