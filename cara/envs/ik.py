@@ -17,15 +17,13 @@ __all__ = ["IKSolver", "orientation_error"]
 
 
 def orientation_error(current: np.ndarray, target: np.ndarray) -> np.ndarray:
-    """Rotation-vector-like error (3,), rad, world frame, turning ``current`` (3, 3) to ``target``.
+    """Rotation error (3,), rad, world frame, turning ``current`` (3, 3) into ``target`` (3, 3).
 
-    Uses ``0.5 Σ c_i × t_i`` over the columns (exact direction, |e| = sin θ for small angles).
+    The vee of the skew part of ``R = target @ current.T``: axis * sin(angle) (equal to
+    ``0.5 Σ c_i × t_i`` over the columns), exact in direction, |e| = angle for small angles.
     """
-    return 0.5 * (
-        np.cross(current[:, 0], target[:, 0])
-        + np.cross(current[:, 1], target[:, 1])
-        + np.cross(current[:, 2], target[:, 2])
-    )
+    r = target @ current.T
+    return 0.5 * np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
 
 
 @dataclass(frozen=True)
@@ -68,11 +66,11 @@ class IKSolver:
             mujoco.mj_kinematics(model, data)
             pos = data.site_xpos[site]
             e_p = target_pos - pos
-            err_pos = float(np.linalg.norm(e_p))
+            err_pos = float(np.sqrt(e_p @ e_p))
             if use_rot:
                 rot = data.site_xmat[site].reshape(3, 3)
                 e_r = w * orientation_error(rot, target_rot)
-                if err_pos < self.tolerance and np.linalg.norm(e_r) < self.tolerance:
+                if err_pos < self.tolerance and float(np.sqrt(e_r @ e_r)) < self.tolerance:
                     break
                 e = np.concatenate([e_p, e_r])
             else:

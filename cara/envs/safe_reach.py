@@ -226,11 +226,14 @@ class SafeReachEnv(gym.Env):
         active = np.zeros(k, dtype=bool)
         process = None
         if n:
-            process = scenario.dynamic_process()
-            center[:n] = process.center
-            half[:n] = process.half_size
-            velocity[:n] = process.velocity
+            first = scenario.dynamic_process()
+            center[:n] = first.center
+            half[:n] = first.half_size
+            velocity[:n] = first.velocity
             active[:n] = True
+            # Static-only scenes need no stepping (nothing moves).
+            if any(o.dynamic for o in scenario.obstacles):
+                process = first
         self._state = {
             "qpos": sim.scene.base_qpos.copy(),
             "goal": np.array(scenario.goal, dtype=float),
