@@ -1,0 +1,372 @@
+"""What changed between two assessments of a cell (``cara diff OLD NEW``).
+
+Hazard zones are matched across runs by robot and type first, then by how much their bounds
+overlap (intersection over union of the bounds boxes) and which body regions they share; the
+zone id only breaks ties. So a zone renamed by a re-run, or one that moved a little, is the
+same hazard; a zone whose robot or type differs is a new one. Measures are matched by id,
+else by kind. Nothing is re-assessed: levels and quantities are compared as the documents
+give them.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from cara.report.document import check_document
+from cara.report.levels import level_of, level_rank
+
+__all__ = [
+    "ZoneChange",
+    "QuantityChange",
+    "MeasureChange",
+    "AssessmentDiff",
+    "diff_assessments",
+    "bounds_iou",
+]
+
+
+@dataclass(frozen=True)
+class ZoneChange:
+    """One hazard across the two runs.
+
+    status : ``appeared`` | ``disappeared`` | ``changed`` (risk before or after differs) |
+        ``same`` (risk unchanged; geometry may still differ, see ``details``).
+    old_id, new_id : the zone ids (None where absent); robot, type: as in the documents.
+    old_before, old_after, new_before, new_after : risk levels (e.g. PLr), None if absent.
+    match : how the zones were paired (``id``, ``overlap 0.83``, ``body regions``, or '').
+    details : human-readable differences (risk parameters, volume, body regions, areas).
+    """
+
+    status: str
+    old_id: str | None
+    new_id: str | None
+    robot: str
+    type: str
+    old_before: str | None
+    old_after: str | None
+    new_before: str | None
+    new_after: str | None
+    match: str
+    details: tuple[str, ...]
+
+    @property
+    def id(self) -> str:
+        return self.new_id if self.new_id is not None else str(self.old_id)
+
+
+@dataclass(frozen=True)
+class QuantityChange:
+    """A computed quantity of a measure whose value (or unit) differs, or that came or went."""
+
+    name: str
+    title: str
+    old: float | None
+    new: float | None
+    unit: str
+
+    def describe(self) -> str:
+        label = f"{self.name} ({self.title})" if self.title else self.name
+        if self.old is None:
+            return f"{label}: new, {_n(self.new)} {self.unit}"
+        if self.new is None:
+            return f"{label}: removed (was {_n(self.old)} {self.unit})"
+        try:
+            verb = "grew" if float(self.new) > float(self.old) else "shrank"
+        except (TypeError, ValueError):
+            verb = "changed"
+        return f"{label} {verb} from {_n(self.old)} to {_n(self.new)} {self.unit}"
+
+
+@dataclass(frozen=True)
+class MeasureChange:
+    """status: ``appeared`` | ``disappeared`` | ``changed``; the measure must be revised."""
+
+    status: str
+    old_id: str | None
+    new_id: str | None
+    kind: str
+    quantities: tuple[QuantityChange, ...]
+    parameters: tuple[str, ...]
+
+    @property
+    def id(self) -> str:
+        return self.new_id if self.new_id is not None else str(self.old_id)
+
+
+@dataclass(frozen=True)
+class AssessmentDiff:
+    """The differences between an ``old`` and a ``new`` assessment document."""
+
+    old_layout: Mapping
+    new_layout: Mapping
+    zones: tuple[ZoneChange, ...]
+    measures: tuple[MeasureChange, ...]
+    robots_added: tuple[str, ...]
+    robots_removed: tuple[str, ...]
+
+    def by_status(self, status: str) -> tuple[ZoneChange, ...]:
+        return tuple(z for z in self.zones if z.status == status)
+
+    @property
+    def appeared(self) -> tuple[ZoneChange, ...]:
+        return self.by_status("appeared")
+
+    @property
+    def disappeared(self) -> tuple[ZoneChange, ...]:
+        return self.by_status("disappeared")
+
+    @property
+    def changed(self) -> tuple[ZoneChange, ...]:
+        return self.by_status("changed")
+
+    @property
+    def identical(self) -> bool:
+        """True when no hazard appeared, disappeared or changed risk and no measure changed."""
+        return not (
+            self.appeared
+            or self.disappeared
+            or self.changed
+            or self.measures
+            or self.robots_added
+            or self.robots_removed
+        )
+
+    def to_dict(self) -> dict:
+        return asdict(self) | {"identical": self.identical}
+
+
+def _n(v) -> str:
+    if isinstance(v, float):
+        return f"{v:.6g}"
+    return str(v)
+
+
+def _short(v) -> str:
+    s = json.dumps(v, ensure_ascii=False, default=str)
+    return s if len(s) <= 60 else s[:57] + "..."
+
+
+def bounds_iou(a, b) -> float:
+    """Intersection over union of two bounds boxes ``[[lo], [hi]]``; 0 if either is missing."""
+    try:
+        a = np.asarray(a, dtype=float).reshape(2, 3)
+        b = np.asarray(b, dtype=float).reshape(2, 3)
+    except (TypeError, ValueError):
+        return 0.0
+    inter = np.prod(np.clip(np.minimum(a[1], b[1]) - np.maximum(a[0], b[0]), 0, None))
+    va, vb = np.prod(np.clip(a[1] - a[0], 0, None)), np.prod(np.clip(b[1] - b[0], 0, None))
+    union = va + vb - inter
+    return float(inter / union) if union > 0 else 0.0
+
+
+def _jaccard(a, b) -> float:
+    a, b = set(a or []), set(b or [])
+    return len(a & b) / len(a | b) if a | b else 0.0
+
+
+def _risks(doc: Mapping) -> dict[str, Mapping]:
+    return {rk["hazard_zone"]: rk for rk in doc["risks"]}
+
+
+def _match_zones(old: list, new: list) -> list[tuple[Mapping | None, Mapping | None, str]]:
+    candidates = []
+    for i, zo in enumerate(old):
+        for j, zn in enumerate(new):
+            if zo["robot"] != zn["robot"] or zo["type"] != zn["type"]:
+                continue
+            iou = bounds_iou(zo.get("bounds"), zn.get("bounds"))
+            jac = _jaccard(zo.get("body_regions"), zn.get("body_regions"))
+            same_id = zo["id"] == zn["id"]
+            if iou > 0 or same_id or (jac > 0 and not (zo.get("bounds") and zn.get("bounds"))):
+                how = f"overlap {iou:.2f}" if iou > 0 else ("id" if same_id else "body regions")
+                candidates.append((iou + 0.25 * jac + (0.01 if same_id else 0.0), i, j, how))
+    candidates.sort(key=lambda c: (-c[0], c[1], c[2]))
+    used_o, used_n, pairs = set(), set(), []
+    for _, i, j, how in candidates:
+        if i in used_o or j in used_n:
+            continue
+        used_o.add(i)
+        used_n.add(j)
+        pairs.append((old[i], new[j], how))
+    pairs += [(zo, None, "") for i, zo in enumerate(old) if i not in used_o]
+    pairs += [(None, zn, "") for j, zn in enumerate(new) if j not in used_n]
+    return pairs
+
+
+def _param_changes(old: Mapping | None, new: Mapping | None, prefix: str = "") -> list[str]:
+    old, new = old or {}, new or {}
+    out = []
+    for k in list(dict.fromkeys([*old, *new])):
+        if k == "justification":
+            continue
+        a, b = old.get(k), new.get(k)
+        if a != b:
+            out.append(f"{prefix}{k} {_short(a)} → {_short(b)}")
+    return out
+
+
+def _zone_change(zo, zn, how, ro, rn) -> ZoneChange:
+    z = zn or zo
+    bo, ao = (ro or {}).get("before"), (ro or {}).get("after")
+    bn, an = (rn or {}).get("before"), (rn or {}).get("after")
+    details: list[str] = []
+    if zo is None:
+        status = "appeared"
+    elif zn is None:
+        status = "disappeared"
+    else:
+        details += _param_changes(bo, bn, "before: ") + _param_changes(ao, an, "after: ")
+        status = "changed" if details else "same"
+        if zo["id"] != zn["id"]:
+            details.append(f"id {zo['id']} → {zn['id']}")
+        vo, vn = zo.get("volume_m3"), zn.get("volume_m3")
+        if vo != vn and vo is not None and vn is not None:
+            details.append(f"volume {_n(vo)} → {_n(vn)} m³")
+        ro_, rn_ = set(zo.get("body_regions") or []), set(zn.get("body_regions") or [])
+        if ro_ != rn_:
+            diff = [f"+{r}" for r in sorted(rn_ - ro_)] + [f"−{r}" for r in sorted(ro_ - rn_)]
+            details.append("body regions " + " ".join(diff))
+        if set(zo.get("areas") or []) != set(zn.get("areas") or []):
+            details.append(f"areas {_short(zo.get('areas'))} → {_short(zn.get('areas'))}")
+        if zo.get("min_gap_m") != zn.get("min_gap_m") and "min_gap_m" in zn:
+            details.append(f"min gap {_n(zo.get('min_gap_m'))} → {_n(zn.get('min_gap_m'))} m")
+    return ZoneChange(
+        status=status,
+        old_id=zo["id"] if zo else None,
+        new_id=zn["id"] if zn else None,
+        robot=z["robot"],
+        type=z["type"],
+        old_before=level_of(bo),
+        old_after=level_of(ao),
+        new_before=level_of(bn),
+        new_after=level_of(an),
+        match=how,
+        details=tuple(details),
+    )
+
+
+def _quantity_key(q: Mapping) -> tuple[str, str]:
+    return (str(q.get("name")), str(q.get("title", "")))
+
+
+def _extent(poly) -> np.ndarray | None:
+    """(2,) x, y extent of a polygon in metres, or None."""
+    try:
+        a = np.asarray(poly, dtype=float).reshape(-1, 2)
+    except (TypeError, ValueError):
+        return None
+    return a.max(axis=0) - a.min(axis=0) if len(a) else None
+
+
+def _field_change(key: str, a, b) -> str | None:
+    ea, eb = _extent(a), _extent(b)
+    if ea is None or eb is None:
+        return None
+    verb = "grew" if np.all(eb >= ea) else "shrank" if np.all(eb <= ea) else "changed"
+    return (
+        f"{key.replace('_', ' ')} {verb} from {ea[0] * 1000:.0f} × {ea[1] * 1000:.0f} mm "
+        f"to {eb[0] * 1000:.0f} × {eb[1] * 1000:.0f} mm"
+    )
+
+
+def _params_diff(a: Mapping, b: Mapping, prefix: str, out: list[str]) -> None:
+    for k in dict.fromkeys([*a, *b]):
+        va, vb = a.get(k), b.get(k)
+        if va == vb:
+            continue
+        key = f"{prefix}{k}"
+        if isinstance(va, Mapping) and isinstance(vb, Mapping):
+            _params_diff(va, vb, key + ".", out)
+            continue
+        field = _field_change(str(k), va, vb) if str(k).endswith("_field") else None
+        out.append(field or f"{key} {_short(va)} → {_short(vb)}")
+
+
+def _measure_change(mo, mn) -> MeasureChange | None:
+    m = mn or mo
+    qo = {_quantity_key(q): q for q in (mo or {}).get("quantities") or [] if isinstance(q, Mapping)}
+    qn = {_quantity_key(q): q for q in (mn or {}).get("quantities") or [] if isinstance(q, Mapping)}
+    qchanges = []
+    for key in dict.fromkeys([*qo, *qn]):
+        a, b = qo.get(key), qn.get(key)
+        va = a.get("value") if a else None
+        vb = b.get("value") if b else None
+        unit = str((b or a).get("unit", ""))
+        if a is None or b is None or va != vb or a.get("unit") != b.get("unit"):
+            qchanges.append(QuantityChange(key[0], key[1], va, vb, unit))
+    pchanges: list[str] = []
+    po, pn = (mo or {}).get("parameters") or {}, (mn or {}).get("parameters") or {}
+    if mo and mn:
+        _params_diff(po, pn, "", pchanges)
+    if mo and mn and not qchanges and not pchanges and mo.get("standard") == mn.get("standard"):
+        return None
+    if mo and mn and mo.get("standard") != mn.get("standard"):
+        pchanges.append(f"standard {mo.get('standard')} → {mn.get('standard')}")
+    status = "appeared" if mo is None else "disappeared" if mn is None else "changed"
+    return MeasureChange(
+        status=status,
+        old_id=mo["id"] if mo else None,
+        new_id=mn["id"] if mn else None,
+        kind=m["kind"],
+        quantities=tuple(qchanges) if mo and mn else (),
+        parameters=tuple(pchanges),
+    )
+
+
+def _match_measures(old: list, new: list):
+    by_id = {m["id"]: m for m in new}
+    pairs, used = [], set()
+    rest = []
+    for mo in old:
+        mn = by_id.get(mo["id"])
+        if mn is not None:
+            pairs.append((mo, mn))
+            used.add(mn["id"])
+        else:
+            rest.append(mo)
+    left = [m for m in new if m["id"] not in used]
+    for mo in rest:
+        same_kind = [m for m in left if m["kind"] == mo["kind"]]
+        if len(same_kind) == 1:
+            pairs.append((mo, same_kind[0]))
+            left.remove(same_kind[0])
+        else:
+            pairs.append((mo, None))
+    pairs += [(None, mn) for mn in left]
+    return pairs
+
+
+def diff_assessments(old: Mapping, new: Mapping) -> AssessmentDiff:
+    """Compare two assessment documents (both checked with :func:`check_document`)."""
+    check_document(old, file="OLD")
+    check_document(new, file="NEW")
+    ro, rn = _risks(old), _risks(new)
+    zones = [
+        _zone_change(
+            zo, zn, how, ro.get(zo["id"]) if zo else None, rn.get(zn["id"]) if zn else None
+        )
+        for zo, zn, how in _match_zones(list(old["hazard_zones"]), list(new["hazard_zones"]))
+    ]
+    order = {"appeared": 0, "disappeared": 1, "changed": 2, "same": 3}
+    zones.sort(
+        key=lambda z: (order[z.status], -(level_rank(z.new_after or z.old_after) or 0), z.id)
+    )
+    measures = [
+        c
+        for mo, mn in _match_measures(list(old["measures"]), list(new["measures"]))
+        if (c := _measure_change(mo, mn)) is not None
+    ]
+    ids_o = [r["id"] for r in old["robots"]]
+    ids_n = [r["id"] for r in new["robots"]]
+    return AssessmentDiff(
+        old_layout=dict(old["layout"]),
+        new_layout=dict(new["layout"]),
+        zones=tuple(zones),
+        measures=tuple(measures),
+        robots_added=tuple(r for r in ids_n if r not in ids_o),
+        robots_removed=tuple(r for r in ids_o if r not in ids_n),
+    )

@@ -1,0 +1,119 @@
+"""``cara diff`` output: a terminal table and a self-contained HTML page of an AssessmentDiff."""
+
+from __future__ import annotations
+
+from importlib import resources
+
+from cara.report.diff import AssessmentDiff, ZoneChange
+from cara.report.escape import text as t
+from cara.report.levels import level_colour
+
+__all__ = ["format_diff_text", "render_diff_html"]
+
+
+def _lv(v: str | None) -> str:
+    return "-" if v is None else str(v)
+
+
+def _risk(z: ZoneChange) -> tuple[str, str]:
+    old = f"{_lv(z.old_before)}→{_lv(z.old_after)}" if z.old_id is not None else ""
+    new = f"{_lv(z.new_before)}→{_lv(z.new_after)}" if z.new_id is not None else ""
+    return old, new
+
+
+def _table(rows: list[list[str]]) -> list[str]:
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    out = []
+    for k, r in enumerate(rows):
+        out.append("  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip())
+        if k == 0:
+            out.append("  ".join("-" * w for w in widths))
+    return out
+
+
+def format_diff_text(diff: AssessmentDiff) -> str:
+    """Plain-text report: summary line, hazards table, measures to revise."""
+    lines = [
+        f"old: {diff.old_layout.get('name')} (sha256 {str(diff.old_layout.get('sha256'))[:12]})",
+        f"new: {diff.new_layout.get('name')} (sha256 {str(diff.new_layout.get('sha256'))[:12]})",
+        f"hazards: {len(diff.appeared)} appeared, {len(diff.disappeared)} disappeared, "
+        f"{len(diff.changed)} changed risk, {len(diff.by_status('same'))} unchanged; "
+        f"{len(diff.measures)} measures to revise",
+    ]
+    if diff.robots_added or diff.robots_removed:
+        lines.append(
+            f"robots: added {', '.join(diff.robots_added) or '-'}; "
+            f"removed {', '.join(diff.robots_removed) or '-'}"
+        )
+    rows = [["status", "zone", "robot", "type", "old risk", "new risk", "matched by", "details"]]
+    for z in diff.zones:
+        old, new = _risk(z)
+        rows.append([z.status, z.id, z.robot, z.type, old, new, z.match, "; ".join(z.details)])
+    lines += ["", "Hazard zones (risk before→after measures)", *_table(rows)]
+    if diff.measures:
+        lines += ["", "Measures that must change"]
+        for m in diff.measures:
+            lines.append(f"  {m.status:<12} {m.id} ({m.kind})")
+            for q in m.quantities:
+                lines.append(f"      {q.describe()}")
+            for p in m.parameters:
+                lines.append(f"      {p}")
+    return "\n".join(lines) + "\n"
+
+
+def _level(v: str | None) -> str:
+    if v is None:
+        return "–"
+    return f'<span class="level" style="background:{level_colour(v)}">{t(v)}</span>'
+
+
+def render_diff_html(diff: AssessmentDiff) -> str:
+    """A self-contained HTML page of ``diff`` (inline CSS, no script, everything escaped)."""
+    css = resources.files("cara.report").joinpath("assets", "report.css").read_text("utf-8")
+    o, n = diff.old_layout, diff.new_layout
+    title = f"Assessment diff: {o.get('name')} → {n.get('name')}"
+    rows = []
+    for z in diff.zones:
+        rows.append(
+            f"<tr><td>{t(z.status)}</td><td><code>{t(z.id)}</code></td><td>{t(z.robot)}</td>"
+            f"<td>{t(z.type)}</td><td>{_level(z.old_before)} → {_level(z.old_after)}</td>"
+            f"<td>{_level(z.new_before)} → {_level(z.new_after)}</td><td>{t(z.match)}</td>"
+            f"<td>{'<br>'.join(t(d) for d in z.details)}</td></tr>"
+        )
+    meas = []
+    for m in diff.measures:
+        items = [q.describe() for q in m.quantities] + list(m.parameters)
+        meas.append(
+            f"<tr><td>{t(m.status)}</td><td><code>{t(m.id)}</code></td><td>{t(m.kind)}</td>"
+            f"<td>{'<br>'.join(t(i) for i in items)}</td></tr>"
+        )
+    robots = ""
+    if diff.robots_added or diff.robots_removed:
+        robots = (
+            f"<p>Robots added: {t(', '.join(diff.robots_added) or '–')}; removed: "
+            f"{t(', '.join(diff.robots_removed) or '–')}</p>"
+        )
+    return (
+        "<!DOCTYPE html><html lang=en><head><meta charset=utf-8>"
+        '<meta http-equiv="Content-Security-Policy" content="default-src \'none\'; '
+        'style-src \'unsafe-inline\'"><link rel="icon" href="data:,">'
+        f"<title>{t(title)}</title><style>{css}</style></head><body>"
+        f'<header class="top"><h1>{t(title)}</h1><div class="meta">old sha256 '
+        f"<code>{t(o.get('sha256'))}</code><br>new sha256 <code>{t(n.get('sha256'))}</code>"
+        "</div></header><main>"
+        f"<h2>Hazard zones</h2><p>{len(diff.appeared)} appeared, {len(diff.disappeared)} "
+        f"disappeared, {len(diff.changed)} changed risk, {len(diff.by_status('same'))} "
+        f"unchanged.</p>{robots}"
+        "<table><tr><th>status</th><th>zone</th><th>robot</th><th>type</th><th>old risk</th>"
+        "<th>new risk</th><th>matched by</th><th>details</th></tr>"
+        + "".join(rows)
+        + "</table><h2>Measures that must change</h2>"
+        + (
+            "<table><tr><th>status</th><th>measure</th><th>kind</th><th>what changes</th></tr>"
+            + "".join(meas)
+            + "</table>"
+            if meas
+            else "<p>None.</p>"
+        )
+        + "</main></body></html>"
+    )
