@@ -46,6 +46,7 @@ class SchemeResult:
             scheme=self.scheme,
             standard=self.standard,
             level=self.level,
+            rank=self.rank,
             unverified=list(self.unverified),
             justification=list(self.justification),
         )
