@@ -267,3 +267,26 @@ def test_evaluate_crushing_flags_force_and_gap():
         ),
     ).to_dict()
     assert ok["risks"][0]["before"]["severity"] == "S1"
+
+
+def test_axis_limit_proposal_excludes_the_zone_interval():
+    from cara.measures import propose_axis_limits
+
+    robot = RobotFacts("r", 1.0, 0.3, 0.2, joint_limits=(("j1", -3.0, 3.0), ("j2", -2.0, 2.0)))
+    zone = ZoneFacts(
+        "z", "r", "impact", ("chest",), joint_intervals=(("j1", 0.5, 1.5), ("j2", -2.5, 2.5))
+    )
+    p1, p2 = propose_axis_limits(robot, zone)
+    assert p1.feasible and p1.lower == -3.0 and p1.upper == pytest.approx(0.5 - np.deg2rad(2))
+    assert p1.kept_fraction == pytest.approx((p1.upper + 3.0) / 6.0)
+    assert not p2.feasible and p2.lower is None
+    (only,) = propose_axis_limits(robot, zone, "j1", margin=0.0)
+    assert only.upper == 0.5
+    with pytest.raises(ValueError, match="known"):
+        propose_axis_limits(robot, zone, "j9")
+    cell = CellFacts(robots=(robot,), areas=(AreaFacts("op", 30, 20),))
+    head = ZoneFacts("h", "r", "impact", ("face",), ("op",), joint_intervals=(("j1", 0.5, 1.5),))
+    res = evaluate(cell, (head,)).to_dict()
+    axis = next(m for m in res["measures"] if m["kind"] == "axis_limits")
+    assert axis["parameters"]["proposals"][0]["joint"] == "j1"
+    assert axis["parameters"]["proposals"][0]["upper"] == pytest.approx(p1.upper)

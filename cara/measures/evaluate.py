@@ -9,6 +9,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
+from cara.measures.axis_limits import propose_axis_limits
 from cara.measures.field import protective_field_polygon
 from cara.measures.guards import reach_over_distance
 from cara.measures.iso13855 import parallel_distance
@@ -259,10 +260,14 @@ def _measure(kind, mid, cell, zone, record, options) -> tuple[MeasureRecord, flo
             mid, kind, zone.id, MappingProxyType(params), (q,), "ISO 13857:2019"
         ), None
     if kind == "axis_limits":
+        proposals = ()
+        if zone.joint_intervals and robot.joint_limits:
+            proposals = propose_axis_limits(robot, zone)
         params = {
             "robot": zone.robot,
             "exclude_zone": zone.id,
             "joints": list(zone.joints),
+            "proposals": [p.to_dict() for p in proposals],
             "status": "proposed: the pipeline re-runs reach and hazards with the limits",
         }
         return MeasureRecord(

@@ -61,6 +61,7 @@ class RobotFacts:
     moving_mass : total mass of the moving parts (kg).
     reach_radius : horizontal reach from the base axis (m); base_xy : base position (m, cell frame).
     max_force : highest quasi-static force the robot can exert at the TCP (N), None if unknown.
+    joint_limits : ((joint, lower, upper), ...) effective limits (rad or m), for axis-limit proposals.
     defaults_used : names of the figures that are defaults (shown in the report).
     """
 
@@ -76,6 +77,7 @@ class RobotFacts:
     reach_radius: float = 1.0
     base_xy: tuple[float, float] = (0.0, 0.0)
     max_force: float | None = None
+    joint_limits: tuple[tuple[str, float, float], ...] = ()
     stopping_is_default: bool = False
     defaults_used: tuple[str, ...] = ()
 
@@ -177,6 +179,8 @@ class ZoneFacts:
     nearest_approach_m : closest horizontal distance of an access area to the zone (m).
     height_range_m : (zmin, zmax) of the zone (m). footprint : floor polygon of the zone (m).
     joints : joints whose motion sweeps the zone (for proposing axis limits).
+    joint_intervals : ((joint, lo, hi), ...): for each joint, an interval (rad or m) outside of
+        which the robot cannot enter the zone (a conservative superset, from the geometry).
     """
 
     id: str
@@ -192,6 +196,7 @@ class ZoneFacts:
     height_range_m: tuple[float, float] = (0.0, 0.0)
     footprint: Polygon = ()
     joints: tuple[str, ...] = field(default_factory=tuple)
+    joint_intervals: tuple[tuple[str, float, float], ...] = ()
 
     def __post_init__(self) -> None:
         _check(
