@@ -80,6 +80,8 @@ def goal_grid(ctx: ScenarioContext, spacing: float) -> np.ndarray:
     counts = np.floor(size / spacing + 1e-9).astype(int) + 1
     axes = [center[a] + spacing * (np.arange(counts[a]) - (counts[a] - 1) / 2) for a in range(3)]
     pts = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+    # Points on the box faces: keep them inside despite rounding (moves them by < 1e-15 m).
+    pts = np.clip(pts, ctx.task_lower, ctx.task_upper)
     pts = pts[ctx.reach.contains_points(pts)]
     if len(pts) == 0:
         raise ScenarioError(

@@ -1,0 +1,100 @@
+"""``cara scenarios LAYOUT``: generate a training or validation scenario file.
+
+The robot's reach and the hazard zones come from ``--zones ZONES.npz`` (the ``zones.npz`` that
+``cara assess`` writes; its ``assessment.json`` beside it, if present, gives each zone's type and
+body regions). Without ``--zones`` the reach is computed with
+``cara.geometry.reach.reach_volume`` (no hazard zones then: human erroneous motions fall back to
+normal motion, with a warning).
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+__all__ = ["add_arguments", "run"]
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("layout", help="layout file (layout.yaml)")
+    parser.add_argument("--robot", help="robot id (default: the task's robot)")
+    parser.add_argument("--task", help="task id (default: the layout's only task)")
+    parser.add_argument("--split", choices=("train", "validation"), default="train")
+    parser.add_argument(
+        "--strategy", default="default", help="strategy name (scenarios/*.yaml) or YAML file"
+    )
+    parser.add_argument(
+        "-n", type=int, default=None, help="number of training scenarios (not for validation)"
+    )
+    parser.add_argument("--seed", type=int, default=0, help="seed of the set (integer >= 0)")
+    parser.add_argument(
+        "--zones", help="zones.npz from `cara assess` (reach grid and hazard-zone grids)"
+    )
+    parser.add_argument("-o", "--output", required=True, help="output file (.npz)")
+
+
+def run(args: argparse.Namespace) -> int:
+    from cara.errors import ScenarioError
+    from cara.layout import load_layout
+    from cara.scenarios.context import context_from_layout
+    from cara.scenarios.files import save_scenarios
+    from cara.scenarios.generate import generate
+    from cara.scenarios.strategy import load_strategy
+    from cara.scenarios.zones_file import read_zones_file
+
+    loaded = load_layout(args.layout)
+    strategy = load_strategy(args.strategy)
+    robot_id = args.robot
+    if robot_id is None:
+        tasks = list(loaded.layout.tasks or [])
+        match = [t for t in tasks if args.task is None or t.id == args.task]
+        robot_id = str(match[0].robot) if match else None
+    if args.split == "train" and args.n is None:
+        raise ScenarioError(
+            "a training set needs a size", key_path="-n", found="none", expected="-n N (N >= 1)"
+        )
+    if args.zones:
+        reach, zones = read_zones_file(args.zones, robot_id)
+    else:
+        reach, zones = _compute_reach(loaded, robot_id), ()
+    ctx = context_from_layout(loaded, reach, zones, robot=args.robot, task=args.task)
+    result = generate(ctx, strategy, args.split, args.n, args.seed)
+    out = save_scenarios(result, Path(args.output))
+    print(
+        f"{len(result)} {args.split} scenarios ({strategy.name}, seed {args.seed}, "
+        f"robot {ctx.robot_id}, task {ctx.task_id}) -> {out}"
+    )
+    for w in result.warnings:
+        print(f"warning: {w}")
+    return 0
+
+
+def _compute_reach(loaded, robot_id):
+    from cara.errors import ScenarioError
+
+    try:
+        from cara.geometry.grid import GridSpec
+        from cara.geometry.reach import reach_volume
+        from cara.robots import load_robot
+    except ImportError as exc:
+        raise ScenarioError(
+            "the reach computation is not available in this build",
+            key_path="--zones",
+            found=f"no reach module ({exc.name})",
+            expected="--zones reports/<layout>/zones.npz from `cara assess`",
+        ) from None
+    layout = loaded.layout
+    spec_robot = next((r for r in layout.robots if r.id == robot_id), None)
+    if spec_robot is None:
+        raise ScenarioError(
+            "no robot with this id",
+            file=loaded.path,
+            key_path="robots",
+            found=repr(robot_id),
+            expected=f"one of {[r.id for r in layout.robots]}",
+        )
+    robot = load_robot(spec_robot, loaded.root)
+    base = robot.base[:3, 3]
+    res = layout.assessment.resolution if layout.assessment else 0.02
+    spec = GridSpec.covering(base - 2.5, base + 2.5, res)
+    return reach_volume(robot, spec).grid
