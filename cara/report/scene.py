@@ -155,7 +155,7 @@ def build_scene(
             "label": f"reach of {rid}",
             "group": "reach",
             "color": _rgb(REACH_COLOUR),
-            "alpha": 0.16,
+            "alpha": 0.2,
         }
         b = (r.get("reach") or {}).get("bounds")
         if b:

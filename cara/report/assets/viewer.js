@@ -124,7 +124,7 @@
   var bb = scene.bounds || [[-1, -1, 0], [1, 1, 2]];
   var target = [(bb[0][0] + bb[1][0]) / 2, (bb[0][1] + bb[1][1]) / 2, (bb[0][2] + bb[1][2]) / 3];
   var radius = Math.max(bb[1][0] - bb[0][0], bb[1][1] - bb[0][1], bb[1][2] - bb[0][2], 0.5);
-  var cam = { az: -0.9, el: 0.55, dist: radius * 1.6 };
+  var cam = { az: -0.9, el: 0.55, dist: radius * 1.3 };
 
   function mul(a, b) {
     var o = new Float32Array(16);
