@@ -1,0 +1,325 @@
+"""Anthropometric data (statures, landmark heights, reach figures, ISO 13854 gaps) and the
+population an assessment uses.
+
+The numbers live in ``cara/data/standards/anthropometry.yaml`` with their source and a
+``verified`` flag; this module loads them and derives the standing height band of each
+ISO/TS 15066 region (:data:`cara.body.BODY_REGIONS`) for a population. Lengths in metres.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from types import MappingProxyType
+from typing import Any
+
+import yaml
+
+from cara.body import BODY_REGIONS
+from cara.errors import ConfigError
+
+__all__ = [
+    "DATA_FILE",
+    "Figure",
+    "Person",
+    "Population",
+    "Anthropometry",
+    "load_anthropometry",
+    "population_from_statures",
+]
+
+DATA_FILE = Path(__file__).resolve().parent.parent / "data" / "standards" / "anthropometry.yaml"
+
+
+@dataclass(frozen=True)
+class Figure:
+    """One number with its provenance. ``value`` in metres."""
+
+    value: float
+    source: str
+    verified: bool
+
+
+@dataclass(frozen=True)
+class Person:
+    """One member of the population: ``stature`` barefoot, metres."""
+
+    id: str
+    stature: float
+
+
+@dataclass(frozen=True)
+class Population:
+    """The people an assessment considers.
+
+    persons : tuple of :class:`Person` (at least one).
+    allowance : metres added to every landmark for footwear / helmet (shoes 0.025 by default).
+    """
+
+    persons: tuple[Person, ...]
+    allowance: float
+
+    @property
+    def tallest(self) -> float:
+        """Stature of the tallest person, allowance included (metres)."""
+        return max(p.stature for p in self.persons) + self.allowance
+
+    @property
+    def shortest(self) -> float:
+        """Stature of the shortest person, barefoot (metres)."""
+        return min(p.stature for p in self.persons)
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "persons": [{"id": p.id, "stature_m": p.stature} for p in self.persons],
+            "allowance_m": self.allowance,
+            "tallest_m": self.tallest,
+            "shortest_m": self.shortest,
+        }
+
+
+@dataclass(frozen=True)
+class Anthropometry:
+    """The loaded data file.
+
+    landmarks : {name: fraction of stature}
+    bands : {region id: (low landmark, high landmark, margin m)}
+    reach : {name: Figure} -- ``upward_high_risk``, ``upper_limb_from_shoulder``, ...
+    min_gaps : {region id: metres}, ISO 13854 gap of each ISO/TS 15066 region
+    min_gap_parts : {region id: tuple of ISO 13854 part names it was taken from}
+    default_population : Population
+    """
+
+    version: int
+    landmarks: MappingProxyType
+    landmarks_verified: bool
+    bands: MappingProxyType
+    reach: MappingProxyType
+    min_gaps: MappingProxyType
+    min_gap_parts: MappingProxyType
+    min_gap_standard: str
+    statures: MappingProxyType
+    allowances: MappingProxyType
+    default_population: Population
+    path: Path
+
+    def height_bands(self, population: Population) -> dict[str, tuple[float, float]]:
+        """Standing height band ``(low, high)`` in metres of every region, for ``population``.
+
+        low = low landmark of the shortest person (barefoot) − margin; high = high landmark of
+        the tallest person + allowance + margin. Bands overlap (standards.md §8 rule 1).
+        """
+        out = {}
+        for region in BODY_REGIONS:
+            lo_name, hi_name, margin = self.bands[region]
+            lo = self.landmarks[lo_name] * population.shortest - margin
+            hi = self.landmarks[hi_name] * max(p.stature for p in population.persons)
+            out[region] = (max(0.0, lo), hi + population.allowance + margin)
+        return out
+
+    def figure(self, name: str) -> Figure:
+        try:
+            return self.reach[name]
+        except KeyError:
+            raise ConfigError(
+                "unknown reach figure",
+                file=self.path,
+                key_path=f"reach.{name}",
+                found=repr(name),
+                expected="one of " + ", ".join(sorted(self.reach)),
+            ) from None
+
+
+def _kind_name(kind: type | tuple[type, ...]) -> str:
+    kinds = kind if isinstance(kind, tuple) else (kind,)
+    return " or ".join(k.__name__ for k in kinds)
+
+
+def _get(doc: Any, path: str, file: Path, kind: type | tuple[type, ...]) -> Any:
+    node = doc
+    for key in path.split("."):
+        if not isinstance(node, dict) or key not in node:
+            raise ConfigError(
+                "missing key",
+                file=file,
+                key_path=path,
+                found="nothing",
+                expected=_kind_name(kind),
+            )
+        node = node[key]
+    kinds = kind if isinstance(kind, tuple) else (kind,)
+    if not isinstance(node, kind) or (isinstance(node, bool) and bool not in kinds):
+        raise ConfigError(
+            "wrong type", file=file, key_path=path, found=repr(node), expected=_kind_name(kind)
+        )
+    return node
+
+
+def _length(doc: Any, path: str, file: Path) -> float:
+    v = float(_get(doc, path, file, (int, float)))
+    if not 0.0 <= v < 5.0:
+        raise ConfigError(
+            "length out of range",
+            file=file,
+            key_path=path,
+            found=f"{v} m",
+            expected="0 <= length < 5 m",
+        )
+    return v
+
+
+def load_anthropometry(path: str | Path | None = None) -> Anthropometry:
+    """Load the anthropometry data file (default: the one shipped with cara).
+
+    Raises :class:`cara.errors.ConfigError` naming the file and key path on bad content.
+    """
+    file = Path(path) if path is not None else DATA_FILE
+    try:
+        doc = yaml.safe_load(file.read_text(encoding="utf-8"))
+    except (OSError, yaml.YAMLError) as exc:
+        raise ConfigError("cannot read anthropometry data", file=file, found=str(exc)) from None
+    if not isinstance(doc, dict) or doc.get("schema") != "cara.anthropometry/1":
+        raise ConfigError(
+            "not an anthropometry file",
+            file=file,
+            key_path="schema",
+            found=repr(doc.get("schema") if isinstance(doc, dict) else doc),
+            expected="'cara.anthropometry/1'",
+        )
+    fr = _get(doc, "landmarks.fractions", file, dict)
+    landmarks = {}
+    for k, v in fr.items():
+        landmarks[k] = float(_get(doc, f"landmarks.fractions.{k}", file, (int, float)))
+        if not 0.0 <= v <= 1.0:
+            raise ConfigError(
+                "landmark fraction out of range",
+                file=file,
+                key_path=f"landmarks.fractions.{k}",
+                found=repr(v),
+                expected="0 <= fraction <= 1",
+            )
+    bands = {}
+    regions = _get(doc, "height_bands.regions", file, dict)
+    for region in BODY_REGIONS:
+        entry = _get(doc, f"height_bands.regions.{region}", file, dict)
+        for side in ("low", "high"):
+            name = entry.get(side)
+            if name not in landmarks:
+                raise ConfigError(
+                    "unknown landmark",
+                    file=file,
+                    key_path=f"height_bands.regions.{region}.{side}",
+                    found=repr(name),
+                    expected="one of " + ", ".join(sorted(landmarks)),
+                )
+        margin = float(entry.get("margin", 0.0))
+        bands[region] = (entry["low"], entry["high"], margin)
+    extra = set(regions) - set(BODY_REGIONS)
+    if extra:
+        raise ConfigError(
+            "unknown body region",
+            file=file,
+            key_path="height_bands.regions",
+            found=", ".join(sorted(extra)),
+            expected="ids of cara.body.BODY_REGIONS",
+        )
+    reach = {}
+    for name in _get(doc, "reach", file, dict):
+        reach[name] = Figure(
+            _length(doc, f"reach.{name}.value", file),
+            str(_get(doc, f"reach.{name}.source", file, str)),
+            bool(_get(doc, f"reach.{name}.verified", file, bool)),
+        )
+    parts = {
+        k: _length(doc, f"iso13854_min_gaps.parts.{k}", file)
+        for k in _get(doc, "iso13854_min_gaps.parts", file, dict)
+    }
+    gaps, gap_parts = {}, {}
+    for region in BODY_REGIONS:
+        names = _get(doc, f"iso13854_min_gaps.regions.{region}", file, list)
+        bad = [n for n in names if n not in parts]
+        if bad or not names:
+            raise ConfigError(
+                "unknown ISO 13854 body part",
+                file=file,
+                key_path=f"iso13854_min_gaps.regions.{region}",
+                found=repr(bad or names),
+                expected="non-empty list of " + ", ".join(sorted(parts)),
+            )
+        gaps[region] = max(parts[n] for n in names)
+        gap_parts[region] = tuple(names)
+    statures = {}
+    for table, sexes in _get(doc, "statures", file, dict).items():
+        if table in ("source", "verified"):
+            continue
+        for sex, pcts in sexes.items():
+            for pct in pcts:
+                statures[(table, sex, pct)] = _length(doc, f"statures.{table}.{sex}.{pct}", file)
+    allowances = {k: _length(doc, f"allowances.{k}", file) for k in ("shoes", "helmet")}
+    persons = []
+    for i, p in enumerate(_get(doc, "default_population.persons", file, list)):
+        key = (p.get("table"), p.get("sex"), p.get("percentile"))
+        if key not in statures:
+            raise ConfigError(
+                "unknown stature",
+                file=file,
+                key_path=f"default_population.persons[{i}]",
+                found=repr(key),
+                expected="a (table, sex, percentile) present under statures",
+            )
+        persons.append(Person(str(p["id"]), statures[key]))
+    allowance = (allowances["shoes"] if doc["default_population"].get("shoes", True) else 0.0) + (
+        allowances["helmet"] if doc["default_population"].get("helmet", False) else 0.0
+    )
+    return Anthropometry(
+        version=int(_get(doc, "version", file, int)),
+        landmarks=MappingProxyType(landmarks),
+        landmarks_verified=bool(_get(doc, "landmarks.verified", file, bool)),
+        bands=MappingProxyType(bands),
+        reach=MappingProxyType(reach),
+        min_gaps=MappingProxyType(gaps),
+        min_gap_parts=MappingProxyType(gap_parts),
+        min_gap_standard=str(_get(doc, "iso13854_min_gaps.standard", file, str)),
+        statures=MappingProxyType(statures),
+        allowances=MappingProxyType(allowances),
+        default_population=Population(tuple(persons), allowance),
+        path=file,
+    )
+
+
+def population_from_statures(
+    statures: dict[str, float],
+    allowance: float = 0.025,
+    *,
+    file: str | Path | None = None,
+    key_path: str = "population",
+) -> Population:
+    """A population from ``{person id: barefoot stature (m)}``; statures must be 0.5-2.5 m."""
+    if not statures:
+        raise ConfigError(
+            "empty population",
+            file=file,
+            key_path=key_path,
+            found="no persons",
+            expected="at least one person with a stature in metres",
+        )
+    persons = []
+    for pid, h in statures.items():
+        if isinstance(h, bool) or not isinstance(h, (int, float)) or not 0.5 <= h <= 2.5:
+            raise ConfigError(
+                "stature out of range",
+                file=file,
+                key_path=f"{key_path}.{pid}",
+                found=repr(h),
+                expected="a stature in metres between 0.5 and 2.5",
+            )
+        persons.append(Person(str(pid), float(h)))
+    if not 0.0 <= allowance <= 0.2:
+        raise ConfigError(
+            "allowance out of range",
+            file=file,
+            key_path=f"{key_path}.allowance",
+            found=repr(allowance),
+            expected="0 to 0.2 m",
+        )
+    return Population(tuple(persons), float(allowance))

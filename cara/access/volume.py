@@ -1,0 +1,260 @@
+"""The human-accessible volume of a cell and the ISO/TS 15066 body regions possible in it.
+
+Model (cara access model 1; every figure comes from ``anthropometry.yaml``):
+
+1. **Standing volume** of an area: its floor columns from z = 0 up to the tallest person's
+   stature plus shoes (default 1.855 + 0.025 m).
+2. **Leaning volume**: bending over a low object (top below the lowest head height of a standing
+   person) brings head, neck and shoulders down to the object's top + ``bend_clearance``
+   (0.3 m), up to ``torso_lean`` (0.5 m) horizontally past the area's edge; these voxels must
+   be reachable from the standing volume by an obstacle-avoiding path of that length.
+3. **Upper-limb volume**: points within ``upper_limb_from_shoulder`` (0.85 m) of a shoulder by an
+   obstacle-avoiding path. Shoulders can be anywhere in the standing volume up to
+   ``upward_high_risk − upper_limb`` (so the upward reach is 2.7 m, ISO 13857 high risk;
+   crouching shoulders reach under tables) and in the leaning volume. Nothing above 2.7 m is
+   reachable, so a fence at least 2.7 m high cannot be reached over. Lower structures are
+   reached over by the path around their top edge.
+4. **Body regions**: hands/fingers and lower arms anywhere in the accessible volume; upper arms
+   in their standing band and within ``upper_arm_length`` of a shoulder; head, face, neck,
+   back/shoulders and chest in their standing band and in the leaning volume; every other region
+   only in its standing band over the standing floor.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from types import MappingProxyType
+
+import numpy as np
+from scipy import ndimage
+
+from cara.access.anthropometry import Anthropometry, Population, load_anthropometry
+from cara.access.floor import derived_floor, polygon_columns
+from cara.access.geodesic import euclidean_distance, geodesic_distance, within
+from cara.access.occupancy import obstacles_grid
+from cara.access.scene import Scene, StandingArea, scene_from_layout
+from cara.body import BODY_REGIONS
+from cara.errors import GeometryError
+from cara.geometry.grid import GridSpec, VoxelGrid
+
+__all__ = ["AccessVolume", "accessible_volume", "LEANING_REGIONS", "DERIVED_AREA_ID"]
+
+#: Regions that come down with the torso when a person bends over a table.
+LEANING_REGIONS = frozenset({"skull_forehead", "face", "neck", "back_shoulders", "chest"})
+#: Area id used when the layout gives no access areas.
+DERIVED_AREA_ID = "floor"
+
+
+@dataclass(frozen=True)
+class AccessVolume:
+    """Where people can be, on one :class:`GridSpec`.
+
+    grid : any body part can be there (union over areas).
+    regions : {ISO/TS 15066 region id: VoxelGrid} (every id of ``cara.body.BODY_REGIONS``).
+    areas : {area id: VoxelGrid} reachable by a person standing in that area.
+    standing : {area id: VoxelGrid} the standing volume of the area (floor to stature).
+    assumptions : tuple of str, the modelling choices and figures used (shown in the report).
+    population : :class:`Population` used; ``bands`` {region: (low, high) m} standing bands.
+    """
+
+    grid: VoxelGrid
+    regions: MappingProxyType
+    areas: MappingProxyType
+    standing: MappingProxyType
+    assumptions: tuple[str, ...]
+    population: Population
+    bands: MappingProxyType
+
+
+def _z_band(spec: GridSpec, lo: float, hi: float) -> np.ndarray:
+    """(nz,) bool: voxel layers whose z-interval overlaps (lo, hi)."""
+    z0 = spec.origin[2] + spec.voxel_size * np.arange(spec.shape[2])
+    return (z0 < hi - 1e-9) & (z0 + spec.voxel_size > lo + 1e-9)
+
+
+def _disc(radius_vox: float) -> np.ndarray:
+    r = int(np.floor(radius_vox))
+    y, x = np.mgrid[-r : r + 1, -r : r + 1]
+    return x * x + y * y <= radius_vox * radius_vox + 1e-9
+
+
+def _lean_floor(low: np.ndarray, spec: GridSpec, reach_vox: float) -> np.ndarray:
+    """(nx, ny) float: lowest height a leaning torso can come down to over each column
+    (the top of the low objects ``low`` there or, where there is none, the highest low object
+    within ``reach_vox`` columns); ``inf`` where nothing is leaned over. Heights are the lower
+    face of the object's top voxel (never above the real top)."""
+    z0 = spec.origin[2] + spec.voxel_size * np.arange(spec.shape[2])
+    has = low.any(axis=2)
+    top_k = spec.shape[2] - 1 - np.argmax(low[:, :, ::-1], axis=2)
+    top = np.where(has, z0[top_k], -np.inf)
+    near = ndimage.maximum_filter(top, footprint=_disc(reach_vox), mode="constant", cval=-np.inf)
+    out = np.where(has, top, near)
+    return np.where(np.isfinite(out), out, np.inf)
+
+
+def _area_access(
+    columns: np.ndarray,
+    spec: GridSpec,
+    occ_low: np.ndarray,
+    free: np.ndarray,
+    anthro: Anthropometry,
+    population: Population,
+    bands: dict[str, tuple[float, float]],
+) -> tuple[np.ndarray, dict[str, np.ndarray], np.ndarray]:
+    s = spec.voxel_size
+    stature = population.tallest
+    h_up = anthro.figure("upward_high_risk").value
+    r_arm = anthro.figure("upper_limb_from_shoulder").value
+    r_ua = anthro.figure("upper_arm_length").value
+    lean = anthro.figure("torso_lean").value
+    clearance = anthro.figure("bend_clearance").value
+    shoulder_top = h_up - r_arm
+    z0 = spec.origin[2] + s * np.arange(spec.shape[2])
+
+    standing = columns[:, :, None] & _z_band(spec, 0.0, stature)[None, None, :]
+
+    # leaning volume
+    lean_floor = _lean_floor(occ_low, spec, lean / s + 1.0)
+    hdist = ndimage.distance_transform_edt(~columns, sampling=s) if columns.any() else np.inf
+    lean_cols = (hdist <= lean + s * np.sqrt(2.0)) & np.isfinite(lean_floor)
+    leaning = (
+        lean_cols[:, :, None]
+        & (z0[None, None, :] + s > lean_floor[:, :, None] + clearance + 1e-9)
+        & _z_band(spec, 0.0, stature)[None, None, :]
+    )
+    if leaning.any():
+        g = geodesic_distance(standing, free, s, 1.2 * lean + 4 * s)
+        leaning &= within(g, euclidean_distance(standing & free, s), lean, s)
+
+    # upper-limb volume
+    low_enough = _z_band(spec, -1.0, shoulder_top)[None, None, :]
+    shoulders = (standing | leaning) & low_enough & free
+    g = geodesic_distance(shoulders, free, s, 1.2 * r_arm + 8 * s)
+    e = euclidean_distance(shoulders, s)
+    below_up = (z0 < h_up - 1e-9)[None, None, :]
+    limbs = within(g, e, r_arm, s) & below_up
+    upper_arm = within(g, e, r_ua, s) & below_up
+
+    access = standing | leaning | limbs
+    regions = {}
+    for region in BODY_REGIONS:
+        lo, hi = bands[region]
+        band = standing & _z_band(spec, lo, hi)[None, None, :]
+        if region in ("hands_fingers", "lower_arms_wrists"):
+            m = access.copy()
+        elif region == "upper_arms_elbows":
+            m = band | (upper_arm & access)
+        elif region in LEANING_REGIONS:
+            m = band | (leaning & _z_band(spec, -1.0, hi)[None, None, :])
+        else:
+            m = band
+        regions[region] = m
+    return access, regions, standing
+
+
+def _assumptions(anthro: Anthropometry, population: Population, bands, s: float) -> list[str]:
+    f = anthro.figure
+    unv = lambda fig: "" if fig.verified else " [unverified]"  # noqa: E731
+    return [
+        f"Population: statures {population.shortest:.3f}-{max(p.stature for p in population.persons):.3f} m "
+        f"barefoot, +{population.allowance:.3f} m shoes/helmet; standing volume up to "
+        f"{population.tallest:.3f} m.",
+        f"Upward reach {f('upward_high_risk').value:.2f} m ({f('upward_high_risk').source}); "
+        "nothing above it is accessible, so structures at least that high cannot be reached over.",
+        f"Upper-limb reach {f('upper_limb_from_shoulder').value:.3f} m from the shoulder along "
+        f"obstacle-avoiding paths ({f('upper_limb_from_shoulder').source}); shoulders anywhere in "
+        f"the standing volume up to {f('upward_high_risk').value - f('upper_limb_from_shoulder').value:.2f} m "
+        "(tiptoe, crouching) and in the leaning volume. The full ISO 13857 reach-over tables are "
+        "not used: this geometric model replaces them and is meant to be at least as "
+        "conservative; verify against the licensed tables for high-risk fences.",
+        f"Bending over objects lower than {min(bands['skull_forehead'][0], bands['neck'][0]):.2f} m "
+        f"brings head, neck, shoulders and chest down to the object top + "
+        f"{f('bend_clearance').value:.2f} m{unv(f('bend_clearance'))}, up to "
+        f"{f('torso_lean').value:.2f} m past the area edge{unv(f('torso_lean'))}.",
+        f"Upper arms within {f('upper_arm_length').value:.2f} m of a shoulder"
+        f"{unv(f('upper_arm_length'))}; hands, fingers and lower arms anywhere within reach.",
+        "Height bands of the other body regions from landmark fractions of stature "
+        f"(Drillis & Contini){'' if anthro.landmarks_verified else ' [unverified]'}; feet are "
+        "counted with the lower legs (ISO/TS 15066 has no foot region).",
+        "Kneeling, crouching with the head low and lying on the floor are not modelled for head, "
+        "face, neck and torso.",
+        f"Voxels {s * 1000:.0f} mm; obstacles voxelised conservatively; reach distances "
+        "widened by the voxel diagonal and the 26-neighbour path stretch (1.13). Reach around "
+        "several edges in sequence is not proven conservative.",
+        "Fences with openings over 40 mm are treated as no obstacle to arms (ISO 13857 Table 4 "
+        "not applied in detail), over 180 mm as no obstacle to the body.",
+    ]
+
+
+def accessible_volume(
+    layout,
+    spec: GridSpec,
+    *,
+    population: Population | None = None,
+    anthropometry: Anthropometry | None = None,
+) -> AccessVolume:
+    """Human-accessible volume of a layout on ``spec``.
+
+    layout : a :class:`cara.layout.Layout`, a ``LoadedLayout`` or a
+        :class:`~cara.access.scene.Scene`.
+    population : overrides the layout's (default: P5 female to P95 male, with shoes).
+    Returns an :class:`AccessVolume` (all grids on ``spec``, metres, cell frame).
+    """
+    anthro = anthropometry or load_anthropometry()
+    scene = layout if isinstance(layout, Scene) else scene_from_layout(layout, anthropometry=anthro)
+    pop = population or scene.population
+    bands = anthro.height_bands(pop)
+    s = spec.voxel_size
+    notes = _assumptions(anthro, pop, bands, s)
+
+    occ = obstacles_grid(scene, spec)
+    head_low = min(bands["skull_forehead"][0], bands["neck"][0])
+    occ_low = np.zeros(spec.shape, dtype=bool)  # objects one can bend over
+    occ_arm = np.zeros(spec.shape, dtype=bool)  # objects arms cannot pass
+    for o in scene.obstacles:
+        if o.top < head_low:
+            occ_low |= occ[o.id].occupancy
+        if not o.arm_passes:
+            occ_arm |= occ[o.id].occupancy
+    z0 = spec.origin[2] + s * np.arange(spec.shape[2])
+    free = ~occ_arm & (z0 < anthro.figure("upward_high_risk").value)[None, None, :]
+
+    if scene.areas is not None:
+        areas = scene.areas
+    else:
+        floor, more = derived_floor(scene, pop.tallest)
+        notes.append(
+            "No access areas given: the cell floor minus object footprints and floor closed off "
+            f"by fences/walls is standing room (area id '{DERIVED_AREA_ID}')."
+        )
+        notes.extend(more)
+        areas = (StandingArea(DERIVED_AREA_ID, floor),)
+
+    total = np.zeros(spec.shape, dtype=bool)
+    regions = {r: np.zeros(spec.shape, dtype=bool) for r in BODY_REGIONS}
+    per_area, standing = {}, {}
+    for area in areas:
+        cols = polygon_columns(area.polygon, spec)
+        if not cols.any():
+            raise GeometryError(
+                "access area lies outside the assessment grid",
+                file=scene.file,
+                key_path=f"human_access.areas[{area.id}]",
+                found=f"polygon bounds {tuple(round(v, 3) for v in area.polygon.bounds)}",
+                expected=f"a polygon overlapping the grid {spec.origin} + {spec.upper.tolist()}",
+            )
+        acc, reg, stand = _area_access(cols, spec, occ_low, free, anthro, pop, bands)
+        per_area[area.id] = VoxelGrid(spec, acc)
+        standing[area.id] = VoxelGrid(spec, stand)
+        total |= acc
+        for r in BODY_REGIONS:
+            regions[r] |= reg[r]
+    return AccessVolume(
+        grid=VoxelGrid(spec, total),
+        regions=MappingProxyType({r: VoxelGrid(spec, m) for r, m in regions.items()}),
+        areas=MappingProxyType(per_area),
+        standing=MappingProxyType(standing),
+        assumptions=tuple(notes),
+        population=pop,
+        bands=MappingProxyType(dict(bands)),
+    )

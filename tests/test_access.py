@@ -1,0 +1,277 @@
+"""cara.access: anthropometry data, conservative voxelisation, accessible volume, body regions.
+
+Real geometry throughout (shapely polygons, trimesh meshes, scipy/scikit-image distances) on
+5 cm grids.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+from shapely.geometry import box as sbox
+
+from cara.access import (
+    Person,
+    Population,
+    Scene,
+    StandingArea,
+    accessible_volume,
+    box_obstacle,
+    fixed_objects_grid,
+    load_anthropometry,
+    population_from_statures,
+    voxelize_obstacle,
+)
+from cara.access.scene import Obstacle
+from cara.body import BODY_REGIONS
+from cara.errors import ConfigError, GeometryError
+from cara.geometry.grid import GridSpec
+
+ROOT = Path(__file__).resolve().parent.parent
+S = 0.05
+ANTHRO = load_anthropometry()
+POP = ANTHRO.default_population
+
+
+def spec_for(lo, hi):
+    return GridSpec.covering(lo, hi, S)
+
+
+def scene(obstacles, areas, floor=(-1.0, -1.0, 3.0, 1.0), pop=POP):
+    areas = None if areas is None else tuple(StandingArea(i, p) for i, p in areas)
+    return Scene(sbox(*floor), tuple(obstacles), areas, pop)
+
+
+def voxel_of(spec, p):
+    return tuple(spec.index_of(np.asarray(p, float))[0])
+
+
+# ------------------------------------------------------------------ data
+
+
+def test_statures_and_gaps_cell_by_cell():
+    st = ANTHRO.statures
+    assert st[("british", "male", "p95")] == 1.855
+    assert st[("british", "male", "p5")] == 1.625
+    assert st[("british", "female", "p5")] == 1.505
+    assert st[("us", "male", "p95")] == 1.870
+    assert ANTHRO.allowances["shoes"] == 0.025
+    assert POP.tallest == pytest.approx(1.880)
+    assert POP.shortest == pytest.approx(1.505)
+    assert dict(ANTHRO.min_gaps) == {
+        "skull_forehead": 0.3,
+        "face": 0.3,
+        "neck": 0.3,
+        "back_shoulders": 0.5,
+        "chest": 0.5,
+        "abdomen": 0.5,
+        "pelvis": 0.5,
+        "upper_arms_elbows": 0.12,
+        "lower_arms_wrists": 0.12,
+        "hands_fingers": 0.1,
+        "thighs_knees": 0.18,
+        "lower_legs": 0.18,
+    }
+    assert ANTHRO.figure("upward_high_risk").value == 2.7
+    assert ANTHRO.figure("upward_high_risk").verified is True
+    assert ANTHRO.figure("torso_lean").verified is False
+
+
+def test_barefoot_bands_reproduce_the_standards_table():
+    import yaml
+
+    doc = yaml.safe_load(ANTHRO.path.read_text())
+    barefoot = Population(POP.persons, 0.0)
+    bands = ANTHRO.height_bands(barefoot)
+    assert set(bands) == set(BODY_REGIONS)
+    for region, (lo, hi) in bands.items():
+        ref_lo, ref_hi = doc["height_bands"]["regions"][region]["reference_mm"]
+        assert lo * 1000 == pytest.approx(ref_lo, abs=30), region
+        assert hi * 1000 == pytest.approx(ref_hi, abs=30), region
+    assert bands["skull_forehead"][1] == pytest.approx(1.855)
+    assert bands["lower_legs"][0] == 0.0
+
+
+def test_bad_population_and_data_file_raise_config_errors(tmp_path):
+    with pytest.raises(ConfigError, match=r"population\.tall.*3\.1"):
+        population_from_statures({"tall": 3.1})
+    bad = tmp_path / "a.yaml"
+    bad.write_text(ANTHRO.path.read_text().replace("neck: {low: shoulder", "neck: {low: nose"))
+    with pytest.raises(ConfigError) as err:
+        load_anthropometry(bad)
+    msg = str(err.value)
+    assert "a.yaml" in msg and "height_bands.regions.neck.low" in msg and "'nose'" in msg
+
+
+# ------------------------------------------------------------------ voxelisation
+
+
+def test_box_voxelisation_is_conservative_and_tight():
+    spec = spec_for([-1, -1, 0], [1, 1, 1])
+    rng = np.random.default_rng(3)
+    for rot in (np.eye(3), trimesh.transformations.rotation_matrix(0.4, [0.3, 0.2, 1])[:3, :3]):
+        ob = box_obstacle("b", "box", [0.43, 0.31, 0.27], [0.11, -0.07, 0.42], rot)
+        g = voxelize_obstacle(ob, spec)
+        local = rng.uniform(-0.5, 0.5, size=(5000, 3)) * [0.43, 0.31, 0.27]
+        pts = local @ rot.T + [0.11, -0.07, 0.42]
+        assert g.contains_points(pts).all()
+        assert g.volume_m3 < (0.43 + 2 * S * 1.8) * (0.31 + 2 * S * 1.8) * (0.27 + 2 * S * 1.8)
+    aligned = voxelize_obstacle(box_obstacle("t", "table", [0.4, 0.2, 0.3], [0, 0, 0.15]), spec)
+    assert aligned.volume_m3 == pytest.approx(0.4 * 0.2 * 0.3)
+
+
+def test_mesh_voxelisation_covers_the_solid(tmp_path):
+    spec = spec_for([-1, -1, 0], [1, 1, 1])
+    mesh = trimesh.creation.icosphere(subdivisions=2, radius=0.23)
+    mesh.apply_translation([0.1, 0.05, 0.5])
+    g = voxelize_obstacle(Obstacle("s", "fixture", mesh), spec)
+    rng = np.random.default_rng(0)
+    d = rng.normal(size=(4000, 3))
+    pts = d / np.linalg.norm(d, axis=1)[:, None] * 0.229 * rng.uniform(0, 1, (4000, 1)) ** (1 / 3)
+    assert g.contains_points(pts + [0.1, 0.05, 0.5]).all()
+    assert g.volume_m3 < 4 / 3 * np.pi * (0.23 + 2 * np.sqrt(3) * S) ** 3
+
+
+def test_fixed_objects_grid_of_the_example_layout():
+    from cara.layout import load_layout
+
+    loaded = load_layout(ROOT / "layouts" / "ur5_workbench.yaml")
+    spec = spec_for([-1.5, -1.5, 0], [2.5, 1.5, 2.8])
+    grids = fixed_objects_grid(loaded, spec)
+    assert set(grids) == {"workbench", "jig", "back_fence"}
+    assert (
+        grids["workbench"].contains_points(np.array([[0.6, 0.0, 0.4], [0.01, -0.39, 0.79]])).all()
+    )
+    assert grids["back_fence"].bounds()[1][2] == pytest.approx(1.4)
+    assert grids["jig"].count > 0
+
+
+# ------------------------------------------------------------------ access volume
+
+
+def test_standing_volume_reaches_exactly_the_stature():
+    spec = spec_for([-1, -1, 0], [3, 1, 3])
+    av = accessible_volume(scene([], [("op", sbox(0, -0.5, 1, 0.5))]), spec)
+    st = av.standing["op"]
+    assert st.bounds()[1][2] == pytest.approx(np.ceil(POP.tallest / S) * S)
+    assert st.bounds()[0] == [0.0, -0.5, 0.0] and st.bounds()[1][:2] == [1.0, 0.5]
+    z_top = st.bounds()[1][2]
+    above = np.zeros(spec.shape, bool)
+    above[:, :, int(round(z_top / S)) :] = True
+    for region, g in av.regions.items():
+        has = (g.occupancy & above).any()
+        assert has == (region in ("hands_fingers", "lower_arms_wrists", "upper_arms_elbows")), (
+            region
+        )
+    # nothing above the ISO 13857 upward reach, and the arms do get up to it
+    assert av.grid.bounds()[1][2] == pytest.approx(2.7)
+    taller = accessible_volume(
+        scene([], [("op", sbox(0, -0.5, 1, 0.5))], pop=Population((Person("x", 2.0),), 0.0)),
+        spec,
+    )
+    assert taller.standing["op"].bounds()[1][2] == pytest.approx(2.0)
+
+
+def test_body_regions_follow_height_bands():
+    spec = spec_for([-1, -1, 0], [3, 1, 3])
+    av = accessible_volume(scene([], [("op", sbox(0, -0.5, 1, 0.5))]), spec)
+    b = av.bands
+    zr = {r: (g.bounds()[0][2], g.bounds()[1][2]) for r, g in av.regions.items()}
+    assert zr["lower_legs"][0] == 0.0 and zr["lower_legs"][1] <= b["lower_legs"][1] + S
+    assert zr["thighs_knees"][0] >= b["thighs_knees"][0] - S
+    # no object to bend over: head and face never below their standing band
+    for r in ("skull_forehead", "face"):
+        assert zr[r][0] >= b[r][0] - S and zr[r][0] > 1.2
+    # hands anywhere within reach: at the floor beside the area and up at 2.6 m
+    hands = av.regions["hands_fingers"]
+    assert hands.contains_points(np.array([[1.5, 0, 0.02], [0.5, 0, 2.6], [-0.6, 0, 1.5]])).all()
+    assert not hands.contains_points(np.array([[2.5, 0, 1.5]]))[0]
+    assert (hands.occupancy == av.grid.occupancy).all()
+    for g in av.regions.values():
+        assert not (g.occupancy & ~av.grid.occupancy).any()
+
+
+def test_bending_over_a_table_brings_the_head_down_to_table_plus_clearance():
+    spec = spec_for([-1, -1, 0], [3, 1, 3])
+    table = box_obstacle("bench", "table", [1.2, 0.8, 0.8], [1.6, 0, 0.4])
+    av = accessible_volume(scene([table], [("op", sbox(0, -0.5, 1.0, 0.5))]), spec)
+    head = av.regions["skull_forehead"]
+    # over the table, within the torso lean: down to 0.8 + 0.3 (one voxel of rounding)
+    assert head.contains_points(np.array([[1.3, 0, 1.12]]))[0]
+    over = (
+        head.occupancy
+        & fixed_objects_grid(scene([table], None), spec)["bench"].occupancy.any(axis=2)[:, :, None]
+    )
+    assert over.any()
+    assert head.spec.centers(over)[:, 2].min() >= 0.8 + 0.3 - S
+    # far over the table (beyond lean + margin) no head
+    assert not head.contains_points(np.array([[1.9, 0, 1.3]]))[0]
+    # lower legs never over the table top
+    assert not av.regions["lower_legs"].contains_points(np.array([[1.3, 0, 0.9]]))[0]
+
+
+def test_fence_taller_than_upward_reach_closes_off_what_is_behind_it():
+    spec = spec_for([-1, -1, 0], [3, 1, 3])
+    fence = box_obstacle("f", "fence", [0.05, 2.0, 2.8], [1.3, 0, 1.4])
+    av = accessible_volume(scene([fence], [("op", sbox(0, -1, 1.25, 1))]), spec)
+    behind = np.array([[1.45, 0, 1.0], [1.45, 0, 2.6], [1.6, 0.5, 0.1]])
+    assert not av.grid.contains_points(behind).any()
+    assert av.grid.contains_points(np.array([[1.2, 0, 2.6]]))[0]
+
+
+def test_hands_reach_over_a_low_fence_within_the_upper_limb_reach():
+    spec = spec_for([-1, -1, 0], [3.5, 1, 3])
+    fence = box_obstacle("f", "fence", [0.05, 2.0, 1.2], [1.3, 0, 0.6])
+    av = accessible_volume(scene([fence], [("op", sbox(0, -1, 1.25, 1))]), spec)
+    hands = av.regions["hands_fingers"]
+    assert hands.contains_points(np.array([[1.35 + 0.6, 0, 1.2], [1.4, 0, 0.6]])).all()
+    # far beyond lean + arm reach (0.5 + 0.85 + margins) nothing
+    assert not av.grid.contains_points(np.array([[1.35 + 1.9, 0, 1.3]]))[0]
+    # no standing-only region (thighs) behind the fence
+    assert not av.regions["thighs_knees"].contains_points(np.array([[1.5, 0, 0.6]]))[0]
+
+
+def test_without_areas_the_floor_enclosed_by_a_fence_is_not_standing_room():
+    spec = spec_for([-1, -1, 0], [5, 3, 3])
+    walls = [
+        box_obstacle("n", "fence", [2.0, 0.05, 2.8], [2.0, 2.0, 1.4]),
+        box_obstacle("s", "fence", [2.0, 0.05, 2.8], [2.0, 0.0, 1.4]),
+        box_obstacle("w", "fence", [0.05, 2.0, 2.8], [1.0, 1.0, 1.4]),
+        box_obstacle("e", "fence", [0.05, 2.0, 2.8], [3.0, 1.0, 1.4]),
+        box_obstacle("t", "table", [0.6, 0.6, 0.8], [-0.5, 2.5, 0.4]),
+    ]
+    av = accessible_volume(scene(walls, None, floor=(-1, -1, 5, 3)), spec)
+    st = av.standing["floor"]
+    assert not av.grid.contains_points(np.array([[2.0, 1.0, 1.0], [1.5, 1.5, 0.1]])).any()
+    assert st.contains_points(np.array([[4.0, 1.0, 1.0], [0.0, 0.0, 0.1]])).all()
+    assert not st.contains_points(np.array([[-0.5, 2.5, 0.3]]))[0]  # under the table
+    assert any("enclosed by fences" in a for a in av.assumptions)
+    # a door (the fence lets a body through) opens the enclosure
+    door = [
+        *walls[:3],
+        box_obstacle("e", "fence", [0.05, 2.0, 2.8], [3.0, 1.0, 1.4], body_passes=True),
+    ]
+    av2 = accessible_volume(scene(door, None, floor=(-1, -1, 5, 3)), spec)
+    assert av2.standing["floor"].contains_points(np.array([[2.0, 1.0, 1.0]]))[0]
+
+
+def test_area_outside_the_grid_is_a_geometry_error():
+    spec = spec_for([-1, -1, 0], [1, 1, 2])
+    with pytest.raises(GeometryError, match="human_access.areas\\[far\\]"):
+        accessible_volume(scene([], [("far", sbox(5, 5, 6, 6))]), spec)
+
+
+def test_example_layout_access():
+    from cara.layout import load_layout
+
+    loaded = load_layout(ROOT / "layouts" / "ur5_workbench.yaml")
+    spec = spec_for([-1.5, -1.5, 0], [2.5, 1.5, 2.8])
+    av = accessible_volume(loaded, spec)
+    assert set(av.areas) == {"operator_station"}
+    assert av.population.tallest == pytest.approx(1.88)
+    assert av.regions["skull_forehead"].contains_points(np.array([[0.6, -0.3, 1.15]]))[0]
+    assert not av.grid.contains_points(np.array([[2.3, 1.4, 1.0]]))[0]
+    assert len(av.assumptions) >= 8
