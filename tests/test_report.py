@@ -401,3 +401,18 @@ def test_three_robot_cell_at_2cm_stays_under_10mb():
     scene = json.loads(parse(html).scripts[0])
     factors = {layer["id"]: layer["factor"] for layer in scene["layers"] if "quads" in layer}
     assert set(factors) == set(grids)
+
+
+def test_report_from_the_files_cara_assess_writes(tmp_path):
+    from cara.io import atomic_write_json, atomic_write_npz
+    from cara.report import write_report_from_files
+
+    doc = sample_document()
+    grids, origin, vs = sample_grids()
+    atomic_write_json(tmp_path / "assessment.json", doc)
+    atomic_write_npz(
+        tmp_path / "zones.npz", {**grids, "origin": origin, "voxel_size": np.float64(vs)}
+    )
+    out = write_report_from_files(tmp_path)
+    assert out == tmp_path / "report.html"
+    assert out.read_text(encoding="utf-8") == render_report(doc, grids, origin, vs)

@@ -5,11 +5,16 @@
 - :func:`load_assessment`, :func:`load_grids`: read ``assessment.json`` / ``zones.npz``.
 """
 
+from cara.report.diff import AssessmentDiff, diff_assessments
 from cara.report.document import AssessmentError, check_document, load_assessment, load_grids
+from cara.report.files import write_report_from_files
 from cara.report.html import render_report, write_report
 
 __all__ = [
+    "AssessmentDiff",
     "AssessmentError",
+    "diff_assessments",
+    "write_report_from_files",
     "check_document",
     "load_assessment",
     "load_grids",
