@@ -290,3 +290,39 @@ def test_axis_limit_proposal_excludes_the_zone_interval():
     axis = next(m for m in res["measures"] if m["kind"] == "axis_limits")
     assert axis["parameters"]["proposals"][0]["joint"] == "j1"
     assert axis["parameters"]["proposals"][0]["upper"] == pytest.approx(p1.upper)
+
+
+def test_unknown_exposure_is_treated_as_continuous():
+    cell = CellFacts(robots=_cell().robots, areas=(AreaFacts("x", None, 20),))
+    for zone in (
+        ZoneFacts("z", "ur5", "impact", ("chest",), ()),
+        ZoneFacts("z", "ur5", "impact", ("chest",), ("x",)),
+    ):
+        res = evaluate(cell, (zone,))
+        assert res.risks[0].before.fields["frequency"] == "F2"
+        assert "z.guard" not in res.risks[0].measures
+        assert any("exposure unknown" in w for w in res.warnings)
+
+
+def test_faster_or_slower_stopping_robot_in_evaluate_never_shrinks_the_field():
+    rng = np.random.default_rng(11)
+    zone = ZoneFacts(
+        "z",
+        "ur5",
+        "impact",
+        ("chest",),
+        ("op",),
+        footprint=((0.2, -0.3), (0.8, -0.3), (0.8, 0.3), (0.2, 0.3)),
+    )
+
+    def field(speed, stop):
+        res = evaluate(_cell(tcp_speed=speed, stopping_time=stop), (zone,)).to_dict()
+        m = next(m for m in res["measures"] if m["kind"] == "ssm")
+        return m["parameters"]["field_depth_m"], Polygon(m["parameters"]["field_polygon"]).area
+
+    for _ in range(8):
+        v, t = float(rng.uniform(0.3, 2.0)), float(rng.uniform(0.1, 0.8))
+        d0, a0 = field(v, t)
+        d1, a1 = field(v + float(rng.uniform(0, 1)), t)
+        d2, a2 = field(v, t + float(rng.uniform(0, 0.5)))
+        assert d1 >= d0 and d2 >= d0 and a1 >= a0 - 1e-12 and a2 >= a0 - 1e-12

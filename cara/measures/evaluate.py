@@ -303,6 +303,11 @@ def evaluate(cell_facts: CellFacts, zone_facts, options: Options = Options()) ->
         if not isinstance(zone, ZoneFacts):
             raise TypeError(f"zone facts must be ZoneFacts; found {type(zone).__name__}")
         record = zone_record(cell_facts, zone)
+        if record["exposure_is_default"]:
+            warnings.append(
+                f"zone {zone.id}: exposure unknown (areas {list(zone.areas)}); continuous "
+                f"presence assumed ({record['per_hour']:g}/h, {record['duration_s']:g} s)"
+            )
         f_before = rules.evaluate(record)
         findings.extend(f_before)
         before = estimate(cell_facts.method, _elements(f_before, record, warnings, True), options)
@@ -323,7 +328,8 @@ def evaluate(cell_facts: CellFacts, zone_facts, options: Options = Options()) ->
             cell_facts, zone, measures=tuple(kinds) or ("none",), tcp_speed=speed
         )
         f_after = rules.evaluate(rec_after)
-        findings.extend(f_after)
+        seen = {f.rule for f in f_before}
+        findings.extend(f for f in f_after if f.sets or f.rule not in seen)
         exposed = "guard" not in kinds
         after = estimate(
             cell_facts.method, _elements(f_after, rec_after, warnings, exposed), options

@@ -17,6 +17,7 @@ __all__ = [
     "ZONE_TYPES",
     "METHODS",
     "ISO13855_EDITIONS",
+    "WORST_EXPOSURE",
     "RobotFacts",
     "AreaFacts",
     "DeviceFacts",
@@ -28,6 +29,9 @@ TOOL_EDGES: tuple[str, ...] = ("blunt", "edged", "pointed")
 ZONE_TYPES: tuple[str, ...] = ("impact", "crushing")
 METHODS: tuple[str, ...] = ("iso13849", "iec62061", "hrn")
 ISO13855_EDITIONS: tuple[str, ...] = ("2010", "2024")
+#: Exposure assumed where it is unknown (no access area, or an area without exposure):
+#: (per_hour, duration_s) = continuous presence.
+WORST_EXPOSURE: tuple[float, float] = (60.0, 3600.0)
 
 Polygon = tuple[tuple[float, float], ...]
 
@@ -108,17 +112,19 @@ class RobotFacts:
 @dataclass(frozen=True)
 class AreaFacts:
     """An access area: exposure ``per_hour`` (entries per hour of operation), ``duration_s`` (s
-    each), ``persons``, floor ``polygon`` (m, cell frame)."""
+    each), ``persons``, floor ``polygon`` (m, cell frame). ``per_hour`` or ``duration_s`` None
+    means unknown: the rules then see continuous exposure (:data:`WORST_EXPOSURE`)."""
 
     id: str
-    per_hour: float
-    duration_s: float
+    per_hour: float | None
+    duration_s: float | None
     persons: int = 1
     polygon: Polygon = ()
     activity: str = ""
 
     def __post_init__(self) -> None:
-        _nonneg(self, ("per_hour", "duration_s", "persons"))
+        _nonneg(self, [n for n in ("per_hour", "duration_s") if getattr(self, n) is not None])
+        _nonneg(self, ("persons",))
 
 
 @dataclass(frozen=True)

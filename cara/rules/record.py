@@ -13,7 +13,7 @@ from typing import Any
 from cara.body import NO_CONTACT_REGIONS
 from cara.risk.biomech import region_limits, transient_speed_limit
 from cara.risk.tables import load_standard
-from cara.rules.facts import CellFacts, ZoneFacts
+from cara.rules.facts import WORST_EXPOSURE, CellFacts, ZoneFacts
 
 __all__ = ["FACT_FIELDS", "zone_record", "required_gap_mm"]
 
@@ -52,7 +52,11 @@ FACT_FIELDS: MappingProxyType = MappingProxyType(
         "max_force": (F, "highest quasi-static TCP force (N); null if unknown"),
         "per_hour": (F, "entries into the zone per hour (highest of its areas)"),
         "duration_s": (F, "duration of each entry (s, longest of its areas)"),
-        "persons": (F, "persons exposed (sum over the areas)"),
+        "persons": (F, "persons exposed (sum over the areas, at least 1)"),
+        "exposure_is_default": (
+            B,
+            "exposure unknown (no area, or an area without exposure): continuous presence assumed",
+        ),
         "exposure_fraction": (F, "share of the operating time spent in the zone (0..1)"),
         "devices": (A, "kinds of safety-rated devices acting on this robot"),
         "head_face_exposed": (B, "skull_forehead or face can be in the zone"),
@@ -93,8 +97,13 @@ def zone_record(
     robot = cell.robot(zone.robot)
     areas = [a for a in cell.areas if a.id in zone.areas]
     speed = robot.tcp_speed if tcp_speed is None else tcp_speed
-    per_hour = max((a.per_hour for a in areas), default=0.0)
-    duration = max((a.duration_s for a in areas), default=0.0)
+    known = [a for a in areas if a.per_hour is not None and a.duration_s is not None]
+    exposure_is_default = not areas or len(known) < len(areas)
+    if exposure_is_default:
+        per_hour, duration = WORST_EXPOSURE
+    else:
+        per_hour = max(a.per_hour for a in known)
+        duration = max(a.duration_s for a in known)
     limits = [
         transient_speed_limit(r, robot.effective_mass)
         for r in zone.body_regions
@@ -141,7 +150,8 @@ def zone_record(
         "max_force": None if robot.max_force is None else float(robot.max_force),
         "per_hour": float(per_hour),
         "duration_s": float(duration),
-        "persons": float(sum(a.persons for a in areas)),
+        "persons": float(max(1, sum(a.persons for a in areas))),
+        "exposure_is_default": exposure_is_default,
         "exposure_fraction": min(1.0, per_hour * duration / 3600.0),
         "devices": tuple(devices),
         "head_face_exposed": bool(set(zone.body_regions) & NO_CONTACT_REGIONS),
