@@ -73,8 +73,7 @@ def _compute_reach(loaded, robot_id):
     from cara.errors import ScenarioError
 
     try:
-        from cara.geometry.grid import GridSpec
-        from cara.geometry.reach import reach_volume
+        from cara.geometry.reach import cell_grid_spec, reach_volume
         from cara.robots import load_robot
     except ImportError as exc:
         raise ScenarioError(
@@ -94,7 +93,6 @@ def _compute_reach(loaded, robot_id):
             expected=f"one of {[r.id for r in layout.robots]}",
         )
     robot = load_robot(spec_robot, loaded.root)
-    base = robot.base[:3, 3]
     res = layout.assessment.resolution if layout.assessment else 0.02
-    spec = GridSpec.covering(base - 2.5, base + 2.5, res)
+    spec = cell_grid_spec(layout.cell.floor, [robot], res)
     return reach_volume(robot, spec).grid
