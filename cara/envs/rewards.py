@@ -41,7 +41,10 @@ def obstacle_forces_from_info(info) -> np.ndarray:
                 "info has no collision information",
                 key_path=f"info[{_FORCES_KEY!r}]",
                 found=repr(sorted(info)),
-                expected=f"a dict with {_FORCES_KEY!r} from SafeReachEnv.step",
+                expected=(
+                    f"a dict with {_FORCES_KEY!r} from SafeReachEnv.step (with SB3's "
+                    "HerReplayBuffer pass replay_buffer_kwargs={'copy_info_dict': True})"
+                ),
             )
         return np.asarray(info[_FORCES_KEY], dtype=float)
     items = list(np.asarray(info, dtype=object).reshape(-1))
