@@ -176,7 +176,7 @@ def _cell(**robot_kw):
             AreaFacts("op", per_hour=30, duration_s=20),
             AreaFacts("maint", per_hour=0.1, duration_s=300),
         ),
-        devices=(DeviceFacts("s1", "scanner", response_time=0.08),),
+        devices=(DeviceFacts("s1", "laser_scanner", response_time=0.08),),
         floor=((-1.5, -1.5), (2.5, -1.5), (2.5, 1.5), (-1.5, 1.5)),
     )
 
@@ -326,3 +326,37 @@ def test_faster_or_slower_stopping_robot_in_evaluate_never_shrinks_the_field():
         d1, a1 = field(v + float(rng.uniform(0, 1)), t)
         d2, a2 = field(v, t + float(rng.uniform(0, 0.5)))
         assert d1 >= d0 and d2 >= d0 and a1 >= a0 - 1e-12 and a2 >= a0 - 1e-12
+
+
+def test_device_kinds_match_the_layout_format():
+    from cara.layout.schema import DEVICE_KINDS as LAYOUT_KINDS
+    from cara.rules.facts import DEVICE_KINDS
+
+    assert DEVICE_KINDS == LAYOUT_KINDS
+    with pytest.raises(ValueError, match="laser_scanner"):
+        DeviceFacts("s", "scanner")
+
+
+def test_installed_light_curtain_gets_its_iso13855_distance():
+    cell = CellFacts(
+        robots=(RobotFacts("ur5", 1.0, 0.29, 0.2),),
+        areas=(AreaFacts("op", 30, 20),),
+        devices=(
+            DeviceFacts(
+                "lc",
+                "light_curtain",
+                response_time=0.03,
+                detection_capability=0.014,
+                heights=(0.3, 1.4),
+            ),
+            DeviceFacts("lb", "light_beam", response_time=None),
+        ),
+    )
+    zone = ZoneFacts("z", "ur5", "impact", ("chest",), ("op",), height_range_m=(0.8, 1.15))
+    res = evaluate(cell, (zone,)).to_dict()
+    lc = next(m for m in res["measures"] if m["id"] == "lc.ur5.espe_distance")
+    S, c_ro = lc["quantities"]
+    assert S["value"] == pytest.approx(512.0)  # worked example 1
+    assert c_ro["name"] == "C_RO" and c_ro["value"] == 800  # a = 1150 -> rows 1000/1200, b = 1400
+    assert lc["parameters"]["required_distance_mm"] == pytest.approx(1312.0)
+    assert any("lb" in w and "response time" in w for w in res["warnings"])

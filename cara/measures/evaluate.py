@@ -10,6 +10,7 @@ from types import MappingProxyType
 from typing import Any
 
 from cara.measures.axis_limits import propose_axis_limits
+from cara.measures.devices import installed_device_distances
 from cara.measures.field import protective_field_polygon
 from cara.measures.guards import reach_over_distance
 from cara.measures.iso13855 import parallel_distance
@@ -190,13 +191,24 @@ def _measure(kind, mid, cell, zone, record, options) -> tuple[MeasureRecord, flo
     robot = cell.robot(zone.robot)
     edition = cell.iso13855_edition
     if kind == "ssm":
-        scanners = [d for d in cell.devices if d.kind == "scanner" and d.response_time is not None]
-        resp = scanners[0].response_time if scanners else options.scanner_response_s
+        scanners = [
+            d
+            for d in cell.devices
+            if d.kind == "laser_scanner" and (not d.robots or zone.robot in d.robots)
+        ]
+        sc = scanners[0] if scanners else None
+        resp = sc.response_time if sc and sc.response_time else options.scanner_response_s
+        H = sc.height * 1000.0 if sc and sc.height is not None else options.scanner_height_mm
+        d_mm = (
+            sc.detection_capability * 1000.0
+            if sc and sc.detection_capability
+            else options.scanner_resolution_mm
+        )
         T = robot.stopping_time + resp
         S = parallel_distance(
             T,
-            options.scanner_height_mm,
-            options.scanner_resolution_mm,
+            H,
+            d_mm,
             edition=edition,
             tolerance_mm=options.scanner_tolerance_mm,
             reflector_mm=options.reflector_mm,
@@ -291,7 +303,9 @@ def _rules(options: Options) -> RuleSet:
 
 def evaluate(cell_facts: CellFacts, zone_facts, options: Options = Options()) -> RiskResult:
     """Assess every zone of ``zone_facts`` (iterable of :class:`ZoneFacts`) in ``cell_facts``
-    with the scheme ``cell_facts.method``."""
+    with the scheme ``cell_facts.method``; installed light curtains / beams also get their
+    required ISO 13855 distance (measure kind ``espe_distance``, ``hazard_zone`` '')."""
+    zone_facts = tuple(zone_facts)
     rules = _rules(options)
     warnings: list[str] = []
     risks, measures, findings = [], [], []
@@ -347,6 +361,21 @@ def evaluate(cell_facts: CellFacts, zone_facts, options: Options = Options()) ->
             attention.append("measures did not lower the estimated risk")
         unverified.update(before.unverified + after.unverified)
         risks.append(ZoneRisk(zone.id, before, tuple(mids), after, tuple(attention)))
+    for dd in installed_device_distances(cell_facts, tuple(zone_facts)):
+        mid = f"{dd.device}.{dd.robot}.espe_distance"
+        measures.append(
+            MeasureRecord(
+                mid,
+                "espe_distance",
+                "",
+                dd.parameters(),
+                dd.quantities,
+                f"ISO 13855:{cell_facts.iso13855_edition}",
+            )
+        )
+        if dd.skipped:
+            warnings.append(f"device {dd.device}: ISO 13855 distance not computed ({dd.skipped})")
+        unverified.update(f"{mid}: {q.name} ({q.standard})" for q in dd.quantities if q.unverified)
     stds = {}
     for rk in risks:
         for res in (rk.before, rk.after):

@@ -18,6 +18,7 @@ __all__ = [
     "METHODS",
     "ISO13855_EDITIONS",
     "WORST_EXPOSURE",
+    "DEVICE_KINDS",
     "RobotFacts",
     "AreaFacts",
     "DeviceFacts",
@@ -29,6 +30,18 @@ TOOL_EDGES: tuple[str, ...] = ("blunt", "edged", "pointed")
 ZONE_TYPES: tuple[str, ...] = ("impact", "crushing")
 METHODS: tuple[str, ...] = ("iso13849", "iec62061", "hrn")
 ISO13855_EDITIONS: tuple[str, ...] = ("2010", "2024")
+#: Safety-device kinds, as in the layout format (cara.layout.schema.DEVICE_KINDS).
+DEVICE_KINDS: tuple[str, ...] = (
+    "laser_scanner",
+    "light_curtain",
+    "light_beam",
+    "pressure_mat",
+    "interlocked_guard",
+    "fence",
+    "enabling_device",
+    "emergency_stop",
+    "two_hand_control",
+)
 #: Exposure assumed where it is unknown (no access area, or an area without exposure):
 #: (per_hour, duration_s) = continuous presence.
 WORST_EXPOSURE: tuple[float, float] = (60.0, 3600.0)
@@ -129,16 +142,47 @@ class AreaFacts:
 
 @dataclass(frozen=True)
 class DeviceFacts:
-    """An installed safety device: ``kind`` (``scanner``, ``light_curtain``, ``fence``,
-    ``interlock``, ...), ``safety_rated``, ``response_time`` (s), ``detection_capability``
-    (d, mm), ``robots`` it acts on (empty = all)."""
+    """An installed safety device (the layout's ``safety_devices`` entry, SI units).
+
+    kind : one of :data:`DEVICE_KINDS` (the layout's device kinds). safety_rated : counts as a
+    safety function. response_time : s. detection_capability : ESPE resolution d (m).
+    approach : ``perpendicular`` | ``parallel`` | None. height : H of a horizontal detection
+    plane (m). heights : (lowest, highest) beam or zone edge (m). robots : robots it stops
+    (empty = all). field : floor polygon of its protective field (m, cell frame).
+    """
 
     id: str
     kind: str
     safety_rated: bool = True
     response_time: float | None = None
     detection_capability: float | None = None
+    approach: str | None = None
+    height: float | None = None
+    heights: tuple[float, float] | None = None
     robots: tuple[str, ...] = ()
+    field: Polygon = ()
+
+    def __post_init__(self) -> None:
+        _check(
+            self.kind in DEVICE_KINDS,
+            f"DeviceFacts({self.id}).kind",
+            self.kind,
+            f"one of {DEVICE_KINDS}",
+        )
+        _check(
+            self.approach in (None, "perpendicular", "parallel"),
+            f"DeviceFacts({self.id}).approach",
+            self.approach,
+            "perpendicular, parallel or None",
+        )
+        _nonneg(
+            self,
+            [
+                n
+                for n in ("response_time", "detection_capability", "height")
+                if getattr(self, n) is not None
+            ],
+        )
 
 
 @dataclass(frozen=True)
