@@ -383,6 +383,8 @@ def evaluate(cell_facts: CellFacts, zone_facts, options: Options = Options()) ->
     for m in measures:
         for q in m.quantities:
             stds.setdefault(q.standard, set()).update({q.name} if q.unverified else set())
+    for f in findings:
+        stds.setdefault(f.standard, set())
     standards = tuple(
         MappingProxyType(
             {
