@@ -50,7 +50,7 @@ from cara.scenarios.types import SPLITS, ScenarioBatch
 __all__ = ["ScenarioSet", "generate", "workspace_box", "APPROXIMATIONS", "MAX_OBSTACLES"]
 
 MAX_OBSTACLES = 3
-_CANDIDATES = 24
+_CANDIDATES = 16
 _ROUNDS = 10
 
 APPROXIMATIONS = (
@@ -224,25 +224,33 @@ def _obstacles(rng, ctx, strat, goal, ws_lo, ws_hi, grid_pts, warnings) -> dict:
             g = goal[todo][:, None]  # (m, 1, 3)
             h = half[todo, slot][:, None]  # (m, 1, 3)
             bd = band[todo, slot][:, None]
+            is_dyn = dynamic[todo, slot][:, None, None]
+            cand = np.empty((m, c, 3))
+            dyn_rows = is_dyn[:, 0, 0]
+            st = np.flatnonzero(~dyn_rows)
             # Static candidates.
             if grid_pts is not None:
-                cand = grid_pts[rng.integers(0, len(grid_pts), (m, c))]
+                cand[st] = grid_pts[rng.integers(0, len(grid_pts), (len(st), c))]
             else:
-                r_lo = np.where(bd == 0, bands.near.min, bands.mid.min)
-                r_hi = np.where(bd == 0, bands.near.max, bands.mid.max)
-                r = r_lo + rng.random((m, c)) * (r_hi - r_lo)
-                shell = g + r[..., None] * uniform_sphere(rng, (m, c))
-                box = s_lo + rng.random((m, c, 3)) * (s_hi - s_lo)
-                cand = np.where((bd == 2)[..., None], box, shell)
+                bs = bd[st]
+                r_lo = np.where(bs == 0, bands.near.min, bands.mid.min)
+                r_hi = np.where(bs == 0, bands.near.max, bands.mid.max)
+                r = r_lo + rng.random((len(st), c)) * (r_hi - r_lo)
+                shell = g[st] + r[..., None] * uniform_sphere(rng, (len(st), c))
+                far_rows = np.flatnonzero(bs[:, 0] == 2)
+                shell[far_rows] = s_lo + rng.random((len(far_rows), c, 3)) * (s_hi - s_lo)
+                cand[st] = shell
             # Dynamic candidates: border band, z between table top and ceiling.
-            xy = sample_border(rng, m * c, t_lo[:2], t_hi[:2], dyn.border).reshape(m, c, 2)
-            z = (
-                ws_lo[2]
-                + h[..., 2]
-                + rng.random((m, c)) * np.maximum(ws_hi[2] - ws_lo[2] - 2 * h[..., 2], 0)
-            )
-            is_dyn = dynamic[todo, slot][:, None, None]
-            cand = np.where(is_dyn, np.concatenate([xy, z[..., None]], axis=-1), cand)
+            dr = np.flatnonzero(dyn_rows)
+            if len(dr):
+                xy = sample_border(rng, len(dr) * c, t_lo[:2], t_hi[:2], dyn.border)
+                hz = h[dr, :, 2]
+                z = (
+                    ws_lo[2]
+                    + hz
+                    + rng.random((len(dr), c)) * np.maximum(ws_hi[2] - ws_lo[2] - 2 * hz, 0)
+                )
+                cand[dr] = np.concatenate([xy.reshape(len(dr), c, 2), z[..., None]], axis=-1)
             ok = box_point_distance(cand, h, g) > clearance
             dist = np.linalg.norm(cand - g, axis=-1)
             far_ok = (dist > bands.far.min) & (dist <= far_max)
