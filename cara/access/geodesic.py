@@ -33,9 +33,11 @@ def geodesic_distance(
 
     out = np.full(free.shape, np.inf)
     src = sources & free
-    idx = np.argwhere(src)
-    if len(idx) == 0:
+    if not src.any():
         return out
+    # paths leave the source set through its surface: start only there (MCP loops over starts)
+    surface = src & ~ndimage.binary_erosion(src, structure=np.ones((3, 3, 3), bool), border_value=1)
+    idx = np.argwhere(surface)
     pad = int(np.ceil(limit / voxel_size)) + 1
     lo = np.maximum(idx.min(axis=0) - pad, 0)
     hi = np.minimum(idx.max(axis=0) + pad + 1, free.shape)
@@ -44,6 +46,7 @@ def geodesic_distance(
     mcp = MCP_Geometric(cost, fully_connected=True)
     costs, _ = mcp.find_costs(idx - lo)
     out[sl] = costs * voxel_size
+    out[src] = 0.0
     return out
 
 

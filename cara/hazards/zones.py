@@ -1,0 +1,212 @@
+"""Hazard zones: where a robot's reach meets the human-accessible volume, typed and split into
+connected parts.
+
+- ``impact``: reach ∩ access (transient contact in free space).
+- ``crushing``: the part of reach ∩ access where the robot can come closer to a fixed object
+  than the ISO 13854 minimum gap of a body region present there (quasi-static clamping).
+
+Each set is split into 26-connected components (``scipy.ndimage.label``); zone ids are
+``<robot>-<type>-<n>``, n = 1, 2, ... by volume, largest first (ties: lowest voxel index first).
+Distances are lower bounds (centre-to-centre distance minus the voxel diagonal), so a zone never
+claims more clearance than there is.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+
+from cara.access.anthropometry import Anthropometry, load_anthropometry
+from cara.access.occupancy import fixed_objects_grid
+from cara.access.volume import AccessVolume
+from cara.body import BODY_REGIONS
+from cara.errors import GeometryError
+from cara.geometry.grid import GridSpec, VoxelGrid
+
+__all__ = ["HazardZone", "hazard_zones", "HAZARD_TYPES"]
+
+HAZARD_TYPES = ("impact", "crushing")
+_CONN26 = np.ones((3, 3, 3), dtype=bool)
+
+
+@dataclass(frozen=True)
+class HazardZone:
+    """One connected hazard zone of one robot.
+
+    id : ``<robot>-<type>-<n>`` (a valid zones.npz key).
+    type : ``impact`` | ``crushing``.
+    body_regions : ISO/TS 15066 region ids possible in the zone (for crushing: only those whose
+        ISO 13854 gap exceeds the robot-object distance somewhere in the zone), in
+        ``BODY_REGIONS`` order.
+    areas : access-area ids whose accessible volume meets the zone.
+    grid : VoxelGrid of the zone; volume_m3 ; bounds ``[[x, y, z] min, [x, y, z] max]`` (m).
+    clamping_objects : object ids the robot can clamp against (crushing; () for impact).
+    min_gap_m : lower bound of the robot-to-clamping-object distance in the zone (crushing;
+        None for impact).
+    nearest_approach_m : lower bound of the distance between the robot's reach and the
+        standing volume of the zone's areas (0 when they overlap).
+    height_range_m : (zmin, zmax) of the zone, metres.
+    """
+
+    id: str
+    robot: str
+    type: str
+    body_regions: tuple[str, ...]
+    areas: tuple[str, ...]
+    grid: VoxelGrid
+    volume_m3: float
+    bounds: list[list[float]]
+    clamping_objects: tuple[str, ...]
+    min_gap_m: float | None
+    nearest_approach_m: float
+    height_range_m: tuple[float, float]
+
+    def as_dict(self) -> dict:
+        """JSON-able record (without the grid) for ``assessment.json``."""
+        return {
+            "id": self.id,
+            "robot": self.robot,
+            "type": self.type,
+            "body_regions": list(self.body_regions),
+            "areas": list(self.areas),
+            "volume_m3": self.volume_m3,
+            "bounds": self.bounds,
+            "clamping_objects": list(self.clamping_objects),
+            "min_gap_m": self.min_gap_m,
+            "nearest_approach_m": self.nearest_approach_m,
+            "height_range_m": list(self.height_range_m),
+        }
+
+
+def _components(mask: np.ndarray) -> list[np.ndarray]:
+    labels, n = ndimage.label(mask, structure=_CONN26)
+    if n == 0:
+        return []
+    counts = np.bincount(labels.ravel())[1:]
+    first = ndimage.minimum(
+        np.arange(mask.size).reshape(mask.shape), labels, index=np.arange(1, n + 1)
+    )
+    order = sorted(range(n), key=lambda i: (-counts[i], first[i]))
+    return [labels == (i + 1) for i in order]
+
+
+def _distance_lower_bound(target: np.ndarray, s: float) -> np.ndarray:
+    """(nx, ny, nz) float: lower bound of the distance from any point of each voxel to any point
+    of the ``target`` voxels (centre distance − voxel diagonal, at least 0); inf if no target."""
+    if not target.any():
+        return np.full(target.shape, np.inf)
+    d = ndimage.distance_transform_edt(~target, sampling=s)
+    return np.maximum(d - np.sqrt(3.0) * s, 0.0)
+
+
+def _check_grid(name: str, grid: VoxelGrid, spec: GridSpec) -> None:
+    if grid.spec != spec:
+        raise GeometryError(
+            "grid does not match the assessment grid",
+            key_path=name,
+            found=str(grid.spec),
+            expected=str(spec),
+        )
+
+
+def hazard_zones(
+    layout,
+    robot_ids,
+    reaches: dict[str, VoxelGrid],
+    access: AccessVolume,
+    spec: GridSpec,
+    fixed: dict[str, VoxelGrid] | None = None,
+    *,
+    anthropometry: Anthropometry | None = None,
+) -> tuple[HazardZone, ...]:
+    """Typed, connected hazard zones of every robot.
+
+    layout : the layout (Layout, LoadedLayout or access Scene); used for the fixed objects when
+        ``fixed`` is None.
+    robot_ids : robot ids, in the order zones are listed.
+    reaches : {robot id: VoxelGrid} conservative reach of each robot, on ``spec``.
+    access : from :func:`cara.access.accessible_volume` on ``spec``.
+    fixed : {object id: VoxelGrid} conservative object occupancy (default: voxelised from the
+        layout by :func:`cara.access.fixed_objects_grid`).
+    Returns the zones: per robot, impact zones then crushing zones, each by volume descending.
+    """
+    anthro = anthropometry or load_anthropometry()
+    _check_grid("access.grid", access.grid, spec)
+    if fixed is None:
+        fixed = fixed_objects_grid(layout, spec)
+    for oid, g in fixed.items():
+        _check_grid(f"fixed[{oid}]", g, spec)
+    s = spec.voxel_size
+    gaps = anthro.min_gaps
+    obj_dist = {oid: _distance_lower_bound(g.occupancy, s) for oid, g in fixed.items()}
+    stand_dist = {aid: _distance_lower_bound(g.occupancy, s) for aid, g in access.standing.items()}
+    z_lo = spec.origin[2] + s * np.arange(spec.shape[2])
+
+    zones: list[HazardZone] = []
+    for rid in robot_ids:
+        if rid not in reaches:
+            raise GeometryError(
+                "no reach volume for robot",
+                key_path=f"reaches[{rid}]",
+                found="nothing",
+                expected="one of " + ", ".join(sorted(reaches)),
+            )
+        reach = reaches[rid]
+        _check_grid(f"reaches[{rid}]", reach, spec)
+        r = reach.occupancy
+        impact = r & access.grid.occupancy
+        # crushing: per (object, region), voxels of reach where that region can be and the
+        # object is nearer than the region's gap
+        crush_parts: dict[tuple[str, str], np.ndarray] = {}
+        for oid, d in obj_dist.items():
+            near = impact & (d < max(gaps.values()))
+            if not near.any():
+                continue
+            for region in BODY_REGIONS:
+                m = near & access.regions[region].occupancy & (d < gaps[region])
+                if m.any():
+                    crush_parts[(oid, region)] = m
+        crushing = np.zeros(spec.shape, dtype=bool)
+        for m in crush_parts.values():
+            crushing |= m
+        approach = {
+            aid: float(d[r].min()) if r.any() else float("inf") for aid, d in stand_dist.items()
+        }
+        for kind, mask in (("impact", impact), ("crushing", crushing)):
+            for n, comp in enumerate(_components(mask), start=1):
+                zones.append(
+                    _zone(rid, kind, n, comp, spec, access, crush_parts, obj_dist, approach, z_lo)
+                )
+    return tuple(zones)
+
+
+def _zone(rid, kind, n, comp, spec, access, crush_parts, obj_dist, approach, z_lo) -> HazardZone:
+    grid = VoxelGrid(spec, comp)
+    areas = tuple(a for a, g in access.areas.items() if (g.occupancy & comp).any())
+    if kind == "impact":
+        regions = tuple(r for r in BODY_REGIONS if (access.regions[r].occupancy & comp).any())
+        clamping: tuple[str, ...] = ()
+        min_gap = None
+    else:
+        hit = [(o, r) for (o, r), m in crush_parts.items() if (m & comp).any()]
+        regions = tuple(r for r in BODY_REGIONS if any(r == h[1] for h in hit))
+        clamping = tuple(sorted({o for o, _ in hit}))
+        min_gap = float(min(obj_dist[o][comp].min() for o in clamping))
+    ks = np.nonzero(comp.any(axis=(0, 1)))[0]
+    near = min((approach[a] for a in areas), default=float("inf"))
+    return HazardZone(
+        id=f"{rid}-{kind}-{n}",
+        robot=rid,
+        type=kind,
+        body_regions=regions,
+        areas=areas,
+        grid=grid,
+        volume_m3=grid.volume_m3,
+        bounds=grid.bounds(),
+        clamping_objects=clamping,
+        min_gap_m=min_gap,
+        nearest_approach_m=near,
+        height_range_m=(float(z_lo[ks[0]]), float(z_lo[ks[-1]] + spec.voxel_size)),
+    )
