@@ -58,6 +58,8 @@ APPROXIMATIONS = (
     "(conservative: never overlaps, may reject valid starts)",
     "a rotated table is replaced by its axis-aligned bounding box",
     "obstacles are axis-aligned boxes and may float above the table top",
+    "goals lie in the robot's whole (conservative) reach volume, which does not guarantee that "
+    "the TCP reaches them in the fixed orientation: check IK in the environment",
 ) + MOTION_APPROXIMATIONS
 
 
