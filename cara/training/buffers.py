@@ -1,0 +1,89 @@
+"""HER replay buffer that keeps the collision information of every stored transition.
+
+stable-baselines3's :class:`~stable_baselines3.HerReplayBuffer` recomputes the reward of a
+relabelled transition with ``env.compute_reward(achieved, new_goal, infos)``, but by default
+passes empty infos, so a collision penalty that lives in ``info`` is silently lost when the
+goal is swapped. :class:`ComponentHerReplayBuffer` stores each transition's per-obstacle contact
+forces (``info["obstacle_forces"]``, (n,) newtons) in an array and recomputes the reward
+*components* with ``env.compute_reward_components(next_achieved, goal, {"obstacle_forces": F})``
+for both real and relabelled samples. Only the goal term changes under relabelling; the
+collision terms are those the environment measured.
+
+``rewards`` in the samples have shape (batch, k): k = 1 for the plain sparse reward (HER) and
+k = 2 or 1 + n for HRA-2 / HRA-n.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from stable_baselines3 import HerReplayBuffer
+from stable_baselines3.common.type_aliases import DictReplayBufferSamples
+
+__all__ = ["ComponentHerReplayBuffer", "FORCES_KEY"]
+
+FORCES_KEY = "obstacle_forces"
+
+
+class ComponentHerReplayBuffer(HerReplayBuffer):
+    """HER buffer returning reward-component vectors; collision terms survive relabelling.
+
+    The environment must put ``info["obstacle_forces"]`` ((n,) newtons, one per obstacle slot)
+    in every step's info and offer ``compute_reward_components(achieved, desired, info)``.
+    """
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        # Sized at the first add(): (buffer_size, n_envs, n_force_slots) float32, newtons.
+        self.forces: np.ndarray | None = None
+
+    def add(self, obs, next_obs, action, reward, done, infos: list[dict[str, Any]]) -> None:  # type: ignore[override]
+        rows = [np.asarray(info[FORCES_KEY], dtype=np.float32).reshape(-1) for info in infos]
+        if self.forces is None:
+            self.forces = np.zeros((self.buffer_size, self.n_envs, len(rows[0])), dtype=np.float32)
+        for env_idx, f in enumerate(rows):
+            if f.shape[0] != self.forces.shape[2]:
+                raise ValueError(
+                    f"info[{FORCES_KEY!r}] has {f.shape[0]} entries, earlier transitions had "
+                    f"{self.forces.shape[2]}"
+                )
+            self.forces[self.pos, env_idx] = f
+        super().add(obs, next_obs, action, reward, done, infos)
+
+    def _components(
+        self, achieved: np.ndarray, goals: np.ndarray, forces: np.ndarray
+    ) -> np.ndarray:
+        comps = self.env.env_method(
+            "compute_reward_components", achieved, goals, {FORCES_KEY: forces}, indices=[0]
+        )[0]
+        comps = np.asarray(comps, dtype=np.float32).reshape(len(achieved), -1)
+        return comps
+
+    def _samples(self, batch_indices, env_indices, env, relabel: bool) -> DictReplayBufferSamples:
+        obs = {k: o[batch_indices, env_indices, :] for k, o in self.observations.items()}
+        next_obs = {k: o[batch_indices, env_indices, :] for k, o in self.next_observations.items()}
+        if relabel:
+            goals = self._sample_goals(batch_indices, env_indices)
+            obs["desired_goal"] = goals
+            next_obs["desired_goal"] = goals
+        forces = self.forces[batch_indices, env_indices]
+        rewards = self._components(next_obs["achieved_goal"], obs["desired_goal"], forces)
+        obs = self._normalize_obs(obs, env)
+        next_obs = self._normalize_obs(next_obs, env)
+        dones = self.dones[batch_indices, env_indices] * (
+            1 - self.timeouts[batch_indices, env_indices]
+        )
+        return DictReplayBufferSamples(
+            observations={k: self.to_torch(v) for k, v in obs.items()},
+            actions=self.to_torch(self.actions[batch_indices, env_indices]),
+            next_observations={k: self.to_torch(v) for k, v in next_obs.items()},
+            dones=self.to_torch(dones).reshape(-1, 1),
+            rewards=self.to_torch(rewards),
+        )
+
+    def _get_real_samples(self, batch_indices, env_indices, env=None):  # type: ignore[override]
+        return self._samples(batch_indices, env_indices, env, relabel=False)
+
+    def _get_virtual_samples(self, batch_indices, env_indices, env=None):  # type: ignore[override]
+        return self._samples(batch_indices, env_indices, env, relabel=True)

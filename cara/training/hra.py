@@ -1,0 +1,124 @@
+"""Hybrid Reward Architecture (van Seijen et al. 2017) on TD3 / DDPG, with HER.
+
+The critic has one head per reward component, ``Q_c(s, a)`` for c = 1..k; each head is trained
+on its own component, ``y_c = r_c + γ (1 - done) Q'_c(s', π'(s'))``, and the actor maximises
+the sum ``Σ_c Q_c(s, π(s))``. With k = 1 this is exactly TD3 (or DDPG with
+``policy_delay=1, target_policy_noise=0, n_critics=1``): one code path for the paper's HER
+baseline and HRA-2 / HRA-n.
+
+With several critic networks (TD3's clipped double-Q), the target takes the minimum over the
+networks *per head* (each component is estimated pessimistically); documented in
+docs/training.md.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import torch as th
+from stable_baselines3 import TD3
+from stable_baselines3.common.policies import ContinuousCritic
+from stable_baselines3.common.torch_layers import create_mlp
+from stable_baselines3.common.utils import polyak_update
+from stable_baselines3.td3.policies import MultiInputPolicy
+from torch import nn
+from torch.nn import functional as F
+
+__all__ = ["MultiHeadCritic", "HRAMultiInputPolicy", "HRA"]
+
+
+class MultiHeadCritic(ContinuousCritic):
+    """ContinuousCritic whose Q networks output ``n_heads`` values: (batch, n_heads) each."""
+
+    def __init__(self, *args, n_heads: int = 1, **kwargs):
+        super().__init__(*args, **kwargs)
+        if n_heads < 1:
+            raise ValueError(f"n_heads must be >= 1, got {n_heads}")
+        self.n_heads = n_heads
+        if n_heads == 1:
+            return
+        features_dim = kwargs.get("features_dim", args[4] if len(args) > 4 else None)
+        net_arch = kwargs.get("net_arch", args[2] if len(args) > 2 else None)
+        activation_fn = kwargs.get("activation_fn", nn.ReLU)
+        action_dim = int(np.prod(self.action_space.shape))
+        self.q_networks = []
+        for idx in range(self.n_critics):
+            q_net = nn.Sequential(
+                *create_mlp(features_dim + action_dim, n_heads, net_arch, activation_fn)
+            )
+            self.add_module(f"qf{idx}", q_net)  # replaces the single-output network
+            self.q_networks.append(q_net)
+
+
+class HRAMultiInputPolicy(MultiInputPolicy):
+    """TD3 policy for Dict observations with a :class:`MultiHeadCritic` of ``n_heads`` heads."""
+
+    def __init__(self, *args, n_heads: int = 1, **kwargs):
+        self.n_heads = n_heads
+        super().__init__(*args, **kwargs)
+
+    def make_critic(self, features_extractor=None) -> MultiHeadCritic:
+        critic_kwargs = self._update_features_extractor(self.critic_kwargs, features_extractor)
+        return MultiHeadCritic(**critic_kwargs, n_heads=self.n_heads).to(self.device)
+
+    def _get_constructor_parameters(self) -> dict[str, Any]:
+        data = super()._get_constructor_parameters()
+        data["n_heads"] = self.n_heads
+        return data
+
+
+class HRA(TD3):
+    """TD3 / DDPG with a k-headed critic trained on reward components (HRA-HER).
+
+    Use with :class:`cara.training.buffers.ComponentHerReplayBuffer`, whose samples carry
+    ``rewards`` of shape (batch, k). ``policy_kwargs["n_heads"]`` must equal k.
+    """
+
+    def train(self, gradient_steps: int, batch_size: int = 100) -> None:
+        self.policy.set_training_mode(True)
+        self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
+        actor_losses, critic_losses = [], []
+        n_heads = self.critic.n_heads
+        for _ in range(gradient_steps):
+            self._n_updates += 1
+            data = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
+            rewards = data.rewards
+            if rewards.shape[1] != n_heads:
+                raise ValueError(
+                    f"replay samples have {rewards.shape[1]} reward components, critic has "
+                    f"{n_heads} heads"
+                )
+            discounts = data.discounts if data.discounts is not None else self.gamma
+            with th.no_grad():
+                noise = data.actions.clone().data.normal_(0, self.target_policy_noise)
+                noise = noise.clamp(-self.target_noise_clip, self.target_noise_clip)
+                next_actions = (self.actor_target(data.next_observations) + noise).clamp(-1, 1)
+                next_q = th.stack(self.critic_target(data.next_observations, next_actions))
+                next_q = next_q.min(dim=0).values  # (batch, k): per-head clipped double-Q
+                target = rewards + (1 - data.dones) * discounts * next_q
+            current = self.critic(data.observations, data.actions)
+            critic_loss = sum(F.mse_loss(q, target) for q in current)
+            critic_losses.append(float(critic_loss.item()))
+            self.critic.optimizer.zero_grad()
+            critic_loss.backward()
+            self.critic.optimizer.step()
+
+            if self._n_updates % self.policy_delay == 0:
+                q_sum = self.critic.q1_forward(data.observations, self.actor(data.observations))
+                actor_loss = -q_sum.sum(dim=1).mean()
+                actor_losses.append(float(actor_loss.item()))
+                self.actor.optimizer.zero_grad()
+                actor_loss.backward()
+                self.actor.optimizer.step()
+                polyak_update(self.critic.parameters(), self.critic_target.parameters(), self.tau)
+                polyak_update(self.actor.parameters(), self.actor_target.parameters(), self.tau)
+                polyak_update(
+                    self.critic_batch_norm_stats, self.critic_batch_norm_stats_target, 1.0
+                )
+                polyak_update(self.actor_batch_norm_stats, self.actor_batch_norm_stats_target, 1.0)
+
+        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
+        if actor_losses:
+            self.logger.record("train/actor_loss", float(np.mean(actor_losses)))
+        self.logger.record("train/critic_loss", float(np.mean(critic_losses)))
