@@ -275,3 +275,42 @@ def test_example_layout_access():
     assert av.regions["skull_forehead"].contains_points(np.array([[0.6, -0.3, 1.15]]))[0]
     assert not av.grid.contains_points(np.array([[2.3, 1.4, 1.0]]))[0]
     assert len(av.assumptions) >= 8
+
+
+def _over_fence_length(xa, f, t, b, p, z_top, n=400):
+    """True shortest length (x-z plane) from a shoulder at x = xa, 0 <= z <= z_top, to the point
+    p = (x, z) beyond a fence occupying [f, f + t] x [0, b]."""
+    zs = np.linspace(0.0, z_top, n)
+    px, pz = p
+    best = np.inf
+    for zs_ in zs:
+        # straight segment blocked if its height at either face of the fence is below b
+        za = zs_ + (pz - zs_) * (f - xa) / (px - xa)
+        zb = zs_ + (pz - zs_) * (f + t - xa) / (px - xa)
+        if min(za, zb) >= b:
+            d = np.hypot(px - xa, pz - zs_)
+        else:
+            d = np.hypot(f - xa, b - zs_) + t + np.hypot(px - f - t, pz - b)
+        best = min(best, d)
+    return best
+
+
+def test_reach_over_a_fence_contains_every_point_within_the_true_arm_reach():
+    """Conservative: each point whose true obstacle-avoiding distance from a standing shoulder
+    is within 0.85 m is in the hands region; and the over-approximation stays bounded."""
+    spec = spec_for([-1, -1, 0], [3.5, 1, 3])
+    xa, f, t, b = 1.25, 1.30, 0.05, 1.4  # 1.4 m: no leaning over it (top above head band)
+    fence = box_obstacle("f", "fence", [t, 2.0, b], [f + t / 2, 0, b / 2])
+    av = accessible_volume(scene([fence], [("op", sbox(0, -1, xa, 1))]), spec)
+    hands = av.regions["hands_fingers"]
+    rng = np.random.default_rng(7)
+    pts = np.column_stack([rng.uniform(f + t + 0.01, f + 1.2, 300), rng.uniform(0.02, 2.65, 300)])
+    r_arm = ANTHRO.figure("upper_limb_from_shoulder").value
+    z_top = ANTHRO.figure("upward_high_risk").value - r_arm
+    lengths = np.array([_over_fence_length(xa, f, t, b, p, z_top) for p in pts])
+    xyz = np.column_stack([pts[:, 0], np.zeros(len(pts)), pts[:, 1]])
+    inside = hands.contains_points(xyz)
+    assert (lengths <= r_arm).sum() > 30
+    assert inside[lengths <= r_arm].all()
+    # bounded over-approximation: nothing beyond 1.13 * (reach + 4 voxel diagonals)
+    assert not inside[lengths > 1.13 * (r_arm + 4 * np.sqrt(3) * S)].any()

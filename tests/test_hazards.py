@@ -144,3 +144,37 @@ def test_as_dict_is_json_ready():
     doc = json.loads(json.dumps([z.as_dict() for z in zones], allow_nan=False))
     assert {d["type"] for d in doc} == {"impact", "crushing"}
     assert all(d["bounds"] for d in doc)
+
+
+@pytest.mark.slow
+def test_real_ur5_reach_on_the_example_layout():
+    """The reach module's conservative UR5 volume on layouts/ur5_workbench.yaml: the operator
+    station gives impact and crushing zones (workbench and jig clamp); moved 1.5 m beyond the
+    reach it gives none."""
+    from pathlib import Path
+
+    import yaml
+
+    from cara.geometry.reach import reach_volume
+    from cara.layout import Layout, load_layout
+    from cara.robots import load_robot
+
+    path = Path(__file__).resolve().parent.parent / "layouts" / "ur5_workbench.yaml"
+    loaded = load_layout(path)
+    spec = GridSpec.covering([-1.5, -1.5, 0.0], [5.0, 1.5, 2.8], S)
+    reach = reach_volume(load_robot(loaded.layout.robots[0], loaded.root), spec).grid
+    av = accessible_volume(loaded, spec)
+    zones = hazard_zones(loaded, ["ur5"], {"ur5": reach}, av, spec)
+    kinds = {z.type for z in zones}
+    assert kinds == {"impact", "crushing"}
+    crush = [z for z in zones if z.type == "crushing"]
+    assert "workbench" in set().union(*(z.clamping_objects for z in crush))
+    assert all(z.areas == ("operator_station",) for z in zones)
+    assert zones[0].id == "ur5-impact-1" and zones[0].nearest_approach_m == 0.0
+
+    data = yaml.safe_load(path.read_text())
+    data["cell"]["floor"] = [[-1.5, -1.5], [5.0, -1.5], [5.0, 1.5], [-1.5, 1.5]]
+    data["human_access"]["areas"][0]["polygon"] = [[3.8, -1.0], [4.8, -1.0], [4.8, 1.0], [3.8, 1.0]]
+    moved = Layout.model_validate(data, context={"root": path.parent})
+    av2 = accessible_volume(moved, spec)
+    assert hazard_zones(moved, ["ur5"], {"ur5": reach}, av2, spec) == ()
