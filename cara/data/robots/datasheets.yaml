@@ -1,0 +1,68 @@
+# Built-in robot models of cara: where the description comes from, the flange frame, and
+# datasheet figures. Every figure names its source. Figures marked `default: true` are cara's
+# conservative assumptions (long stop time, long stop distance, high speed), not
+# manufacturer data: replace them with measured values in the layout (`stopping`,
+# `tcp_speed`). SI units: m, kg, s, m/s.
+schema: cara.robots.datasheets/1
+models:
+  ur3:
+    title: Universal Robots UR3 (CB3 kinematics)
+    description: {kind: urdf, file: ur_description/urdf/ur3_robot.urdf}
+    flange: tool0
+    figures:
+      reach: {value: 0.500, unit: m, source: "UR3 CB3 technical specifications (reach 500 mm)"}
+      payload: {value: 3.0, unit: kg, source: "UR3 CB3 technical specifications"}
+      max_tcp_speed: {value: 1.0, unit: m/s, source: "UR3 CB3 technical specifications, typical tool speed 1 m/s (not a bound: joint speeds allow more)"}
+      stop_time: {value: 1.0, unit: s, default: true, source: "cara default, worst case: replace with measured stop data (ISO 10218-1 Annex B)"}
+      stop_distance: {value: 1.0, unit: m, default: true, source: "cara default, worst case: replace with measured stop data (ISO 10218-1 Annex B)"}
+  ur5:
+    title: Universal Robots UR5 (CB3 kinematics)
+    description: {kind: urdf, file: ur_description/urdf/ur5_robot.urdf}
+    flange: tool0
+    figures:
+      reach: {value: 0.850, unit: m, source: "UR5 CB3 technical specifications (reach 850 mm)"}
+      payload: {value: 5.0, unit: kg, source: "UR5 CB3 technical specifications"}
+      max_tcp_speed: {value: 1.0, unit: m/s, source: "UR5 CB3 technical specifications, typical tool speed 1 m/s (not a bound: joint speeds allow more)"}
+      stop_time: {value: 1.0, unit: s, default: true, source: "cara default, worst case: replace with measured stop data (ISO 10218-1 Annex B)"}
+      stop_distance: {value: 1.0, unit: m, default: true, source: "cara default, worst case: replace with measured stop data (ISO 10218-1 Annex B)"}
+  ur10:
+    title: Universal Robots UR10 (CB3 kinematics)
+    description: {kind: urdf, file: ur_description/urdf/ur10_robot.urdf}
+    flange: tool0
+    figures:
+      reach: {value: 1.300, unit: m, source: "UR10 CB3 technical specifications (reach 1300 mm)"}
+      payload: {value: 10.0, unit: kg, source: "UR10 CB3 technical specifications"}
+      max_tcp_speed: {value: 1.0, unit: m/s, source: "UR10 CB3 technical specifications, typical tool speed 1 m/s (not a bound: joint speeds allow more)"}
+      stop_time: {value: 1.0, unit: s, default: true, source: "cara default, worst case: replace with measured stop data (ISO 10218-1 Annex B)"}
+      stop_distance: {value: 1.5, unit: m, default: true, source: "cara default, worst case: replace with measured stop data (ISO 10218-1 Annex B)"}
+  panda:
+    title: Franka Emika Panda (arm; fingers fixed open)
+    description: {kind: urdf, file: panda_description/urdf/panda.urdf}
+    flange: panda_link8
+    locked_joints: {panda_finger_joint1: 0.04, panda_finger_joint2: 0.04}
+    figures:
+      reach: {value: 0.855, unit: m, source: "Franka Emika Panda datasheet (reach 855 mm)"}
+      payload: {value: 3.0, unit: kg, source: "Franka Emika Panda datasheet"}
+      max_tcp_speed: {value: 1.7, unit: m/s, source: "Franka Control Interface documentation, Cartesian translation velocity limit 1.7 m/s"}
+      stop_time: {value: 1.0, unit: s, default: true, source: "cara default, worst case: replace with measured stop data (ISO 10218-1 Annex B)"}
+      stop_distance: {value: 1.0, unit: m, default: true, source: "cara default, worst case: replace with measured stop data (ISO 10218-1 Annex B)"}
+  fetch:
+    title: Fetch mobile manipulator, arm only (gymnasium-robotics MJCF)
+    description: {kind: mjcf, file: fetch/robot.xml}
+    flange: gripper_link
+    # The Fetch gripper points along the gripper_link x axis; the layout tool's z axis is
+    # turned onto it.
+    flange_rpy: [0.0, 90.0, 0.0]
+    # Base slides removed (base fixed at the layout base); torso lift, head and fingers fixed:
+    locked_joints: {torso_lift_joint: 0.0, head_pan_joint: 0.0, head_tilt_joint: 0.0,
+                    r_gripper_finger_joint: 0.05, l_gripper_finger_joint: 0.05}
+    notes:
+      - "torso lift fixed at its MJCF default 0 m (the gymnasium-robotics Fetch envs leave it there); a raised torso reaches up to 0.3861 m higher"
+      - "base fixed: the three base slide joints of the env model are removed"
+      - "gripper fingers fixed fully open (0.05 m each), the widest geometry"
+    figures:
+      reach: {value: 1.10, unit: m, default: true, source: "cara default, from the model: shoulder-to-grip distance rounded up; no public datasheet figure checked"}
+      payload: {value: 6.0, unit: kg, default: true, source: "cara default, worst case (Fetch Robotics quotes about 6 kg; not re-checked)"}
+      max_tcp_speed: {value: 1.5, unit: m/s, default: true, source: "cara default, worst case: replace with the programmed limit"}
+      stop_time: {value: 1.0, unit: s, default: true, source: "cara default, worst case: replace with measured stop data (ISO 10218-1 Annex B)"}
+      stop_distance: {value: 1.0, unit: m, default: true, source: "cara default, worst case: replace with measured stop data (ISO 10218-1 Annex B)"}

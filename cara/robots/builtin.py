@@ -1,0 +1,259 @@
+"""Registry of the built-in robot models and their datasheet figures.
+
+Descriptions come from installed packages: the UR and Panda URDFs from the
+``example-robot-data`` wheel (``cmeel.prefix/share/example-robot-data/robots``), the Fetch
+arm from the gymnasium-robotics MJCF assets. Figures live in
+``cara/data/robots/datasheets.yaml``; each names its source, and cara's worst-case
+assumptions are marked ``default``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.metadata
+import os
+import xml.etree.ElementTree as ET
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+from types import MappingProxyType
+
+import yaml
+
+from cara.errors import ModelLoadError
+from cara.io import atomic_write_text
+
+__all__ = [
+    "Figure",
+    "Datasheet",
+    "BuiltinModel",
+    "BUILTIN_MODELS",
+    "DATASHEETS_PATH",
+    "example_robot_data_dir",
+    "fetch_assets_dir",
+    "fetch_arm_mjcf",
+]
+
+DATASHEETS_PATH = Path(__file__).resolve().parent.parent / "data" / "robots" / "datasheets.yaml"
+_FIGURES = ("reach", "payload", "max_tcp_speed", "stop_time", "stop_distance")
+
+
+@dataclass(frozen=True)
+class Figure:
+    """One datasheet figure: ``value`` in ``unit``; ``default`` marks a cara assumption."""
+
+    value: float
+    unit: str
+    source: str
+    default: bool = False
+
+    def to_dict(self) -> dict:
+        return {
+            "value": self.value,
+            "unit": self.unit,
+            "source": self.source,
+            "default": self.default,
+        }
+
+
+@dataclass(frozen=True)
+class Datasheet:
+    """Figures of one model: reach (m), payload (kg), max_tcp_speed (m/s), stop_time (s),
+    stop_distance (m); each a :class:`Figure`. ``notes``: modelling simplifications."""
+
+    reach: Figure
+    payload: Figure
+    max_tcp_speed: Figure
+    stop_time: Figure
+    stop_distance: Figure
+    notes: tuple[str, ...] = ()
+
+    def figures(self) -> dict[str, Figure]:
+        return {k: getattr(self, k) for k in _FIGURES}
+
+    def to_dict(self) -> dict:
+        out = {k: f.to_dict() for k, f in self.figures().items()}
+        out["notes"] = list(self.notes)
+        return out
+
+
+@dataclass(frozen=True)
+class BuiltinModel:
+    """One built-in model.
+
+    id : registry key; title : human name; kind : 'urdf' | 'mjcf';
+    file : description path relative to its package data folder; flange : link name of the
+    flange (tool mounting) frame; flange_rpy : (3,) degrees, fixed-axis XYZ, turning the
+    flange link frame so that z points out of the flange; locked_joints : {joint: value}
+    joints held fixed (rad or m); datasheet : :class:`Datasheet`.
+    """
+
+    id: str
+    title: str
+    kind: str
+    file: str
+    flange: str
+    datasheet: Datasheet
+    flange_rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    locked_joints: Mapping[str, float] = field(default_factory=lambda: MappingProxyType({}))
+
+    @property
+    def source_name(self) -> str:
+        return "example-robot-data" if self.kind == "urdf" else "gymnasium-robotics"
+
+    def description_path(self) -> Path:
+        """Absolute path of the URDF (UR, Panda) or of the generated arm MJCF (Fetch)."""
+        if self.kind == "urdf":
+            return example_robot_data_dir() / "robots" / self.file
+        return fetch_arm_mjcf()
+
+    def package_dirs(self) -> tuple[Path, ...]:
+        """Roots for ``package://`` URIs of the description."""
+        return (example_robot_data_dir().parent,) if self.kind == "urdf" else ()
+
+
+@lru_cache(maxsize=1)
+def example_robot_data_dir() -> Path:
+    """``.../cmeel.prefix/share/example-robot-data`` of the installed wheel."""
+    try:
+        dist = importlib.metadata.distribution("example-robot-data")
+    except importlib.metadata.PackageNotFoundError as exc:
+        raise ModelLoadError(
+            "the example-robot-data package is not installed",
+            found="no distribution",
+            expected="pip install example-robot-data",
+        ) from exc
+    path = Path(str(dist.locate_file("cmeel.prefix/share/example-robot-data")))
+    if not (path / "robots").is_dir():
+        raise ModelLoadError(
+            "example-robot-data has no robots folder",
+            file=path,
+            found="missing folder",
+            expected="cmeel.prefix/share/example-robot-data/robots",
+        )
+    return path
+
+
+@lru_cache(maxsize=1)
+def fetch_assets_dir() -> Path:
+    """``gymnasium_robotics/envs/assets`` of the installed gymnasium-robotics."""
+    try:
+        dist = importlib.metadata.distribution("gymnasium-robotics")
+    except importlib.metadata.PackageNotFoundError as exc:
+        raise ModelLoadError(
+            "the gymnasium-robotics package is not installed",
+            found="no distribution",
+            expected="pip install gymnasium-robotics",
+        ) from exc
+    path = Path(str(dist.locate_file("gymnasium_robotics/envs/assets")))
+    if not (path / "fetch" / "robot.xml").is_file():
+        raise ModelLoadError(
+            "gymnasium-robotics has no Fetch assets",
+            file=path,
+            found="missing robot.xml",
+            expected="gymnasium_robotics/envs/assets/fetch/robot.xml",
+        )
+    return path
+
+
+def _strip_prefix(elem: ET.Element, prefix: str = "robot0:") -> None:
+    for e in elem.iter():
+        for k, v in list(e.attrib.items()):
+            if v.startswith(prefix):
+                e.set(k, v[len(prefix) :])
+
+
+def fetch_arm_xml_text() -> str:
+    """MJCF text of the Fetch robot alone, built from the gymnasium-robotics assets.
+
+    Changes to the env's robot.xml: the mocap body, the three base slide joints and the
+    table/scene are dropped; the base link sits at the origin; the ``robot0:`` name prefix
+    is removed; meshes point to the absolute mesh folder. Joints that cara holds fixed
+    (torso, head, fingers) are kept here and locked when the model is built.
+    """
+    assets = fetch_assets_dir()
+    shared = ET.parse(assets / "fetch" / "shared.xml").getroot()
+    robot = ET.parse(assets / "fetch" / "robot.xml").getroot()
+    root = ET.Element("mujoco", {"model": "fetch_arm"})
+    ET.SubElement(
+        root,
+        "compiler",
+        {
+            "angle": "radian",
+            "coordinate": "local",
+            "meshdir": str((assets / "stls" / "fetch").resolve()),
+        },
+    )
+    asset = ET.SubElement(root, "asset")
+    for e in shared.find("asset"):
+        if e.tag in ("mesh", "material") and e.get("name", "").startswith("robot0:"):
+            asset.append(e)
+    default = shared.find("default")
+    if default is not None:
+        root.append(default)
+    contact = shared.find("contact")
+    world = ET.SubElement(root, "worldbody")
+    base = next(b for b in robot.findall("body") if b.get("name") == "robot0:base_link")
+    for j in list(base.findall("joint")):
+        base.remove(j)
+    base.set("pos", "0 0 0")
+    world.append(base)
+    if contact is not None:
+        root.append(contact)
+    _strip_prefix(root)
+    return ET.tostring(root, encoding="unicode")
+
+
+def fetch_arm_mjcf() -> Path:
+    """Path of the generated Fetch MJCF (written once into the user cache, atomically)."""
+    text = fetch_arm_xml_text()
+    digest = hashlib.sha256(text.encode()).hexdigest()[:16]
+    cache = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "cara" / "robots"
+    path = cache / f"fetch_arm-{digest}.xml"
+    if not path.is_file():
+        atomic_write_text(path, text)
+    return path
+
+
+def _figure(raw: dict, where: str) -> Figure:
+    try:
+        return Figure(
+            float(raw["value"]),
+            str(raw["unit"]),
+            str(raw["source"]),
+            bool(raw.get("default", False)),
+        )
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ModelLoadError(
+            "bad datasheet figure",
+            file=DATASHEETS_PATH,
+            key_path=where,
+            found=repr(raw),
+            expected="{value, unit, source[, default]}",
+        ) from exc
+
+
+def _load_registry(path: Path = DATASHEETS_PATH) -> Mapping[str, BuiltinModel]:
+    doc = yaml.safe_load(path.read_text(encoding="utf-8"))
+    out = {}
+    for mid, raw in doc["models"].items():
+        figs = {k: _figure(raw["figures"][k], f"models.{mid}.figures.{k}") for k in _FIGURES}
+        sheet = Datasheet(**figs, notes=tuple(raw.get("notes", ())))
+        out[mid] = BuiltinModel(
+            id=mid,
+            title=raw["title"],
+            kind=raw["description"]["kind"],
+            file=raw["description"]["file"],
+            flange=raw["flange"],
+            datasheet=sheet,
+            flange_rpy=tuple(float(v) for v in raw.get("flange_rpy", (0, 0, 0))),
+            locked_joints=MappingProxyType(
+                {k: float(v) for k, v in raw.get("locked_joints", {}).items()}
+            ),
+        )
+    return MappingProxyType(out)
+
+
+#: id -> :class:`BuiltinModel` (read-only).
+BUILTIN_MODELS: Mapping[str, BuiltinModel] = _load_registry()

@@ -1,0 +1,438 @@
+"""Loading robot models: built-ins, URDF, MJCF, and layout robot entries.
+
+Software joint limits (layout ``joint_limits``) are intersected with the hardware limits.
+A software limit *wider* than the hardware is legal (the hardware stops first) and gives a
+warning in ``RobotModel.warnings``; an unknown joint, lo > hi, or a software range that
+does not overlap the hardware range raises :class:`~cara.errors.ModelLoadError`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from cara.errors import ModelLoadError
+from cara.robots.builtin import BUILTIN_MODELS, BuiltinModel
+from cara.robots.chain import TOOL_LINK, JointInfo
+from cara.robots.meshes import box_mesh, capsule_mesh, load_mesh_file, sphere_mesh
+from cara.robots.model import RobotModel, RobotSource, ToolGeometry
+
+__all__ = ["load_builtin", "load_urdf", "load_mjcf", "load_robot", "tool_from_spec"]
+
+_FLANGE_GUESSES = ("tool0", "flange", "ee_link", "tcp", "end_effector")
+
+
+def _field(obj, key, default=None):
+    """Read ``key`` from a dict or an attribute of a (pydantic) object."""
+    if obj is None:
+        return default
+    if isinstance(obj, Mapping):
+        return obj.get(key, default)
+    return getattr(obj, key, default)
+
+
+def _pose_matrix(xyz, rpy_deg) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, :3] = Rotation.from_euler(
+        "xyz", np.asarray(rpy_deg, dtype=float), degrees=True
+    ).as_matrix()
+    T[:3, 3] = np.asarray(xyz, dtype=float)
+    return T
+
+
+def tool_from_spec(spec, *, file=None, key_path: str = "tool") -> ToolGeometry | None:
+    """A :class:`ToolGeometry` from a layout ``tool`` block (dict or object), or None.
+
+    capsule {length, radius}: all points within radius of the segment z = 0..length, TCP at
+    z = length. box {size}: from the flange, centred on z, TCP at z = size[2].
+    sphere {radius}: ball touching the flange, centre z = radius, TCP at z = 2 radius.
+    mesh {file, scale}: in the flange frame as given, TCP at (0, 0, max z of the mesh).
+    """
+    if spec is None or isinstance(spec, ToolGeometry):
+        return spec
+    mass = float(_field(spec, "mass", 0.0) or 0.0)
+    edges = _field(spec, "edges")
+    given = [k for k in ("capsule", "box", "sphere", "mesh") if _field(spec, k) is not None]
+    if len(given) != 1:
+        raise ModelLoadError(
+            "a tool needs exactly one shape",
+            file=file,
+            key_path=key_path,
+            found=str(given or "none"),
+            expected="one of capsule, box, sphere, mesh",
+        )
+    kind = given[0]
+    s = _field(spec, kind)
+    try:
+        if kind == "capsule":
+            L, r = float(_field(s, "length")), float(_field(s, "radius"))
+            mesh, tip = capsule_mesh(r, (0, 0, 0), (0, 0, L)), np.array([0, 0, L])
+        elif kind == "box":
+            size = np.asarray(_field(s, "size"), dtype=float).reshape(3)
+            mesh, tip = box_mesh(size, (0, 0, size[2] / 2)), np.array([0, 0, size[2]])
+        elif kind == "sphere":
+            r = float(_field(s, "radius"))
+            mesh, tip = sphere_mesh(r, (0, 0, r)), np.array([0, 0, 2 * r])
+        else:
+            scale = _field(s, "scale", 1.0)
+            mesh = load_mesh_file(Path(_field(s, "file")), scale if scale is not None else 1.0)
+            tip = np.array([0, 0, float(mesh.vertices[:, 2].max())])
+    except (TypeError, ValueError) as exc:
+        raise ModelLoadError(
+            "bad tool dimensions",
+            file=file,
+            key_path=f"{key_path}.{kind}",
+            found=repr(s),
+            expected="positive numbers in metres",
+        ) from exc
+    return ToolGeometry(kind=kind, mesh=mesh, tip=tip, mass=mass, edges=edges)
+
+
+def _apply_limits(backend_names, lo, hi, kinds, joint_limits, file, key_path):
+    lo, hi = lo.copy(), hi.copy()
+    warnings = []
+    for name, rng in (joint_limits or {}).items():
+        if name not in backend_names:
+            raise ModelLoadError(
+                "unknown joint in joint_limits",
+                file=file,
+                key_path=f"{key_path}.{name}",
+                found=repr(name),
+                expected=f"one of {list(backend_names)}",
+            )
+        i = backend_names.index(name)
+        a, b = (float(v) for v in rng)
+        unit = "m" if kinds[i] == "prismatic" else "rad"
+        if not a <= b:
+            raise ModelLoadError(
+                "joint limit lower bound above upper bound",
+                file=file,
+                key_path=f"{key_path}.{name}",
+                found=f"[{a}, {b}] {unit}",
+                expected="lo <= hi",
+            )
+        if b < lo[i] or a > hi[i]:
+            raise ModelLoadError(
+                "software limit outside the hardware range",
+                file=file,
+                key_path=f"{key_path}.{name}",
+                found=f"[{a:.6g}, {b:.6g}] {unit}",
+                expected=f"a range overlapping the hardware [{lo[i]:.6g}, {hi[i]:.6g}] {unit}",
+            )
+        if a < lo[i] or b > hi[i]:
+            warnings.append(
+                f"{key_path}.{name}: software limit [{a:.6g}, {b:.6g}] {unit} exceeds the "
+                f"hardware range [{lo[i]:.6g}, {hi[i]:.6g}] {unit}; using the intersection"
+            )
+        lo[i], hi[i] = max(lo[i], a), min(hi[i], b)
+    return lo, hi, warnings
+
+
+def _assemble(
+    backend,
+    *,
+    name,
+    source,
+    flange,
+    flange_offset,
+    base,
+    joint_limits,
+    tool,
+    payload,
+    datasheet,
+    file,
+    key_path="joint_limits",
+    notes=(),
+) -> RobotModel:
+    links, chain = backend.chain()
+    geoms = backend.geometries()
+    hw_lo, hw_hi, kinds = backend.hardware_limits()
+    if flange is None:
+        flange = _guess_flange(links, chain)
+    if flange not in links:
+        raise ModelLoadError(
+            "unknown flange link", file=file, found=repr(flange), expected=f"one of {list(links)}"
+        )
+    lo, hi, warnings = _apply_limits(
+        backend.joint_names, hw_lo, hw_hi, kinds, joint_limits, file, key_path
+    )
+    tool = tool_from_spec(tool, file=file)
+    approximations = [
+        "collision primitives are tessellated circumscribed (meshes contain the true shapes)",
+        *notes,
+    ]
+    if any(k == "continuous" for k in kinds):
+        approximations.append("continuous joints are limited to one turn [-pi, pi]")
+    if tool is not None:
+        chain = chain + (
+            JointInfo(
+                name="tool_mount",
+                kind="fixed",
+                parent=flange,
+                child=TOOL_LINK,
+                origin=flange_offset,
+                axis=np.zeros(3),
+                lower=0.0,
+                upper=0.0,
+                index=-1,
+            ),
+        )
+        links = links + (TOOL_LINK,)
+        approximations.append(f"tool '{tool.kind}' and payload are point masses at the TCP")
+    tip = tool.tip if tool is not None else np.zeros(3)
+    tcp = np.array(flange_offset, dtype=float)
+    tcp[:3, 3] = tcp[:3, :3] @ tip + tcp[:3, 3]
+    mass = (tool.mass if tool is not None else 0.0) + float(payload or 0.0)
+    backend = backend.with_tcp(flange, tcp, mass)
+    return RobotModel(
+        name=name,
+        backend=backend,
+        source=source,
+        base=np.eye(4) if base is None else np.asarray(base, dtype=float),
+        links=links,
+        chain=chain,
+        geometries=geoms,
+        hardware_lower=hw_lo,
+        hardware_upper=hw_hi,
+        lower=lo,
+        upper=hi,
+        flange_link=flange,
+        flange_offset=flange_offset,
+        tool=tool,
+        payload=float(payload or 0.0),
+        datasheet=datasheet,
+        warnings=tuple(warnings),
+        approximations=tuple(approximations),
+    )
+
+
+def _guess_flange(links, chain) -> str:
+    movers = [j for j in chain if j.index >= 0]
+    last = max(movers, key=lambda j: j.index)
+    after = {last.child}
+    for j in chain:
+        if j.index < 0 and j.parent in after:
+            after.add(j.child)
+    for g in _FLANGE_GUESSES:
+        if g in after:
+            return g
+    return last.child
+
+
+def load_urdf(
+    path,
+    package_dirs=(),
+    *,
+    name: str | None = None,
+    flange: str | None = None,
+    base=None,
+    joint_limits=None,
+    tool=None,
+    payload=None,
+) -> RobotModel:
+    """Load a URDF (``package://`` resolved through ``package_dirs``).
+
+    flange : link where a tool mounts and the TCP sits (default: 'tool0', 'flange', ... after
+    the last joint, else the last joint's child). base : (4, 4) cell pose of the URDF world.
+    joint_limits : {joint: (lo, hi)} software limits, rad or m. tool : layout tool block or
+    :class:`ToolGeometry`. payload : kg.
+    """
+    from cara.robots.pin_model import PinBackend
+
+    path = Path(path).resolve()
+    if not path.is_file():
+        raise ModelLoadError(
+            "URDF file not found",
+            file=path,
+            found="no such file",
+            expected="an existing .urdf file",
+        )
+    dirs = tuple(Path(p).resolve() for p in package_dirs)
+    backend = PinBackend.from_urdf(path, dirs)
+    return _assemble(
+        backend,
+        name=name or path.stem,
+        source=RobotSource("urdf", path, dirs),
+        flange=flange,
+        flange_offset=np.eye(4),
+        base=base,
+        joint_limits=joint_limits,
+        tool=tool,
+        payload=payload,
+        datasheet=None,
+        file=path,
+    )
+
+
+def load_mjcf(
+    path,
+    *,
+    name: str | None = None,
+    flange: str | None = None,
+    base=None,
+    joint_limits=None,
+    tool=None,
+    payload=None,
+    locked_joints=None,
+) -> RobotModel:
+    """Load an MJCF file with pinocchio's MJCF parser (``buildModelFromMJCF``; collision
+    geometry from ``buildGeomFromMJCF``). Arguments as :func:`load_urdf`; locked_joints :
+    {joint: value} held fixed (rad or m)."""
+    from cara.robots.pin_model import PinBackend
+
+    path = Path(path).resolve()
+    if not path.is_file():
+        raise ModelLoadError(
+            "MJCF file not found",
+            file=path,
+            found="no such file",
+            expected="an existing MJCF .xml file",
+        )
+    backend = PinBackend.from_mjcf(path).locked(dict(locked_joints or {}))
+    return _assemble(
+        backend,
+        name=name or path.stem,
+        source=RobotSource("mjcf", path),
+        flange=flange,
+        flange_offset=np.eye(4),
+        base=base,
+        joint_limits=joint_limits,
+        tool=tool,
+        payload=payload,
+        datasheet=None,
+        file=path,
+    )
+
+
+def load_builtin(name: str, base=None, joint_limits=None, tool=None, payload=None) -> RobotModel:
+    """Load a built-in model (see ``BUILTIN_MODELS`` / ``cara robots``).
+
+    base : (4, 4) cell pose of the robot base (default identity); joint_limits : {joint:
+    (lo, hi)} rad or m; tool : layout tool block or ToolGeometry; payload : kg.
+    """
+    from cara.robots.pin_model import PinBackend
+
+    entry: BuiltinModel | None = BUILTIN_MODELS.get(name)
+    if entry is None:
+        raise ModelLoadError(
+            "unknown built-in robot model",
+            key_path="model",
+            found=repr(name),
+            expected=f"one of {sorted(BUILTIN_MODELS)}",
+        )
+    path = entry.description_path()
+    dirs = entry.package_dirs()
+    if entry.kind == "urdf":
+        backend = PinBackend.from_urdf(path, dirs)
+    else:
+        backend = PinBackend.from_mjcf(path)
+    backend = backend.locked(dict(entry.locked_joints))
+    offset = np.eye(4)
+    offset[:3, :3] = Rotation.from_euler("xyz", entry.flange_rpy, degrees=True).as_matrix()
+    notes = tuple(entry.datasheet.notes)
+    if entry.locked_joints:
+        notes += (f"joints held fixed: {dict(entry.locked_joints)}",)
+    return _assemble(
+        backend,
+        name=name,
+        source=RobotSource("builtin", path, dirs, model=name),
+        flange=entry.flange,
+        flange_offset=offset,
+        base=base,
+        joint_limits=joint_limits,
+        tool=tool,
+        payload=payload,
+        datasheet=entry.datasheet,
+        file=path,
+        notes=notes,
+    )
+
+
+def load_robot(spec, root, *, file=None, key_path: str = "robot") -> RobotModel:
+    """Load a layout robot entry (dict or the cara.layout pydantic model, read duck-typed).
+
+    spec fields: id, model | urdf | mjcf, package_dirs, base {xyz, rpy degrees},
+    joint_limits {joint: [lo, hi]} (degrees for revolute joints, metres for prismatic),
+    tool, payload. Relative paths resolve against ``root``. ``file`` / ``key_path`` name
+    the layout and the entry in error messages (e.g. ``robots[0]``).
+    """
+    root = Path(root)
+    rid = _field(spec, "id") or "robot"
+    sources = [k for k in ("model", "urdf", "mjcf") if _field(spec, k) is not None]
+    if len(sources) != 1:
+        raise ModelLoadError(
+            "a robot needs exactly one of model, urdf, mjcf",
+            file=file,
+            key_path=key_path,
+            found=str(sources or "none"),
+            expected="exactly one of model | urdf | mjcf",
+        )
+    base = _field(spec, "base")
+    if base is None:
+        T = np.eye(4)
+    elif callable(getattr(base, "matrix", None)):
+        T = np.asarray(base.matrix(), dtype=float)
+    else:
+        T = _pose_matrix(
+            _field(base, "xyz", (0, 0, 0)), _field(base, "rpy", (0, 0, 0)) or (0, 0, 0)
+        )
+    tool, payload = _field(spec, "tool"), _field(spec, "payload")
+    deg_limits = dict(_field(spec, "joint_limits") or {})
+    kp = f"{key_path}.joint_limits"
+
+    def build(limits):
+        kind = sources[0]
+        if kind == "model":
+            return load_builtin(
+                str(_field(spec, "model")), base=T, joint_limits=limits, tool=tool, payload=payload
+            )
+        p = Path(_field(spec, kind))
+        p = p if p.is_absolute() else root / p
+        if kind == "urdf":
+            dirs = [
+                Path(d) if Path(d).is_absolute() else root / d
+                for d in (_field(spec, "package_dirs") or ())
+            ]
+            return load_urdf(
+                p, dirs, name=rid, base=T, joint_limits=limits, tool=tool, payload=payload
+            )
+        return load_mjcf(p, name=rid, base=T, joint_limits=limits, tool=tool, payload=payload)
+
+    try:
+        probe = build(None) if deg_limits else None
+        if probe is None:
+            return build(None)
+        kinds = probe.kinematic_kinds()
+        limits = {}
+        for jn, rng in deg_limits.items():
+            if jn not in probe.joint_names:
+                raise ModelLoadError(
+                    "unknown joint in joint_limits",
+                    file=file,
+                    key_path=f"{kp}.{jn}",
+                    found=repr(jn),
+                    expected=f"one of {list(probe.joint_names)}",
+                )
+            vals = [float(v) for v in rng]
+            if len(vals) != 2:
+                raise ModelLoadError(
+                    "a joint limit is [lo, hi]",
+                    file=file,
+                    key_path=f"{kp}.{jn}",
+                    found=repr(rng),
+                    expected="two numbers",
+                )
+            i = probe.joint_names.index(jn)
+            limits[jn] = vals if kinds[i] == "prismatic" else list(np.deg2rad(vals))
+        return build(limits)
+    except ModelLoadError as exc:
+        if exc.file is None and file is not None:
+            exc.file = file
+            if exc.key_path and not exc.key_path.startswith(key_path):
+                exc.key_path = f"{key_path}.{exc.key_path}"
+            exc.issues = []
+            exc.__post_init__()
+        raise
