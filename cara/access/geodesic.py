@@ -12,7 +12,13 @@ from __future__ import annotations
 import numpy as np
 from scipy import ndimage
 
-__all__ = ["CHAMFER_STRETCH", "geodesic_distance", "euclidean_distance", "within"]
+__all__ = [
+    "CHAMFER_STRETCH",
+    "geodesic_budget",
+    "geodesic_distance",
+    "euclidean_distance",
+    "within",
+]
 
 #: Largest ratio of the 26-neighbour path length to the straight distance (direction ~(2,1,1)
 #: gives (√3+1)/√6 ≈ 1.1154; sampled over all directions 1.1281). Rounded up.
@@ -58,6 +64,11 @@ def euclidean_distance(sources: np.ndarray, voxel_size: float) -> np.ndarray:
     return ndimage.distance_transform_edt(~sources, sampling=voxel_size)
 
 
+def geodesic_budget(reach: float, voxel_size: float) -> float:
+    """Largest discrete path length (metres) that :func:`within` accepts for ``reach``."""
+    return CHAMFER_STRETCH * (reach + 3.0 * np.sqrt(3.0) * voxel_size) + 1e-9
+
+
 def within(geodesic: np.ndarray, euclid: np.ndarray, reach: float, voxel_size: float) -> np.ndarray:
     """(nx, ny, nz) bool: voxels some point of which may lie within ``reach`` (metres) of some
     point of a source voxel along a path that avoids the (conservatively voxelised) obstacles.
@@ -69,6 +80,4 @@ def within(geodesic: np.ndarray, euclid: np.ndarray, reach: float, voxel_size: f
     conservative (recorded in the assumptions).
     """
     diag = np.sqrt(3.0) * voxel_size
-    return (euclid <= reach + diag + 1e-9) & (
-        geodesic <= CHAMFER_STRETCH * (reach + 3.0 * diag) + 1e-9
-    )
+    return (euclid <= reach + diag + 1e-9) & (geodesic <= geodesic_budget(reach, voxel_size))

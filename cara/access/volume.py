@@ -30,7 +30,7 @@ from scipy import ndimage
 
 from cara.access.anthropometry import Anthropometry, Population, load_anthropometry
 from cara.access.floor import derived_floor, polygon_columns
-from cara.access.geodesic import euclidean_distance, geodesic_distance, within
+from cara.access.geodesic import euclidean_distance, geodesic_budget, geodesic_distance, within
 from cara.access.occupancy import obstacles_grid
 from cara.access.scene import Scene, StandingArea, scene_from_layout
 from cara.body import BODY_REGIONS
@@ -123,14 +123,20 @@ def _area_access(
         & _z_band(spec, 0.0, stature)[None, None, :]
     )
     if leaning.any():
-        g = geodesic_distance(standing, free, s, 1.2 * lean + 4 * s)
-        leaning &= within(g, euclidean_distance(standing & free, s), lean, s)
+        e = euclidean_distance(standing & free, s)
+        g = geodesic_distance(
+            standing, free & (e <= geodesic_budget(lean, s)), s, geodesic_budget(lean, s)
+        )
+        leaning &= within(g, e, lean, s)
 
     # upper-limb volume
     low_enough = _z_band(spec, -1.0, shoulder_top)[None, None, :]
     shoulders = (standing | leaning) & low_enough & free
-    g = geodesic_distance(shoulders, free, s, 1.2 * r_arm + 8 * s)
     e = euclidean_distance(shoulders, s)
+    # a path through a voxel farther (straight) than the budget is longer than the budget
+    g = geodesic_distance(
+        shoulders, free & (e <= geodesic_budget(r_arm, s)), s, geodesic_budget(r_arm, s)
+    )
     below_up = (z0 < h_up - 1e-9)[None, None, :]
     limbs = within(g, e, r_arm, s) & below_up
     upper_arm = within(g, e, r_ua, s) & below_up
