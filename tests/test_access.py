@@ -314,3 +314,39 @@ def test_reach_over_a_fence_contains_every_point_within_the_true_arm_reach():
     assert inside[lengths <= r_arm].all()
     # bounded over-approximation: nothing beyond 1.13 * (reach + 4 voxel diagonals)
     assert not inside[lengths > 1.13 * (r_arm + 4 * np.sqrt(3) * S)].any()
+
+
+def _example_data():
+    import yaml
+
+    path = ROOT / "layouts" / "ur5_workbench.yaml"
+    return path, yaml.safe_load(path.read_text())
+
+
+def test_layout_population_sets_the_standing_height():
+    from cara.layout import Layout
+
+    path, data = _example_data()
+    data["human_access"]["population"] = {"stature": [1.6, 1.95], "shoes": 0.05}
+    lay = Layout.model_validate(data, context={"root": path.parent})
+    spec = spec_for([-1.5, -1.5, 0], [2.5, 1.5, 2.8])
+    av = accessible_volume(lay, spec)
+    assert av.population.tallest == pytest.approx(2.0)
+    assert av.standing["operator_station"].bounds()[1][2] == pytest.approx(2.0)
+    assert av.bands["skull_forehead"][0] == pytest.approx(0.870 * 1.6)
+
+
+def test_layout_without_areas_uses_the_floor_minus_objects():
+    from cara.layout import Layout
+
+    path, data = _example_data()
+    del data["human_access"]
+    lay = Layout.model_validate(data, context={"root": path.parent})
+    spec = spec_for([-1.5, -1.5, 0], [2.5, 1.5, 2.8])
+    av = accessible_volume(lay, spec)
+    st = av.standing["floor"]
+    # the 1.4 m back fence spans the cell's width but the floor behind it still touches the
+    # cell boundary: accessible
+    assert st.contains_points(np.array([[-1.0, 0.0, 1.0], [2.3, 0.0, 1.0]])).all()
+    assert not st.contains_points(np.array([[0.6, 0.0, 0.3]]))[0]  # under the workbench
+    assert any("No access areas given" in a for a in av.assumptions)
