@@ -68,7 +68,10 @@ def print_summary(result, paths: dict, stream: TextIO = sys.stdout) -> None:
             ]
         )
     stream.write(
-        table(["hazard zone", "type", "body regions", "m3", f"{key} before", "after", "measures"], rows)
+        table(
+            ["hazard zone", "type", "body regions", "m3", f"{key} before", "after", "measures"],
+            rows,
+        )
         + "\n\n"
     )
     for w in doc.get("warnings", []):

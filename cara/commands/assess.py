@@ -42,7 +42,9 @@ def run(args: argparse.Namespace) -> int:
 
     if args.resolution is not None and not args.resolution > 0:
         raise ConfigError(
-            "bad --resolution", key_path="--resolution", found=repr(args.resolution),
+            "bad --resolution",
+            key_path="--resolution",
+            found=repr(args.resolution),
             expected="a voxel edge in metres > 0, e.g. 0.02",
         )
     progress = Progress(enabled=not args.quiet, stream=sys.stderr)

@@ -1,0 +1,555 @@
+"""The one place that chains the assessment steps.
+
+``assess(layout)``: layout → robots → grid → reach volumes → human access → hazard zones →
+facts → rules, risk and measures → the assessment document (``assessment.json``) and the voxel
+grids (``zones.npz``). ``write_outputs`` renders ``report.html`` and writes the three files,
+each atomically, only after everything was computed (a failed run leaves an earlier report
+untouched). This module computes no geometry or risk itself: it converts between the modules'
+types and assembles the document.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import datetime as _dt
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from cara import __version__
+from cara.errors import ConfigError
+
+__all__ = ["Assessment", "assess", "write_outputs", "residual_at_or_above", "RISK_KEYS"]
+
+#: The level field of each risk scheme in ``risks[].before/after``.
+RISK_KEYS = {"iso13849": "plr", "iec62061": "sil", "hrn": "band"}
+
+#: Directions (cell frame) in which the effective mass at the TCP is evaluated.
+_DIRECTIONS = np.array(
+    [[1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 0], [1, -1, 0], [1, 0, 1], [0, 1, 1], [1, 1, 1]],
+    dtype=float,
+)
+
+
+@dataclass(frozen=True)
+class Assessment:
+    """A complete assessment.
+
+    loaded : the LoadedLayout; spec : the GridSpec every grid lives on; robots {id: RobotModel};
+    reaches {id: ReachVolume}; access : AccessVolume; zones : tuple of HazardZone;
+    risk : RiskResult; document : the JSON-able assessment document (``assessment.json``).
+    """
+
+    loaded: object
+    spec: object
+    robots: Mapping
+    reaches: Mapping
+    access: object
+    zones: tuple
+    risk: object
+    document: dict
+
+    @property
+    def method(self) -> str:
+        return self.document["assessment"]["method"]
+
+    @property
+    def risk_key(self) -> str:
+        return RISK_KEYS[self.method]
+
+    def to_dict(self) -> dict:
+        return self.document
+
+    def grids(self) -> dict[str, np.ndarray]:
+        """The arrays of ``zones.npz``: ``<robot>_reach``, ``<zone id>``, ``origin``, ``voxel_size``."""
+        out: dict[str, np.ndarray] = {}
+        for rid, rv in self.reaches.items():
+            out[f"{rid}_reach"] = rv.grid.occupancy
+        for z in self.zones:
+            out[z.id] = z.grid.occupancy
+        out["origin"] = np.asarray(self.spec.origin, dtype=float)
+        out["voxel_size"] = np.asarray(self.spec.voxel_size, dtype=float)
+        return out
+
+
+class _NoProgress:
+    @contextlib.contextmanager
+    def step(self, name: str):
+        yield
+
+
+def assess(layout, *, resolution: float | None = None, progress=None) -> Assessment:
+    """Assess a cell layout (a path or a ``LoadedLayout``).
+
+    resolution : voxel edge (m), overrides ``assessment.resolution``.
+    progress : an object with a ``step(name)`` context manager (``cara.terminal.Progress``).
+    Raises a :class:`cara.errors.CaraError` for bad input.
+    """
+    from cara.access import accessible_volume, fixed_objects_grid
+    from cara.geometry.reach import cell_grid_spec, reach_volume
+    from cara.hazards import hazard_zones
+    from cara.layout import load_layout
+    from cara.measures import Options, evaluate
+    from cara.robots import load_robot
+
+    progress = progress or _NoProgress()
+    with progress.step("loading layout"):
+        loaded = load_layout(layout) if isinstance(layout, (str, Path)) else layout
+        lay = loaded.layout
+        res = float(resolution) if resolution is not None else float(lay.assessment.resolution)
+        if not (math.isfinite(res) and res > 0):
+            raise ConfigError(
+                "bad resolution",
+                key_path="assessment.resolution",
+                found=repr(res),
+                expected="a voxel edge in metres > 0",
+            )
+        robots = {
+            r.id: load_robot(r, loaded.root, file=loaded.path, key_path=f"robots[{i}]")
+            for i, r in enumerate(lay.robots)
+        }
+        spec = cell_grid_spec(np.asarray(lay.cell.floor, dtype=float), list(robots.values()), res)
+    reaches = {}
+    for rid, robot in robots.items():
+        with progress.step(f"reach volume of {rid}"):
+            reaches[rid] = reach_volume(robot, spec)
+    with progress.step("human-accessible volume"):
+        access = accessible_volume(loaded, spec)
+    with progress.step("hazard zones"):
+        fixed = fixed_objects_grid(loaded, spec)
+        zones = hazard_zones(
+            loaded, list(robots), {k: v.grid for k, v in reaches.items()}, access, spec, fixed
+        )
+    with progress.step("risk estimation and measures"):
+        cell_facts, robot_notes = _cell_facts(lay, robots, reaches)
+        zone_facts = tuple(_zone_facts(z, robots[z.robot]) for z in zones)
+        rule_files = tuple(Path(p) for p in (getattr(lay.assessment, "rules", None) or ()))
+        risk = evaluate(cell_facts, zone_facts, Options(rule_files=rule_files))
+    document = _document(loaded, res, spec, robots, reaches, access, zones, risk, robot_notes)
+    return Assessment(loaded, spec, robots, reaches, access, tuple(zones), risk, document)
+
+
+# --------------------------------------------------------------------------- facts
+
+
+def _fig(robot, name: str):
+    ds = getattr(robot, "datasheet", None)
+    return getattr(ds, name, None) if ds is not None else None
+
+
+def _effective_mass(robot, seed: int = 0, n: int = 64) -> tuple[float, dict]:
+    """Worst effective mass at the TCP (kg) over ``n`` seeded configurations within the limits
+    and the directions of ``_DIRECTIONS``; capped at the moving mass plus tool and payload
+    (near a singularity the effective mass in the blocked direction grows without bound: such
+    a contact is quasi-static against the structure, which the clamping check covers)."""
+    rng = np.random.default_rng(seed)
+    lo, hi = np.asarray(robot.lower), np.asarray(robot.upper)
+    lo = np.where(np.isfinite(lo), lo, -np.pi)
+    hi = np.where(np.isfinite(hi), hi, np.pi)
+    tool_mass = float(getattr(robot.tool, "mass", 0.0) or 0.0) if robot.tool is not None else 0.0
+    cap = float(robot.moving_mass) + tool_mass + float(robot.payload)
+    worst = 0.0
+    for _ in range(n):
+        q = lo + (hi - lo) * rng.random(len(lo))
+        for d in _DIRECTIONS:
+            try:
+                m = float(robot.effective_mass(q, d / np.linalg.norm(d)))
+            except (np.linalg.LinAlgError, ValueError):
+                continue
+            if math.isfinite(m):
+                worst = max(worst, min(m, cap))
+    worst = worst if worst > 0 else cap
+    return worst, {
+        "value": round(worst, 3),
+        "unit": "kg",
+        "source": f"max over {n} seeded configurations × {len(_DIRECTIONS)} directions of "
+        "1/(uᵀ J_v M⁻¹ J_vᵀ u) at the TCP (tool and payload included), capped at the moving "
+        f"mass + tool + payload = {cap:.2f} kg",
+    }
+
+
+def _cell_facts(lay, robots, reaches):
+    from cara.rules.facts import AreaFacts, CellFacts, DeviceFacts, RobotFacts
+
+    rfs, notes = [], {}
+    for spec_r in lay.robots:
+        robot = robots[spec_r.id]
+        defaults = []
+
+        def pick(value, figure_name, label, _defaults=defaults):
+            if value is not None:
+                return float(value)
+            fig = _fig(robot, figure_name)
+            if fig is None:
+                raise ConfigError(
+                    f"robot {spec_r.id}: no {label} given and the model has no default",
+                    key_path=f"robots[{spec_r.id}].{label}",
+                    expected=f"{label} in the layout",
+                )
+            _defaults.append(label)
+            return float(fig.value)
+
+        stopping = spec_r.stopping
+        tcp_speed = pick(spec_r.tcp_speed, "max_tcp_speed", "tcp_speed")
+        stop_t = pick(getattr(stopping, "time", None), "stop_time", "stopping.time")
+        stop_d = pick(getattr(stopping, "distance", None), "stop_distance", "stopping.distance")
+        if spec_r.payload is None:
+            defaults.append("payload")
+        tool = spec_r.tool
+        m_eff, m_eff_record = _effective_mass(robot)
+        lo, hi = reaches[spec_r.id].grid.bounds() or [[0, 0, 0], [0, 0, 0]]
+        base_xy = tuple(float(v) for v in np.asarray(robot.base)[:2, 3])
+        reach_r = max(
+            abs(lo[0] - base_xy[0]),
+            abs(hi[0] - base_xy[0]),
+            abs(lo[1] - base_xy[1]),
+            abs(hi[1] - base_xy[1]),
+        )
+        rfs.append(
+            RobotFacts(
+                id=spec_r.id,
+                tcp_speed=tcp_speed,
+                stopping_time=stop_t,
+                stopping_distance=stop_d,
+                payload=float(robot.payload),
+                tool_edges=getattr(tool, "edges", None) or "pointed",
+                tool_mass=float(getattr(tool, "mass", None) or 0.0),
+                effective_mass=m_eff,
+                moving_mass=float(robot.moving_mass),
+                reach_radius=float(reach_r),
+                base_xy=base_xy,
+                joint_limits=tuple(
+                    (n, float(a), float(b))
+                    for n, a, b in zip(robot.joint_names, robot.lower, robot.upper, strict=True)
+                ),
+                stopping_is_default=any(d.startswith("stopping") for d in defaults),
+                defaults_used=tuple(defaults),
+            )
+        )
+        notes[spec_r.id] = {
+            "defaults_used": defaults,
+            "effective_mass": m_eff_record,
+            "tcp_speed": tcp_speed,
+            "stopping": (stop_t, stop_d),
+        }
+    areas = []
+    ha = lay.human_access
+    for a in ha.areas if ha is not None and ha.areas else ():
+        ex = a.exposure
+        areas.append(
+            AreaFacts(
+                id=a.id,
+                per_hour=getattr(ex, "per_hour", None),
+                duration_s=getattr(ex, "duration_s", None),
+                persons=int(a.persons or 1),
+                polygon=tuple(tuple(map(float, p)) for p in a.polygon),
+                activity=a.activity or "",
+            )
+        )
+    devices = []
+    for d in lay.safety_devices or ():
+        devices.append(
+            DeviceFacts(
+                id=d.id,
+                kind=d.kind,
+                response_time=d.response_time,
+                detection_capability=d.detection_capability,
+                approach=d.approach,
+                height=d.height,
+                heights=tuple(d.heights) if d.heights is not None else None,
+                robots=tuple(d.robots or ()),
+                field=tuple(tuple(map(float, p)) for p in (d.field or ())),
+            )
+        )
+    cell = CellFacts(
+        robots=tuple(rfs),
+        areas=tuple(areas),
+        devices=tuple(devices),
+        floor=tuple(tuple(map(float, p)) for p in lay.cell.floor),
+        method=lay.assessment.method,
+        iso13855_edition=str(lay.assessment.iso13855_edition),
+    )
+    return cell, notes
+
+
+def footprint_polygon(grid) -> list[list[float]]:
+    """Floor footprint of a voxel grid as one polygon exterior (the convex hull of the occupied
+    columns, a superset), (n, 2) metres, cell frame."""
+    from shapely.geometry import MultiPoint
+
+    cols = np.argwhere(grid.occupancy.any(axis=2))
+    if len(cols) == 0:
+        return []
+    s = grid.spec.voxel_size
+    o = grid.spec.origin_array[:2]
+    corners = np.concatenate([cols, cols + [1, 0], cols + [0, 1], cols + [1, 1]]) * s + o
+    hull = MultiPoint([tuple(p) for p in np.unique(corners, axis=0)]).convex_hull
+    return [[float(x), float(y)] for x, y in list(hull.exterior.coords)[:-1]]
+
+
+def _zone_facts(zone, robot):
+    from cara.rules.facts import ZoneFacts
+
+    b = zone.bounds
+    return ZoneFacts(
+        id=zone.id,
+        robot=zone.robot,
+        type=zone.type,
+        body_regions=tuple(zone.body_regions),
+        areas=tuple(zone.areas),
+        volume_m3=float(zone.volume_m3),
+        bounds=(tuple(b[0]), tuple(b[1])) if b else None,
+        clamping_objects=tuple(zone.clamping_objects),
+        min_gap_m=zone.min_gap_m,
+        nearest_approach_m=float(zone.nearest_approach_m),
+        height_range_m=tuple(zone.height_range_m),
+        footprint=tuple(tuple(p) for p in footprint_polygon(zone.grid)),
+        joints=tuple(robot.joint_names),
+    )
+
+
+# --------------------------------------------------------------------------- document
+
+
+def _pose_dict(pose) -> dict:
+    if pose is None:
+        return {"xyz": [0.0, 0.0, 0.0], "rpy": [0.0, 0.0, 0.0]}
+    return {"xyz": [float(v) for v in pose.xyz], "rpy": [float(v) for v in (pose.rpy or (0, 0, 0))]}
+
+
+def _object_dict(o) -> dict:
+    out = {"id": o.id, "kind": o.kind}
+    if o.box is not None:
+        out["box"] = {
+            "size": list(o.box.size),
+            "xyz": list(o.box.xyz),
+            "rpy": list(o.box.rpy or (0, 0, 0)),
+        }
+    else:
+        import trimesh
+
+        m = trimesh.load(o.mesh.file, force="mesh")
+        m.apply_scale(float(o.mesh.scale or 1.0))
+        from cara.layout.schema import rpy_matrix
+
+        T = np.eye(4)
+        T[:3, :3] = rpy_matrix(o.mesh.rpy or (0, 0, 0))
+        T[:3, 3] = o.mesh.xyz
+        m.apply_transform(T)
+        out["bounds"] = [[float(v) for v in m.bounds[0]], [float(v) for v in m.bounds[1]]]
+        out["mesh"] = Path(o.mesh.file).name
+    return out
+
+
+def _device_dict(d) -> dict:
+    out = {"id": d.id, "kind": d.kind, "installed": True}
+    if d.pose is not None:
+        out["xyz"] = [float(v) for v in d.pose.xyz]
+    for k in ("response_time", "detection_capability", "approach", "height", "performance_level"):
+        v = getattr(d, k, None)
+        if v is not None:
+            out[k] = v
+    if d.field:
+        out["field"] = [list(map(float, p)) for p in d.field]
+    return out
+
+
+def _robot_dict(spec_r, robot, reach, note) -> dict:
+    ds = {}
+    if robot.datasheet is not None:
+        for name, fig in robot.datasheet.figures().items():
+            ds[name] = fig.to_dict()
+    ds["effective_mass"] = note["effective_mass"]
+    model = {
+        "id": spec_r.model or (Path(spec_r.urdf or spec_r.mjcf).name),
+        "name": getattr(robot.source, "title", None) or robot.name,
+        "source": "builtin" if spec_r.model else ("urdf" if spec_r.urdf else "mjcf"),
+        "datasheet": ds,
+        "defaults_used": list(note["defaults_used"]),
+    }
+    tool = None
+    if spec_r.tool is not None:
+        tool = spec_r.tool.model_dump(mode="json", exclude_none=True)
+    return {
+        "id": spec_r.id,
+        "model": model,
+        "base": _pose_dict(spec_r.base),
+        "tool": tool,
+        "payload_kg": float(robot.payload),
+        "tcp_speed": note["tcp_speed"],
+        "stopping": {"time": note["stopping"][0], "distance": note["stopping"][1]},
+        "joint_limits": {
+            n: [math.degrees(a), math.degrees(b)]
+            for n, a, b in zip(robot.joint_names, robot.lower, robot.upper, strict=True)
+        },
+        "reach": {
+            "volume_m3": round(reach.grid.volume_m3, 6),
+            "bounds": reach.grid.bounds(),
+            "voxel_size_m": reach.grid.spec.voxel_size,
+            "dilation_m": reach.dilation_m,
+            "method": reach.method,
+        },
+        "approximations": list(getattr(robot, "approximations", ())),
+        "warnings": list(getattr(robot, "warnings", ())),
+    }
+
+
+def _document(loaded, res, spec, robots, reaches, access, zones, risk, notes) -> dict:
+    lay = loaded.layout
+    rd = risk.to_dict()
+    warnings = [str(w) for w in loaded.warnings] + [str(w) for w in rd.get("warnings", [])]
+    for r in robots.values():
+        warnings.extend(f"robot {r.name}: {w}" for w in getattr(r, "warnings", ()))
+    for rid, rv in reaches.items():
+        if rv.stats.get("clipped"):
+            warnings.append(f"robot {rid}: its reach extends beyond the assessment grid")
+    assumptions = list(access.assumptions)
+    for rid, rv in reaches.items():
+        assumptions.append(
+            f"Reach of {rid}: {rv.method}; proven dilation bound {rv.dilation_m * 1000:.1f} mm "
+            "(over-approximates: every reachable point is inside, see docs/reach.md)."
+        )
+    for rid, note in notes.items():
+        assumptions.append(f"Effective mass of {rid} for PFL: {note['effective_mass']['source']}.")
+    ha = lay.human_access
+    doc = {
+        "schema": "cara.assessment/1",
+        "cara_version": __version__,
+        "generated": _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat(),
+        "layout": {"name": lay.name, "sha256": loaded.sha256, "path": str(loaded.path)},
+        "assessment": {
+            "method": lay.assessment.method,
+            "resolution": res,
+            "iso13855_edition": str(lay.assessment.iso13855_edition),
+            "grid": {
+                "origin": list(spec.origin),
+                "voxel_size": spec.voxel_size,
+                "shape": list(spec.shape),
+            },
+        },
+        "cell": {
+            "floor": [list(map(float, p)) for p in lay.cell.floor],
+            "objects": [_object_dict(o) for o in lay.objects],
+            "areas": [
+                {
+                    "id": a.id,
+                    "polygon": [list(map(float, p)) for p in a.polygon],
+                    "activity": a.activity,
+                    "persons": a.persons,
+                    "exposure": a.exposure.model_dump(mode="json") if a.exposure else None,
+                }
+                for a in (ha.areas if ha is not None and ha.areas else ())
+            ],
+            "devices": [_device_dict(d) for d in lay.safety_devices or ()],
+            "tasks": [
+                {
+                    "id": t.id,
+                    "robot": t.robot,
+                    "region": t.region.model_dump(mode="json", exclude_none=True),
+                }
+                for t in lay.tasks
+            ],
+        },
+        "robots": [_robot_dict(s, robots[s.id], reaches[s.id], notes[s.id]) for s in lay.robots],
+        "hazard_zones": [z.as_dict() | {"footprint": footprint_polygon(z.grid)} for z in zones],
+        "findings": rd.get("findings", []),
+        "risks": rd.get("risks", []),
+        "measures": rd.get("measures", []),
+        "warnings": warnings,
+        "assumptions": assumptions,
+        "standards": rd.get("standards", []),
+        "unverified": rd.get("unverified", []),
+        "population": access.population.as_dict(),
+    }
+    return _jsonable(doc)
+
+
+def _jsonable(obj):
+    """Plain JSON types (tuples → lists, numpy scalars → Python, non-finite → None)."""
+    if isinstance(obj, Mapping):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _jsonable(obj.tolist())
+    if isinstance(obj, np.generic):
+        return _jsonable(obj.item())
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, Path):
+        return str(obj)
+    return obj
+
+
+# --------------------------------------------------------------------------- outputs
+
+
+def write_outputs(result: Assessment, out_dir: str | Path) -> dict[str, Path]:
+    """Render the report, then write ``report.html``, ``assessment.json`` and ``zones.npz`` to
+    ``out_dir`` (each atomically). Returns {name: path}."""
+    from cara.io import atomic_write_bytes, atomic_write_json, atomic_write_npz
+    from cara.report import render_report
+
+    out = Path(out_dir)
+    grids = result.grids()
+    html = render_report(
+        result.document,
+        {k: v for k, v in grids.items() if k not in ("origin", "voxel_size")},
+        grids["origin"],
+        float(grids["voxel_size"]),
+    )
+    paths = {
+        "assessment": out / "assessment.json",
+        "zones": out / "zones.npz",
+        "report": out / "report.html",
+    }
+    atomic_write_json(paths["assessment"], result.document)
+    atomic_write_npz(paths["zones"], grids)
+    atomic_write_bytes(paths["report"], html.encode("utf-8"))
+    return paths
+
+
+_ORDER = {
+    "plr": ["a", "b", "c", "d", "e"],
+    "sil": ["-", "OM", "SIL 1", "SIL 2", "SIL 3"],
+}
+
+
+def residual_at_or_above(result: Assessment, level: str) -> bool:
+    """Whether any residual (``after``) risk is at or above ``level`` in the assessment's
+    scheme. Raises ConfigError naming the choices for an unknown level."""
+    key = result.risk_key
+    risks = result.document.get("risks", [])
+    if key == "band":
+        ranks = {r["after"].get("band"): r["after"].get("rank") for r in risks}
+        target = next((rk for b, rk in ranks.items() if str(b).lower() == level.lower()), None)
+        choices = sorted({str(b) for b in ranks})
+        if target is None:
+            raise ConfigError(
+                "unknown --fail-on level",
+                key_path="--fail-on",
+                found=repr(level),
+                expected=f"an HRN band of this assessment: {choices}",
+            )
+        return any(r["after"].get("rank", -1) >= target for r in risks)
+    order = _ORDER[key]
+    norm = {str(v).lower().replace(" ", ""): i for i, v in enumerate(order)}
+    lv = level.lower().replace(" ", "")
+    if key == "sil" and lv.isdigit():
+        lv = f"sil{lv}"
+    if lv not in norm:
+        raise ConfigError(
+            "unknown --fail-on level",
+            key_path="--fail-on",
+            found=repr(level),
+            expected=f"one of {order} ({key})",
+        )
+    t = norm[lv]
+    for r in risks:
+        v = str(r["after"].get(key, "")).lower().replace(" ", "")
+        if v in norm and norm[v] >= t:
+            return True
+    return False
