@@ -127,7 +127,12 @@ def assess(layout, *, resolution: float | None = None, progress=None) -> Assessm
         cell_facts, robot_notes = _cell_facts(lay, robots, reaches)
         zone_facts = tuple(_zone_facts(z, robots[z.robot]) for z in zones)
         rule_files = tuple(Path(p) for p in (getattr(lay.assessment, "rules", None) or ()))
-        risk = evaluate(cell_facts, zone_facts, Options(rule_files=rule_files))
+        # ISO 13849-1:2023 (current edition); its one-PL downgrade for a low probability of
+        # occurrence applies only where the rules lower the probability (after measures).
+        options = Options(
+            rule_files=rule_files, iso13849_edition="2023", low_probability_downgrade=True
+        )
+        risk = evaluate(cell_facts, zone_facts, options)
     document = _document(loaded, res, spec, robots, reaches, access, zones, risk, robot_notes)
     return Assessment(loaded, spec, robots, reaches, access, tuple(zones), risk, document)
 
@@ -179,7 +184,7 @@ def _cell_facts(lay, robots, reaches):
         robot = robots[spec_r.id]
         defaults = []
 
-        def pick(value, figure_name, label, _defaults=defaults):
+        def pick(value, figure_name, label, _defaults=defaults, robot=robot, spec_r=spec_r):
             if value is not None:
                 return float(value)
             fig = _fig(robot, figure_name)
