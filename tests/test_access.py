@@ -350,3 +350,37 @@ def test_layout_without_areas_uses_the_floor_minus_objects():
     assert st.contains_points(np.array([[-1.0, 0.0, 1.0], [2.3, 0.0, 1.0]])).all()
     assert not st.contains_points(np.array([[0.6, 0.0, 0.3]]))[0]  # under the workbench
     assert any("No access areas given" in a for a in av.assumptions)
+
+
+@pytest.mark.parametrize(
+    ("size", "shape", "s_r"),
+    [
+        (0.035, "square", 0.200),
+        (0.010, "square", 0.025),
+        (0.025, "slot", 0.850),
+        (0.05, "round", 0.850),
+    ],
+)
+def test_reach_through_fence_openings_by_iso13857_table4(size, shape, s_r):
+    from cara.layout import Layout
+
+    assert ANTHRO.reach_through(size, shape) == s_r
+    path, data = _example_data()
+    fence = data["objects"][2]
+    fence["box"] = {"size": [0.05, 3.0, 2.8], "xyz": [2.0, 0.0, 1.4]}
+    fence["openings"] = {"size": size, "shape": shape}
+    data["human_access"]["areas"][0]["polygon"] = [
+        [1.4, -1.0],
+        [1.95, -1.0],
+        [1.95, 1.0],
+        [1.4, 1.0],
+    ]
+    lay = Layout.model_validate(data, context={"root": path.parent})
+    spec = spec_for([-1.5, -1.5, 0], [2.5, 1.5, 2.8])
+    av = accessible_volume(lay, spec)
+    hands = av.regions["hands_fingers"]
+    p_near = np.array([[2.025 + 0.15, 0.0, 1.0]])
+    p_far = np.array([[2.45, 0.0, 1.3]])
+    assert hands.contains_points(p_near)[0] == (s_r >= 0.15)
+    assert hands.contains_points(p_far)[0] == (s_r >= 0.85)
+    assert not av.regions["thighs_knees"].contains_points(p_near)[0]

@@ -98,6 +98,7 @@ class Anthropometry:
     min_gaps: MappingProxyType
     min_gap_parts: MappingProxyType
     min_gap_standard: str
+    openings: tuple[tuple[float, float, float, float], ...]
     statures: MappingProxyType
     allowances: MappingProxyType
     default_population: Population
@@ -116,6 +117,23 @@ class Anthropometry:
             hi = self.landmarks[hi_name] * max(p.stature for p in population.persons)
             out[region] = (max(0.0, lo), hi + population.allowance + margin)
         return out
+
+    def reach_through(self, size: float, shape: str) -> float | None:
+        """ISO 13857 Table 4 safety distance s_r (m) for an opening of ``size`` e (m) and
+        ``shape`` (slot | square | round); None when e exceeds the table (120 mm: the opening
+        admits more than the arm, use the reach-over model)."""
+        col = {"slot": 1, "square": 2, "round": 3}.get(shape)
+        if col is None:
+            raise ConfigError(
+                "unknown opening shape",
+                key_path="openings.shape",
+                found=repr(shape),
+                expected="slot | square | round",
+            )
+        for row in self.openings:
+            if size <= row[0] + 1e-12:
+                return row[col]
+        return None
 
     def figure(self, name: str) -> Figure:
         try:
@@ -248,6 +266,29 @@ def load_anthropometry(path: str | Path | None = None) -> Anthropometry:
             )
         gaps[region] = max(parts[n] for n in names)
         gap_parts[region] = tuple(names)
+    openings = []
+    for i, row in enumerate(_get(doc, "iso13857_openings.rows", file, list)):
+        if not isinstance(row, dict):
+            raise ConfigError(
+                "bad row",
+                file=file,
+                key_path=f"iso13857_openings.rows[{i}]",
+                found=repr(row),
+                expected="{e_max, slot, square, round}",
+            )
+        vals = []
+        for k in ("e_max", "slot", "square", "round"):
+            v = row.get(k)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 < v < 5:
+                raise ConfigError(
+                    "bad value",
+                    file=file,
+                    key_path=f"iso13857_openings.rows[{i}].{k}",
+                    found=repr(v),
+                    expected="a length in metres, 0 < v < 5",
+                )
+            vals.append(float(v))
+        openings.append(tuple(vals))
     statures = {}
     for table, sexes in _get(doc, "statures", file, dict).items():
         if table in ("source", "verified"):
@@ -280,6 +321,7 @@ def load_anthropometry(path: str | Path | None = None) -> Anthropometry:
         min_gaps=MappingProxyType(gaps),
         min_gap_parts=MappingProxyType(gap_parts),
         min_gap_standard=str(_get(doc, "iso13854_min_gaps.standard", file, str)),
+        openings=tuple(openings),
         statures=MappingProxyType(statures),
         allowances=MappingProxyType(allowances),
         default_population=Population(tuple(persons), allowance),

@@ -31,8 +31,10 @@ class Obstacle:
     mesh : trimesh.Trimesh in the cell frame (metres).
     box : ``(size (3,), transform (4, 4))`` when the object is a box, else None; the voxeliser
         uses it for an exact test.
-    arm_passes : the upper limbs can pass through it (a fence with openings over 40 mm,
-        ISO 13857 Table 4: treated as no barrier for reaching; conservative).
+    arm_passes : the upper limbs can pass through it (openings whose ISO 13857 Table 4
+        distance is 850 mm or that exceed the table: no barrier for reaching; conservative).
+    reach_through : metres hands and lower arms reach through its smaller openings
+        (ISO 13857 Table 4 s_r), 0 without openings.
     body_passes : a whole body can pass (openings over 180 mm, or a door in it).
     key_path : where the object is in the layout (for messages), e.g. ``objects[2]``.
     """
@@ -44,6 +46,7 @@ class Obstacle:
     arm_passes: bool = False
     body_passes: bool = False
     key_path: str = ""
+    reach_through: float = 0.0
 
     @property
     def bottom(self) -> float:
@@ -99,6 +102,7 @@ def box_obstacle(
     arm_passes: bool = False,
     body_passes: bool = False,
     key_path: str = "",
+    reach_through: float = 0.0,
 ) -> Obstacle:
     """A box obstacle: ``size`` (3,) edge lengths, centre ``xyz`` (3,), ``rotation`` (3, 3)."""
     t = np.eye(4)
@@ -107,7 +111,7 @@ def box_obstacle(
     t[:3, 3] = np.asarray(xyz, dtype=float)
     size = np.asarray(size, dtype=float)
     mesh = trimesh.creation.box(extents=size, transform=t)
-    return Obstacle(obj_id, kind, mesh, (size, t), arm_passes, body_passes, key_path)
+    return Obstacle(obj_id, kind, mesh, (size, t), arm_passes, body_passes, key_path, reach_through)
 
 
 def _door_objects(layout) -> set[str]:
@@ -122,8 +126,9 @@ def scene_from_layout(layout, *, anthropometry: Anthropometry | None = None) -> 
     """Build a :class:`Scene` from a :class:`cara.layout.Layout` or a ``LoadedLayout``.
 
     Mesh files are read with trimesh (paths are already absolute in a loaded layout). A fence
-    with ``openings`` larger than 40 mm lets arms through, larger than 180 mm lets a body
-    through (ISO 13857 Table 4 and §7 of standards.md); a fence or wall named by an
+    with ``openings`` lets hands and lower arms reach through by the ISO 13857 Table 4 distance,
+    lets arms through where that distance is 850 mm or the opening exceeds the table (120 mm),
+    and a body through above 180 mm (§7 of standards.md); a fence or wall named by an
     ``interlocked_guard`` safety device is a door (people can walk through it when open).
     """
     file = getattr(layout, "path", None)
@@ -134,7 +139,11 @@ def scene_from_layout(layout, *, anthropometry: Anthropometry | None = None) -> 
     for i, obj in enumerate(model.objects):
         key = f"objects[{i}]"
         e = obj.openings.size if obj.openings is not None else None
-        arm = e is not None and e > 0.040
+        s_r = anthro.reach_through(e, obj.openings.shape) if e is not None else 0.0
+        arm = e is not None and (
+            s_r is None or s_r >= anthro.figure("upper_limb_from_shoulder").value
+        )
+        through = 0.0 if (arm or s_r is None) else s_r
         body = (e is not None and e > 0.180) or obj.id in doors
         if obj.box is not None:
             pose = obj.box.pose
@@ -148,6 +157,7 @@ def scene_from_layout(layout, *, anthropometry: Anthropometry | None = None) -> 
                     arm_passes=arm,
                     body_passes=body,
                     key_path=key,
+                    reach_through=through,
                 )
             )
             continue
@@ -172,7 +182,7 @@ def scene_from_layout(layout, *, anthropometry: Anthropometry | None = None) -> 
         mesh = loaded.copy()
         mesh.apply_scale(obj.mesh.scale)
         mesh.apply_transform(obj.mesh.pose.matrix())
-        obstacles.append(Obstacle(obj.id, obj.kind, mesh, None, arm, body, key))
+        obstacles.append(Obstacle(obj.id, obj.kind, mesh, None, arm, body, key, through))
     areas = None
     population = anthro.default_population
     ha = model.human_access

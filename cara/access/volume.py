@@ -97,6 +97,7 @@ def _area_access(
     spec: GridSpec,
     occ_low: np.ndarray,
     free: np.ndarray,
+    meshed: list[tuple[np.ndarray, float]],
     anthro: Anthropometry,
     population: Population,
     bands: dict[str, tuple[float, float]],
@@ -142,6 +143,15 @@ def _area_access(
     upper_arm = within(g, e, r_ua, s) & below_up
 
     access = standing | leaning | limbs
+    # hands and lower arms through the small openings of fences they can reach (ISO 13857 T.4)
+    through = np.zeros(spec.shape, dtype=bool)
+    grown = ndimage.binary_dilation(access, structure=np.ones((3, 3, 3), dtype=bool))
+    for occ, s_r in meshed:
+        touched = occ & grown
+        if touched.any():
+            through |= (euclidean_distance(touched, s) <= s_r + np.sqrt(3.0) * s) & below_up
+    through &= ~access
+    access |= through
     regions = {}
     for region in BODY_REGIONS:
         lo, hi = bands[region]
@@ -187,8 +197,10 @@ def _assumptions(anthro: Anthropometry, population: Population, bands, s: float)
         f"Voxels {s * 1000:.0f} mm; obstacles voxelised conservatively; reach distances "
         "widened by the voxel diagonal and the 26-neighbour path stretch (1.13). Reach around "
         "several edges in sequence is not proven conservative.",
-        "Fences with openings over 40 mm are treated as no obstacle to arms (ISO 13857 Table 4 "
-        "not applied in detail), over 180 mm as no obstacle to the body.",
+        "Fences with openings: hands and lower arms reach through by the ISO 13857 Table 4 "
+        "distance (slot length not used: 850 mm for 20-30 mm slots); where that is 850 mm or "
+        "the opening exceeds 120 mm the fence is no obstacle to arms, over 180 mm none to the "
+        "body.",
     ]
 
 
@@ -217,6 +229,9 @@ def accessible_volume(
     head_low = min(bands["skull_forehead"][0], bands["neck"][0])
     occ_low = np.zeros(spec.shape, dtype=bool)  # objects one can bend over
     occ_arm = np.zeros(spec.shape, dtype=bool)  # objects arms cannot pass
+    meshed = [
+        (occ[o.id].occupancy, o.reach_through) for o in scene.obstacles if o.reach_through > 0
+    ]
     for o in scene.obstacles:
         if o.top < head_low:
             occ_low |= occ[o.id].occupancy
@@ -249,7 +264,7 @@ def accessible_volume(
                 found=f"polygon bounds {tuple(round(v, 3) for v in area.polygon.bounds)}",
                 expected=f"a polygon overlapping the grid {spec.origin} + {spec.upper.tolist()}",
             )
-        acc, reg, stand = _area_access(cols, spec, occ_low, free, anthro, pop, bands)
+        acc, reg, stand = _area_access(cols, spec, occ_low, free, meshed, anthro, pop, bands)
         per_area[area.id] = VoxelGrid(spec, acc)
         standing[area.id] = VoxelGrid(spec, stand)
         total |= acc

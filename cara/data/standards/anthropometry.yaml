@@ -121,3 +121,22 @@ iso13854_min_gaps:
     hands_fingers: [hand_wrist_fist, finger]
     thighs_knees: [leg]
     lower_legs: [leg, foot, toes]
+
+# ISO 13857 Table 4: reaching through regular openings, persons >= 14 years.
+# Rows: largest opening e (m) of the row -> safety distance s_r (m) for slot, square, round.
+# The slot value 0.850 for 20 < e <= 30 mm is used even for slots up to 65 mm long (where the
+# standard allows 0.200): conservative.
+iso13857_openings:
+  standard: "ISO 13857:2019 Table 4"
+  source: "zt-grassberger.at ISO 13857 page (standards.md section 7)"
+  verified: true
+  rows:
+    - {e_max: 0.004, slot: 0.002, square: 0.002, round: 0.002}
+    - {e_max: 0.006, slot: 0.010, square: 0.005, round: 0.005}
+    - {e_max: 0.008, slot: 0.020, square: 0.015, round: 0.005}
+    - {e_max: 0.010, slot: 0.080, square: 0.025, round: 0.020}
+    - {e_max: 0.012, slot: 0.100, square: 0.080, round: 0.080}
+    - {e_max: 0.020, slot: 0.120, square: 0.120, round: 0.120}
+    - {e_max: 0.030, slot: 0.850, square: 0.120, round: 0.120}
+    - {e_max: 0.040, slot: 0.850, square: 0.200, round: 0.120}
+    - {e_max: 0.120, slot: 0.850, square: 0.850, round: 0.850}
