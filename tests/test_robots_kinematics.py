@@ -153,3 +153,17 @@ def test_effective_mass_is_positive_finite_and_grows_with_payload():
         m1 = loaded.effective_mass(q, u)
         assert 0 < m0 < np.inf and m1 > m0
     assert loaded.moving_mass == pytest.approx(bare.moving_mass + 4.0)
+
+
+def test_tcp_speed_bound_holds_at_the_joint_speed_limits(models):
+    robot = models["ur5"]
+    bound = robot.tcp_speed_bound()
+    vmax = robot._backend.velocity_limits()
+    rng = np.random.default_rng(2)
+    worst = 0.0
+    for _ in range(200):
+        q = rng.uniform(robot.lower, robot.upper)
+        qd = vmax * rng.choice([-1.0, 1.0], robot.nq)
+        worst = max(worst, float(np.linalg.norm(robot.jacobian(q)[:3] @ qd)))
+    assert 0 < worst <= bound
+    assert models["fetch"].tcp_speed_bound() is None or models["fetch"].tcp_speed_bound() > 0

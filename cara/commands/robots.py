@@ -21,7 +21,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def builtin_table() -> list[dict]:
-    """One JSON-able dict per built-in model: id, title, source, file, flange, dof, figures."""
+    """One JSON-able dict per built-in model: id, title, source, file, flange, dof, joints,
+    tcp_speed_bound (m/s, from the joint speed limits, or None), datasheet figures."""
     from cara.robots import BUILTIN_MODELS, load_builtin
 
     rows = []
@@ -36,6 +37,7 @@ def builtin_table() -> list[dict]:
                 "flange": entry.flange,
                 "dof": robot.nq,
                 "joints": list(robot.joint_names),
+                "tcp_speed_bound": robot.tcp_speed_bound(),
                 "datasheet": entry.datasheet.to_dict(),
             }
         )

@@ -150,6 +150,29 @@ class RobotModel:
         """Total mass (kg) of the links moved by a joint, tool and payload included."""
         return self._backend.moving_mass()
 
+    def tcp_speed_bound(self) -> float | None:
+        """Upper bound (m/s) on the TCP speed from the model's joint speed limits, or None.
+
+        Σ_i v_i · ρ_i over the joints between the mount and the flange, with v_i the joint
+        speed limit and ρ_i = the sum of the link offsets from joint i to the TCP (≥ the
+        distance from joint i's axis to the TCP in any configuration; 1 for prismatic
+        joints). A proven but loose bound; None when the model gives no speed limits.
+        """
+        v = self._backend.velocity_limits()
+        by_child = {j.child: j for j in self._chain}
+        lever = float(np.linalg.norm(self._tcp_in_flange_link[:3, 3]))
+        total, link = 0.0, self.flange_link
+        while link in by_child:
+            j = by_child[link]
+            if j.index >= 0:
+                vi = v[j.index]
+                if not (np.isfinite(vi) and vi > 0):
+                    return None
+                total += vi * (1.0 if j.kind == "prismatic" else lever)
+            lever += float(np.linalg.norm(j.origin[:3, 3]))
+            link = j.parent
+        return total
+
     def kinematic_kinds(self) -> tuple[str, ...]:
         """(nq,) kind of each joint: 'revolute' | 'continuous' | 'prismatic'."""
         kinds = {j.index: j.kind for j in self._chain if j.index >= 0}

@@ -456,6 +456,11 @@ class PinBackend:
         M = pin.crba(m, d, self.pin_q(q)).copy()
         return np.triu(M) + np.triu(M, 1).T
 
+    def velocity_limits(self) -> np.ndarray:
+        """(nq,) joint speed limits from the model file (rad/s or m/s); 0 where absent."""
+        m = self._model
+        return np.array([float(m.velocityLimit[m.idx_vs[j]]) for j in range(1, m.njoints)])
+
     def moving_mass(self) -> float:
         """Total mass (kg) of the bodies moved by at least one joint (tool/payload included)."""
         return float(sum(self._model.inertias[j].mass for j in range(1, self._model.njoints)))
