@@ -216,3 +216,34 @@ def test_wider_software_limits_warn_and_intersect():
     robot = load_builtin("panda", joint_limits={"panda_joint1": (-4.0, 1.0)})
     assert robot.lower[0] == pytest.approx(-2.8973) and robot.upper[0] == 1.0
     assert any("panda_joint1" in w and "intersection" in w for w in robot.warnings)
+
+
+def test_layout_models_are_read_duck_typed(model_dir):
+    from cara.layout.schema import RobotSpec
+
+    (model_dir / "tool.stl").write_bytes(
+        trimesh.creation.box(extents=(0.02, 0.02, 0.1)).export(file_type="stl")
+    )
+    spec = RobotSpec.model_validate(
+        {
+            "id": "ur5",
+            "model": "ur5",
+            "base": {"xyz": [0.0, 0.0, 0.8], "rpy": [0, 0, 180]},
+            "joint_limits": {"elbow_joint": [-90, 90]},
+            "tool": {
+                "mesh": {"file": str(model_dir / "tool.stl")},
+                "mass": 0.4,
+                "offset": {"xyz": [0, 0, 0.05]},
+            },
+            "payload": 1.0,
+        }
+    )
+    robot = load_robot(spec, model_dir)
+    assert robot.upper[2] == pytest.approx(np.pi / 2)
+    np.testing.assert_allclose(robot.base, spec.base.matrix(), atol=1e-15)
+    q = np.zeros(6)
+    flange = robot.link_poses(q)["tool0"]
+    # mesh spans z = -0.05..0.05, offset 0.05: tip at 0.10 along the flange z axis
+    np.testing.assert_allclose(
+        robot.tcp_pose(q)[:3, 3], flange[:3, 3] + 0.10 * flange[:3, 2], atol=1e-7
+    )

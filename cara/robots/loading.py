@@ -43,13 +43,15 @@ def _pose_matrix(xyz, rpy_deg) -> np.ndarray:
     return T
 
 
-def tool_from_spec(spec, *, file=None, key_path: str = "tool") -> ToolGeometry | None:
+def tool_from_spec(spec, *, root=None, file=None, key_path: str = "tool") -> ToolGeometry | None:
     """A :class:`ToolGeometry` from a layout ``tool`` block (dict or object), or None.
 
     capsule {length, radius}: all points within radius of the segment z = 0..length, TCP at
     z = length. box {size}: from the flange, centred on z, TCP at z = size[2].
     sphere {radius}: ball touching the flange, centre z = radius, TCP at z = 2 radius.
-    mesh {file, scale}: in the flange frame as given, TCP at (0, 0, max z of the mesh).
+    mesh {file, scale}: in the flange frame as given, TCP at (0, 0, max z of the mesh);
+    a relative file resolves against ``root``. offset {xyz, rpy degrees} (optional): places
+    the shape and its TCP in the flange frame.
     """
     if spec is None or isinstance(spec, ToolGeometry):
         return spec
@@ -78,7 +80,10 @@ def tool_from_spec(spec, *, file=None, key_path: str = "tool") -> ToolGeometry |
             mesh, tip = sphere_mesh(r, (0, 0, r)), np.array([0, 0, 2 * r])
         else:
             scale = _field(s, "scale", 1.0)
-            mesh = load_mesh_file(Path(_field(s, "file")), scale if scale is not None else 1.0)
+            mpath = Path(_field(s, "file"))
+            if not mpath.is_absolute() and root is not None:
+                mpath = Path(root) / mpath
+            mesh = load_mesh_file(mpath, scale if scale is not None else 1.0)
             tip = np.array([0, 0, float(mesh.vertices[:, 2].max())])
     except (TypeError, ValueError) as exc:
         raise ModelLoadError(
@@ -88,6 +93,15 @@ def tool_from_spec(spec, *, file=None, key_path: str = "tool") -> ToolGeometry |
             found=repr(s),
             expected="positive numbers in metres",
         ) from exc
+    offset = _field(spec, "offset")
+    if offset is not None:
+        if callable(getattr(offset, "matrix", None)):
+            T = np.asarray(offset.matrix(), dtype=float)
+        else:
+            T = _pose_matrix(_field(offset, "xyz", (0, 0, 0)), _field(offset, "rpy", (0, 0, 0)))
+        mesh = mesh.copy()
+        mesh.apply_transform(T)
+        tip = T[:3, :3] @ tip + T[:3, 3]
     return ToolGeometry(kind=kind, mesh=mesh, tip=tip, mass=mass, edges=edges)
 
 
@@ -379,7 +393,8 @@ def load_robot(spec, root, *, file=None, key_path: str = "robot") -> RobotModel:
         T = _pose_matrix(
             _field(base, "xyz", (0, 0, 0)), _field(base, "rpy", (0, 0, 0)) or (0, 0, 0)
         )
-    tool, payload = _field(spec, "tool"), _field(spec, "payload")
+    payload = _field(spec, "payload")
+    tool = tool_from_spec(_field(spec, "tool"), root=root, file=file, key_path=f"{key_path}.tool")
     deg_limits = dict(_field(spec, "joint_limits") or {})
     kp = f"{key_path}.joint_limits"
 
