@@ -52,6 +52,13 @@ class CellSpec:
     motion_lower, motion_upper : (3,) -- box the commanded TCP target is clipped to.
     workspace_lower, workspace_upper : (3,) -- obstacles live here (table top grown by the
         border band); a moving obstacle leaving it is replaced.
+    joint_limits : ((joint, lower, upper), ...) -- software (safety-rated) limits of arm joints,
+        rad or m, already intersected with the hardware limits. Applied to the IK by
+        :func:`cara.envs.layout_cell.apply_joint_limits` (the environments of
+        :func:`cara.envs.layout_cell.make_env_from_layout`).
+    layout_sha256 : hex digest of the layout file the cell was built from ('' for built-in
+        cells); scenario sets made for another layout are refused.
+    approximations : where the cell's geometry approximates the layout (shown in reports).
     """
 
     robot: RobotSource
@@ -64,9 +71,30 @@ class CellSpec:
     workspace_lower: np.ndarray
     workspace_upper: np.ndarray
     fixtures: tuple[BoxSpec, ...] = ()
+    joint_limits: tuple[tuple[str, float, float], ...] = ()
+    layout_sha256: str = ""
+    approximations: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "base", _vec("base", self.base, (4, 4)))
+        limits = []
+        for i, item in enumerate(self.joint_limits):
+            try:
+                name, lo, hi = item
+                lo, hi = float(lo), float(hi)
+            except (TypeError, ValueError):
+                lo = hi = float("nan")
+                name = repr(item)
+            if not lo <= hi:
+                raise ConfigError(
+                    "cell.joint_limits entry is invalid",
+                    key_path=f"cell.joint_limits[{i}]",
+                    found=repr(item),
+                    expected="(joint name, lower, upper) with lower <= upper",
+                )
+            limits.append((str(name), lo, hi))
+        object.__setattr__(self, "joint_limits", tuple(limits))
+        object.__setattr__(self, "approximations", tuple(str(a) for a in self.approximations))
         for name in (
             "goal_lower",
             "goal_upper",

@@ -1,0 +1,567 @@
+"""Environment cells from a layout file: robot, base pose, software limits, objects, task region.
+
+:func:`cell_from_layout` turns one robot of a ``cara.layout`` layout into a :class:`CellSpec`;
+:func:`make_env_from_layout` builds a :class:`LayoutSafeReachEnv` on it (a :class:`SafeReachEnv`
+whose IK keeps the layout's software joint limits and which refuses scenarios made for another
+cell). Everything is in the cell frame (metres, radians; the layout's degrees are converted).
+
+Where the cell approximates the layout (each listed in ``CellSpec.approximations``):
+
+- every object (table, fixture, machine, wall, fence, box) is a static MuJoCo box: a rotated box
+  becomes its axis-aligned bounding box and a mesh object the axis-aligned bounding box of its
+  placed vertices (which contains its convex hull). Both contain the real object, so a contact
+  is reported no later than with the exact shape (the safe side); fence openings are closed.
+- the task region becomes its axis-aligned bounding box (goals of the internal sampler may lie
+  slightly outside a rotated region).
+- the layout's tool geometry is **not** simulated: the TCP is the flange (URDF ``tool0`` /
+  the built-in end-effector). This is not on the safe side: a tool can touch an obstacle that
+  the flange misses. Scenario goals are flange positions.
+- an MJCF robot other than the built-in Fetch keeps its file's own placement: its layout base
+  must be the identity.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from cara.envs.cells import BoxSpec, CellSpec
+from cara.envs.robots import RobotSource, builtin_robot, robot_spec
+from cara.envs.safe_reach import SafeReachEnv
+from cara.errors import LayoutError, ModelLoadError, ScenarioError
+
+__all__ = [
+    "APPROXIMATIONS",
+    "BORDER_M",
+    "LayoutSafeReachEnv",
+    "apply_joint_limits",
+    "cell_from_layout",
+    "make_env_from_layout",
+]
+
+#: Width (m) of the band around the table top where obstacles may start (as cara.scenarios'
+#: default strategy ``workspace.border``).
+BORDER_M = 0.20
+#: Height (m) of the obstacle workspace above the table top (``workspace.height``).
+_WORKSPACE_HEIGHT_M = 0.50
+#: The commanded TCP stays this far (m) above the work table top (as the built-in cells).
+_TOP_CLEARANCE_M = 0.03
+#: Tolerance (m) when comparing a scenario's table box with the cell's.
+_TABLE_TOL_M = 1e-6
+# Position of robot0:base_link in its parent (gymnasium-robotics fetch/robot.xml).
+_FETCH_BASE_OFFSET = np.array([0.2869, 0.2641, 0.0])
+#: Upper limit (m) of robot0:torso_lift_joint (gymnasium-robotics fetch/robot.xml).
+_FETCH_TORSO_UP = 0.3861
+
+APPROXIMATIONS: tuple[str, ...] = (
+    "objects are axis-aligned boxes: rotated boxes become their bounding boxes, mesh objects the "
+    "bounding box of their placed vertices (contains the convex hull; conservative for contact)",
+    "fence openings are closed (conservative for contact)",
+    "the task region is its axis-aligned bounding box",
+    "the tool geometry is not simulated: the TCP is the flange (not conservative: a tool can "
+    "touch what the flange misses)",
+)
+
+
+# ------------------------------------------------------------------------------- loading
+def _loaded(layout):
+    if isinstance(layout, (str, Path)):
+        from cara.layout import load_layout
+
+        return load_layout(layout)
+    if not hasattr(layout, "layout"):
+        raise LayoutError(
+            "not a loaded layout",
+            key_path="layout",
+            found=type(layout).__name__,
+            expected="a path or cara.layout.LoadedLayout",
+        )
+    return layout
+
+
+def _find_robot(loaded, robot_id: str | None) -> tuple[int, object]:
+    robots = list(loaded.layout.robots)
+    ids = [r.id for r in robots]
+    if robot_id is None:
+        if len(robots) > 1:
+            raise LayoutError(
+                "several robots: choose one",
+                file=str(loaded.path),
+                key_path="robots",
+                found=str(ids),
+                expected="robot=ID",
+            )
+        return 0, robots[0]
+    if robot_id not in ids:
+        raise LayoutError(
+            "no robot with this id",
+            file=str(loaded.path),
+            key_path="robots",
+            found=repr(robot_id),
+            expected=f"one of {ids}",
+        )
+    i = ids.index(robot_id)
+    return i, robots[i]
+
+
+def _find_task(loaded, robot_id: str, task_id: str | None) -> tuple[int, object]:
+    tasks = [(i, t) for i, t in enumerate(loaded.layout.tasks) if t.robot == robot_id]
+    ids = [t.id for _, t in tasks]
+    if not tasks:
+        raise LayoutError(
+            "the robot has no task: the goal region comes from a task",
+            file=str(loaded.path),
+            key_path="tasks",
+            found=f"no task with robot: {robot_id}",
+            expected="a task with a region box for this robot",
+        )
+    if task_id is None:
+        if len(tasks) > 1:
+            raise LayoutError(
+                "several tasks for this robot: choose one",
+                file=str(loaded.path),
+                key_path="tasks",
+                found=str(ids),
+                expected="task=ID",
+            )
+        return tasks[0]
+    if task_id not in ids:
+        raise LayoutError(
+            "no task with this id for this robot",
+            file=str(loaded.path),
+            key_path="tasks",
+            found=repr(task_id),
+            expected=f"one of {ids}",
+        )
+    return tasks[ids.index(task_id)]
+
+
+# ------------------------------------------------------------------------------- geometry
+def _rotation(rpy_deg) -> np.ndarray:
+    """(3, 3) rotation of fixed-axis XYZ roll, pitch, yaw given in degrees."""
+    r, p, y = np.deg2rad(np.asarray(rpy_deg, dtype=float))
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+    rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+    return rz @ ry @ rx
+
+
+def _box_aabb(box) -> tuple[np.ndarray, np.ndarray]:
+    """Centre (3,) and half size (3,) of the axis-aligned bounding box of a layout box."""
+    half = np.asarray(box.size, dtype=float) / 2
+    return np.asarray(box.xyz, dtype=float), np.abs(_rotation(box.rpy)) @ half
+
+
+def _mesh_aabb(mesh, file, key_path: str) -> tuple[np.ndarray, np.ndarray]:
+    """Bounding box of a layout mesh object's vertices, placed (scale, rpy, xyz), cell frame."""
+    import trimesh
+
+    try:
+        loaded = trimesh.load(str(mesh.file), force="mesh")
+        vertices = np.asarray(loaded.vertices, dtype=float)
+    except Exception as exc:  # trimesh raises many types for unreadable files
+        raise LayoutError(
+            "cannot read the mesh",
+            file=str(file),
+            key_path=key_path,
+            found=f"{mesh.file}: {exc}",
+            expected="a readable STL/OBJ/PLY mesh",
+        ) from exc
+    if vertices.size == 0:
+        raise LayoutError(
+            "the mesh has no vertices",
+            file=str(file),
+            key_path=key_path,
+            found=str(mesh.file),
+            expected="a non-empty mesh",
+        )
+    placed = (vertices * float(mesh.scale)) @ _rotation(mesh.rpy).T + np.asarray(mesh.xyz)
+    lo, hi = placed.min(axis=0), placed.max(axis=0)
+    return (lo + hi) / 2, np.maximum((hi - lo) / 2, 1e-4)
+
+
+def _object_boxes(loaded) -> list[tuple[object, BoxSpec]]:
+    out = []
+    for i, obj in enumerate(loaded.layout.objects):
+        if obj.box is not None:
+            center, half = _box_aabb(obj.box)
+        elif obj.mesh is not None:
+            center, half = _mesh_aabb(obj.mesh, loaded.path, f"objects[{i}].mesh")
+        else:
+            continue
+        out.append((obj, BoxSpec(str(obj.id), center=center, half_size=half)))
+    return out
+
+
+# ------------------------------------------------------------------------------- robots
+def _urdf_source(spec, ri: int, file) -> RobotSource:
+    """A generic URDF robot: the arm is the movable-joint chain to the leaf link with the most
+    movable joints (first in file order on ties); its home is q = 0 (clipped to the limits)."""
+    path = Path(spec.urdf)
+    try:
+        root = ET.parse(path).getroot()
+    except (OSError, ET.ParseError) as exc:
+        raise ModelLoadError(
+            "cannot read the URDF",
+            file=str(path),
+            key_path=f"robots[{ri}].urdf",
+            found=str(exc),
+            expected="a readable URDF file",
+        ) from exc
+    parent_joint = {}
+    for joint in root.findall("joint"):
+        child = joint.find("child")
+        if child is None:
+            continue
+        parent_joint[child.get("link")] = (
+            joint.get("name"),
+            joint.get("type"),
+            joint.find("parent").get("link"),
+        )
+    parents = {p for _, _, p in parent_joint.values()}
+    best: tuple[int, str, tuple[str, ...]] | None = None
+    for link in root.findall("link"):
+        name = link.get("name")
+        if name in parents:
+            continue
+        chain, cur = [], name
+        while cur in parent_joint:
+            jname, jtype, cur = parent_joint[cur]
+            if jtype in ("revolute", "continuous", "prismatic"):
+                chain.append(jname)
+        if best is None or len(chain) > best[0]:
+            best = (len(chain), name, tuple(reversed(chain)))
+    if best is None or best[0] == 0:
+        raise ModelLoadError(
+            "the URDF has no movable joint chain",
+            file=str(path),
+            key_path=f"robots[{ri}].urdf",
+            found="no revolute, continuous or prismatic joint",
+            expected="an arm",
+        )
+    dirs = tuple(getattr(spec, "package_dirs", ()) or ())
+    return RobotSource(
+        name=str(spec.id),
+        kind="urdf",
+        path=path,
+        arm_joints=best[2],
+        ee=best[1],
+        home=(0.0,) * best[0],
+        package_root=Path(dirs[0]) if dirs else None,
+    )
+
+
+def _mjcf_source(spec, ri: int, file) -> RobotSource:
+    """A generic MJCF robot: the arm is the hinge/slide chain to the deepest body carrying a
+    site (that site is the TCP); home q = 0 (clipped to the limits)."""
+    import mujoco
+
+    path = Path(spec.mjcf)
+    try:
+        model = mujoco.MjModel.from_xml_path(str(path))
+    except ValueError as exc:
+        raise ModelLoadError(
+            "MuJoCo cannot load the MJCF",
+            file=str(path),
+            key_path=f"robots[{ri}].mjcf",
+            found=str(exc),
+            expected="a valid MJCF file",
+        ) from exc
+    if model.nsite == 0:
+        raise ModelLoadError(
+            "the MJCF has no site to use as the TCP",
+            file=str(path),
+            key_path=f"robots[{ri}].mjcf",
+            found="no <site>",
+            expected="a site on the end-effector body",
+        )
+
+    def depth(body: int) -> int:
+        d = 0
+        while body > 0:
+            body, d = int(model.body_parentid[body]), d + 1
+        return d
+
+    site = max(range(model.nsite), key=lambda s: (depth(int(model.site_bodyid[s])), -s))
+    chain, body = [], int(model.site_bodyid[site])
+    movable = (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE)
+    while body > 0:
+        start, n = int(model.body_jntadr[body]), int(model.body_jntnum[body])
+        for j in range(start + n - 1, start - 1, -1):
+            if n and int(model.jnt_type[j]) in [int(m) for m in movable]:
+                chain.append(model.joint(j).name)
+        body = int(model.body_parentid[body])
+    if not chain:
+        raise ModelLoadError(
+            "the MJCF has no movable joint chain to its TCP site",
+            file=str(path),
+            key_path=f"robots[{ri}].mjcf",
+            found=f"site {model.site(site).name!r} on a fixed body",
+            expected="hinge or slide joints",
+        )
+    return RobotSource(
+        name=str(spec.id),
+        kind="mjcf",
+        path=path,
+        arm_joints=tuple(reversed(chain)),
+        ee=model.site(site).name,
+        home=(0.0,) * len(chain),
+    )
+
+
+def _robot_source(spec, ri: int, file) -> RobotSource:
+    base = spec.base.matrix()
+    identity = np.allclose(base, np.eye(4), atol=1e-12)
+    if spec.model is not None:
+        source = builtin_robot(spec.model)
+    elif spec.urdf is not None:
+        source = _urdf_source(spec, ri, file)
+    else:
+        source = _mjcf_source(spec, ri, file)
+    if source.kind != "mjcf" or (identity and source.name != "fetch"):
+        return source
+    if source.name == "fetch" and np.allclose(base[:3, :3], np.eye(3), atol=1e-12):
+        # Fetch stands on its planar slides: place it by setting them.
+        slides = base[:3, 3] - _FETCH_BASE_OFFSET
+        fixed = dict(source.fixed_qpos)
+        fixed.update({f"robot0:slide{k}": float(slides[k]) for k in range(3)})
+        # Torso fully up, so that the arm's home is above a work table (the built-in home was
+        # made for FetchReach's 0.4 m table).
+        fixed["robot0:torso_lift_joint"] = _FETCH_TORSO_UP
+        return replace(source, fixed_qpos=tuple(fixed.items()))
+    raise LayoutError(
+        "an MJCF robot is placed by its own file in cara.envs (Fetch: translation only)",
+        file=str(file),
+        key_path=f"robots[{ri}].base",
+        found=f"xyz {list(spec.base.xyz)}, rpy {list(spec.base.rpy)}",
+        expected="xyz [0, 0, 0], rpy [0, 0, 0]" + (" or rpy [0, 0, 0]" * (source.name == "fetch")),
+    )
+
+
+def _robot_facts(source: RobotSource, spec, ri: int, file):
+    """Effective software limits ((joint, lo, hi), ...) of the arm, the home clipped to them,
+    and a proven bound (m) on the TCP's distance from the robot's root body origin."""
+    import mujoco
+
+    model = robot_spec(source).compile()
+    prefix = "robot0:" if source.name == "fetch" else ""
+    limits = []
+    for name, rng in dict(spec.joint_limits).items():
+        jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
+        if jid < 0 and prefix:
+            jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, prefix + name)
+        key = f"robots[{ri}].joint_limits.{name}"
+        if jid < 0:
+            raise LayoutError(
+                "no joint with this name in the robot model",
+                file=str(file),
+                key_path=key,
+                found=repr(name),
+                expected=f"one of {list(source.arm_joints)}",
+            )
+        jname = model.joint(jid).name
+        if jname not in source.arm_joints:
+            raise LayoutError(
+                "software limits are supported on arm joints only",
+                file=str(file),
+                key_path=key,
+                found=repr(name),
+                expected=f"one of {list(source.arm_joints)}",
+            )
+        jtype = int(model.jnt_type[jid])
+        lo, hi = (float(v) for v in rng)
+        if jtype == int(mujoco.mjtJoint.mjJNT_HINGE):
+            lo, hi = float(np.deg2rad(lo)), float(np.deg2rad(hi))
+        if model.jnt_limited[jid]:
+            lo = max(lo, float(model.jnt_range[jid, 0]))
+            hi = min(hi, float(model.jnt_range[jid, 1]))
+        if not lo <= hi:
+            raise LayoutError(
+                "software limits do not overlap the joint's hardware range",
+                file=str(file),
+                key_path=key,
+                found=f"{list(rng)}",
+                expected=f"within {np.rad2deg(model.jnt_range[jid]).round(1).tolist()} deg",
+            )
+        limits.append((jname, lo, hi))
+    # Bound on |TCP - root|: sum of body offsets along the chain plus slide travel.
+    if source.kind == "urdf":
+        body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, source.ee)
+        bound = 0.0
+    else:
+        site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, source.ee)
+        body = int(model.site_bodyid[site])
+        bound = float(np.linalg.norm(model.site_pos[site]))
+    root_offset = np.zeros(3)
+    while body > 0:
+        parent = int(model.body_parentid[body])
+        if parent == 0:
+            root_offset = model.body_pos[body].copy()
+            break
+        bound += float(np.linalg.norm(model.body_pos[body]))
+        for j in range(
+            int(model.body_jntadr[body]), int(model.body_jntadr[body] + model.body_jntnum[body])
+        ):
+            if int(model.jnt_type[j]) == int(mujoco.mjtJoint.mjJNT_SLIDE) and j >= 0:
+                r = model.jnt_range[j]
+                bound += float(np.max(np.abs(r))) if model.jnt_limited[j] else 10.0
+        body = parent
+    return tuple(limits), bound, root_offset
+
+
+# ------------------------------------------------------------------------------- the cell
+def cell_from_layout(layout, robot_id: str | None = None, task: str | None = None) -> CellSpec:
+    """The :class:`CellSpec` of one robot of a layout.
+
+    layout : a path or a ``cara.layout.LoadedLayout``; robot_id : id of a layout robot (default:
+    the only one); task : id of one of its tasks (default: its only task) whose region box is
+    the goal box. The work table is the layout table under the task region (nearest in x, y:
+    the same choice as ``cara.scenarios.context_from_layout``); every other object is a fixture.
+    Motion box: x, y within a proven reach bound of the base, z from 0.03 m above the table top
+    to the bound above the base, grown to contain the goal box. Obstacle workspace: the table
+    top grown by :data:`BORDER_M`, up to ``max(top + 0.5 m, goal top)`` (scenarios' default).
+    Raises LayoutError / ModelLoadError naming the file and key path.
+    """
+    loaded = _loaded(layout)
+    file = loaded.path
+    ri, spec = _find_robot(loaded, robot_id)
+    _ti, task_obj = _find_task(loaded, spec.id, task)
+    source = _robot_source(spec, ri, file)
+    limits, bound, root_offset = _robot_facts(source, spec, ri, file)
+    base = spec.base.matrix()
+    if source.kind == "mjcf":
+        base_point = base[:3, 3] + (_FETCH_BASE_OFFSET if source.name == "fetch" else root_offset)
+    else:
+        base_point = base[:3, 3]
+
+    g_center, g_half = _box_aabb(task_obj.region.box)
+    boxes = _object_boxes(loaded)
+    tables = [(o, b) for o, b in boxes if o.kind == "table" and o.box is not None]
+    if not tables:
+        raise LayoutError(
+            "no table: the environment places obstacles on a table",
+            file=str(file),
+            key_path="objects",
+            found="no object of kind table with a box",
+            expected="a table under the task region",
+        )
+    gaps = [
+        np.linalg.norm(np.maximum(np.abs(g_center[:2] - b.center[:2]) - b.half_size[:2], 0))
+        for _, b in tables
+    ]
+    table = tables[int(np.argmin(gaps))][1]
+    fixtures = tuple(b for _, b in boxes if b is not table)
+    top = float(table.center[2] + table.half_size[2])
+
+    g_lo, g_hi = g_center - g_half, g_center + g_half
+    m_lo = np.array([base_point[0] - bound, base_point[1] - bound, top + _TOP_CLEARANCE_M])
+    m_hi = np.array([base_point[0] + bound, base_point[1] + bound, base_point[2] + bound])
+    m_lo, m_hi = np.minimum(m_lo, g_lo), np.maximum(m_hi, g_hi)
+    t_lo, t_hi = table.center - table.half_size, table.center + table.half_size
+    w_lo = np.array([t_lo[0] - BORDER_M, t_lo[1] - BORDER_M, top])
+    w_hi = np.array(
+        [t_hi[0] + BORDER_M, t_hi[1] + BORDER_M, max(top + _WORKSPACE_HEIGHT_M, g_hi[2])]
+    )
+    notes = list(APPROXIMATIONS)
+    if source.kind == "mjcf" and source.name != "fetch":
+        notes.append("the MJCF robot keeps its file's placement (layout base is the identity)")
+    return CellSpec(
+        robot=source,
+        base=base,
+        table=table,
+        goal_lower=g_lo,
+        goal_upper=g_hi,
+        motion_lower=m_lo,
+        motion_upper=m_hi,
+        workspace_lower=w_lo,
+        workspace_upper=w_hi,
+        fixtures=fixtures,
+        joint_limits=limits,
+        layout_sha256=str(loaded.sha256),
+        approximations=tuple(notes),
+    )
+
+
+def apply_joint_limits(scene, cell: CellSpec):
+    """``scene`` (a :class:`cara.envs.scene.Scene`) with the IK bounds narrowed to
+    ``cell.joint_limits`` and the home configuration clipped into them."""
+    if not cell.joint_limits:
+        return scene
+    index = {name: i for i, name in enumerate(cell.robot.arm_joints)}
+    lower, upper = scene.lower.copy(), scene.upper.copy()
+    for name, lo, hi in cell.joint_limits:
+        i = index[name]
+        lower[i], upper[i] = max(lower[i], lo), min(upper[i], hi)
+    home = np.clip(scene.home, lower, upper)
+    base_qpos = scene.base_qpos.copy()
+    base_qpos[scene.arm_qpos] = home
+    return replace(scene, lower=lower, upper=upper, home=home, base_qpos=base_qpos)
+
+
+# ------------------------------------------------------------------------------- the env
+class LayoutSafeReachEnv(SafeReachEnv):
+    """A :class:`SafeReachEnv` on a layout's cell (see :func:`make_env_from_layout`).
+
+    Adds to the base environment: the IK keeps ``cell.joint_limits``; a scenario set whose
+    ``layout_sha256`` differs from the cell's, or a scenario whose table box differs from the
+    cell's table, raises :class:`ScenarioError`.
+    """
+
+    def __init__(self, cell: CellSpec, scenarios=None, **kwargs) -> None:
+        sha = str(getattr(scenarios, "layout_sha256", "") or "")
+        if sha and cell.layout_sha256 and sha != cell.layout_sha256:
+            raise ScenarioError(
+                "the scenario set was made for another layout",
+                key_path="scenarios.layout_sha256",
+                found=sha,
+                expected=f"{cell.layout_sha256} (the layout of this environment)",
+            )
+        super().__init__(cell=cell, scenarios=scenarios, **kwargs)
+
+    @property
+    def sim(self):
+        fresh = self._sim is None
+        sim = super().sim
+        if fresh:
+            sim.scene = apply_joint_limits(sim.scene, self.cell)
+        return sim
+
+    def _check_scenario(self, scenario) -> None:
+        super()._check_scenario(scenario)
+        table = self.cell.table
+        for name, mine in (("table_center", table.center), ("table_half_size", table.half_size)):
+            theirs = np.asarray(getattr(scenario, name), dtype=float)
+            if theirs.shape != (3,) or np.max(np.abs(theirs - mine)) > _TABLE_TOL_M:
+                raise ScenarioError(
+                    "the scenario was made for another cell (its table differs)",
+                    key_path=f"scenario.{name}",
+                    found=str(np.round(theirs, 6).tolist()),
+                    expected=f"{np.round(mine, 6).tolist()} (the table of this environment)",
+                )
+
+
+def make_env_from_layout(
+    layout,
+    robot: str | None = None,
+    task: str | None = None,
+    scenarios=None,
+    config=None,
+    **kwargs,
+) -> LayoutSafeReachEnv:
+    """A :class:`LayoutSafeReachEnv` on :func:`cell_from_layout` (``layout``, ``robot``, ``task``).
+
+    scenarios : None (the internal sampler on the task region), a ``cara.scenarios.ScenarioSet``
+    / ``ScenarioBatch`` / list of ``Scenario``, or the path of a ``cara.scenarios/1`` file.
+    config : :class:`cara.envs.EnvConfig`; further keywords go to :class:`SafeReachEnv`
+    (``n_obstacles``, ``human``, ``reward_mode``, ``render_mode``...).
+    """
+    cell = cell_from_layout(layout, robot, task)
+    if isinstance(scenarios, (str, Path)):
+        from cara.scenarios import load_scenarios
+
+        scenarios = load_scenarios(scenarios)
+    return LayoutSafeReachEnv(cell=cell, scenarios=scenarios, config=config, **kwargs)
