@@ -384,3 +384,15 @@ def test_reach_through_fence_openings_by_iso13857_table4(size, shape, s_r):
     assert hands.contains_points(p_near)[0] == (s_r >= 0.15)
     assert hands.contains_points(p_far)[0] == (s_r >= 0.85)
     assert not av.regions["thighs_knees"].contains_points(p_near)[0]
+
+
+def test_body_of_a_person_at_the_edge_protrudes_past_the_area_by_the_overhang():
+    spec = spec_for([-1, -1, 0], [3, 1, 3])
+    av = accessible_volume(scene([], [("op", sbox(0, -0.5, 1.0, 0.5))]), spec)
+    over = ANTHRO.figure("body_overhang").value
+    for region, z in (("thighs_knees", 0.6), ("chest", 1.3), ("skull_forehead", 1.7)):
+        g = av.regions[region]
+        assert g.contains_points(np.array([[1.0 + over - 0.01, 0.0, z]]))[0], region
+        assert not g.contains_points(np.array([[1.0 + over + 2 * S, 0.0, z]]))[0], region
+    # the standing volume itself stays on the area
+    assert av.standing["op"].bounds()[1][0] == pytest.approx(1.0)

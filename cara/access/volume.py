@@ -3,7 +3,8 @@
 Model (cara access model 1; every figure comes from ``anthropometry.yaml``):
 
 1. **Standing volume** of an area: its floor columns from z = 0 up to the tallest person's
-   stature plus shoes (default 1.855 + 0.025 m).
+   stature plus shoes (default 1.855 + 0.025 m). The body of a person at the edge protrudes
+   past it by up to ``body_overhang`` (0.2 m): the standing height bands extend that far.
 2. **Leaning volume**: bending over a low object (top below the lowest head height of a standing
    person) brings head, neck and shoulders down to the object's top + ``bend_clearance``
    (0.3 m), up to ``torso_lean`` (0.5 m) horizontally past the area's edge; these voxels must
@@ -17,7 +18,7 @@ Model (cara access model 1; every figure comes from ``anthropometry.yaml``):
 4. **Body regions**: hands/fingers and lower arms anywhere in the accessible volume; upper arms
    in their standing band and within ``upper_arm_length`` of a shoulder; head, face, neck,
    back/shoulders and chest in their standing band and in the leaning volume; every other region
-   only in its standing band over the standing floor.
+   only in its standing band over the standing floor and the overhang.
 """
 
 from __future__ import annotations
@@ -97,6 +98,7 @@ def _area_access(
     spec: GridSpec,
     occ_low: np.ndarray,
     free: np.ndarray,
+    free_body: np.ndarray,
     meshed: list[tuple[np.ndarray, float]],
     anthro: Anthropometry,
     population: Population,
@@ -109,6 +111,7 @@ def _area_access(
     r_ua = anthro.figure("upper_arm_length").value
     lean = anthro.figure("torso_lean").value
     clearance = anthro.figure("bend_clearance").value
+    overhang = anthro.figure("body_overhang").value
     shoulder_top = h_up - r_arm
     z0 = spec.origin[2] + s * np.arange(spec.shape[2])
 
@@ -123,12 +126,17 @@ def _area_access(
         & (z0[None, None, :] + s > lean_floor[:, :, None] + clearance + 1e-9)
         & _z_band(spec, 0.0, stature)[None, None, :]
     )
-    if leaning.any():
-        e = euclidean_distance(standing & free, s)
-        g = geodesic_distance(
-            standing, free & (e <= geodesic_budget(lean, s)), s, geodesic_budget(lean, s)
-        )
-        leaning &= within(g, e, lean, s)
+    # obstacle-avoiding distance from the standing volume (for leaning and the body overhang)
+    e = euclidean_distance(standing & free_body, s)
+    budget = geodesic_budget(max(lean, overhang), s)
+    g = geodesic_distance(standing, free_body & (e <= budget), s, budget)
+    leaning &= within(g, e, lean, s)
+    # the body of a person at the area's edge protrudes past it by up to `overhang`
+    body = (
+        (hdist <= overhang + s * np.sqrt(2.0))[:, :, None]
+        & _z_band(spec, 0.0, stature)[None, None, :]
+        & (within(g, e, overhang, s) | standing)
+    )
 
     # upper-limb volume
     low_enough = _z_band(spec, -1.0, shoulder_top)[None, None, :]
@@ -142,7 +150,7 @@ def _area_access(
     limbs = within(g, e, r_arm, s) & below_up
     upper_arm = within(g, e, r_ua, s) & below_up
 
-    access = standing | leaning | limbs
+    access = standing | body | leaning | limbs
     # hands and lower arms through the small openings of fences they can reach (ISO 13857 T.4)
     through = np.zeros(spec.shape, dtype=bool)
     grown = ndimage.binary_dilation(access, structure=np.ones((3, 3, 3), dtype=bool))
@@ -155,7 +163,7 @@ def _area_access(
     regions = {}
     for region in BODY_REGIONS:
         lo, hi = bands[region]
-        band = standing & _z_band(spec, lo, hi)[None, None, :]
+        band = body & _z_band(spec, lo, hi)[None, None, :]
         if region in ("hands_fingers", "lower_arms_wrists"):
             m = access.copy()
         elif region == "upper_arms_elbows":
@@ -187,6 +195,8 @@ def _assumptions(anthro: Anthropometry, population: Population, bands, s: float)
         f"brings head, neck, shoulders and chest down to the object top + "
         f"{f('bend_clearance').value:.2f} m{unv(f('bend_clearance'))}, up to "
         f"{f('torso_lean').value:.2f} m past the area edge{unv(f('torso_lean'))}.",
+        f"Standing height bands extend {f('body_overhang').value:.2f} m past the area edge "
+        f"(body protruding past the feet){unv(f('body_overhang'))}.",
         f"Upper arms within {f('upper_arm_length').value:.2f} m of a shoulder"
         f"{unv(f('upper_arm_length'))}; hands, fingers and lower arms anywhere within reach.",
         "Height bands of the other body regions from landmark fractions of stature "
@@ -229,6 +239,7 @@ def accessible_volume(
     head_low = min(bands["skull_forehead"][0], bands["neck"][0])
     occ_low = np.zeros(spec.shape, dtype=bool)  # objects one can bend over
     occ_arm = np.zeros(spec.shape, dtype=bool)  # objects arms cannot pass
+    occ_body = np.zeros(spec.shape, dtype=bool)  # objects a body cannot pass
     meshed = [
         (occ[o.id].occupancy, o.reach_through) for o in scene.obstacles if o.reach_through > 0
     ]
@@ -237,8 +248,12 @@ def accessible_volume(
             occ_low |= occ[o.id].occupancy
         if not o.arm_passes:
             occ_arm |= occ[o.id].occupancy
+        if not o.body_passes:
+            occ_body |= occ[o.id].occupancy
     z0 = spec.origin[2] + s * np.arange(spec.shape[2])
-    free = ~occ_arm & (z0 < anthro.figure("upward_high_risk").value)[None, None, :]
+    below_up = (z0 < anthro.figure("upward_high_risk").value)[None, None, :]
+    free = ~occ_arm & below_up  # where arms can be
+    free_body = ~occ_body & below_up  # where a leaning or protruding body can be
 
     if scene.areas is not None:
         areas = scene.areas
@@ -264,7 +279,9 @@ def accessible_volume(
                 found=f"polygon bounds {tuple(round(v, 3) for v in area.polygon.bounds)}",
                 expected=f"a polygon overlapping the grid {spec.origin} + {spec.upper.tolist()}",
             )
-        acc, reg, stand = _area_access(cols, spec, occ_low, free, meshed, anthro, pop, bands)
+        acc, reg, stand = _area_access(
+            cols, spec, occ_low, free, free_body, meshed, anthro, pop, bands
+        )
         per_area[area.id] = VoxelGrid(spec, acc)
         standing[area.id] = VoxelGrid(spec, stand)
         total |= acc

@@ -88,6 +88,10 @@ reach:
     value: 0.500
     source: "cara default: how far the head and shoulders come past the edge of a table when bending over it"
     verified: false
+  body_overhang:
+    value: 0.200
+    source: "cara default: how far the body of a person standing at the edge of an area protrudes past it (torso, knees, toes)"
+    verified: false
   bend_clearance:
     value: 0.300
     source: "standards.md section 8 rule 3: head and neck down to table height + 0.3-0.5 m (lower end used)"
