@@ -114,7 +114,7 @@ def test_operator_zone_gets_plr_scanner_field_pfl_speeds_and_lower_residual(repo
     kinds = {measures[m]["kind"] for m in impact["measures"]}
     assert "ssm" in kinds
     ssm = next(measures[m] for m in impact["measures"] if measures[m]["kind"] == "ssm")
-    field = np.array(ssm["parameters"]["field_polygon"])
+    field = np.array(ssm["parameters"]["protective_field"])
     assert field.ndim == 2 and field.shape[1] == 2 and len(field) >= 3
     speeds = [
         q

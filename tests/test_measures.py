@@ -206,7 +206,7 @@ def test_evaluate_end_to_end_is_json_and_lowers_risk():
     S = next(q for q in ssm["quantities"] if q["name"] == "S")
     assert S["value"] == pytest.approx(1600 * (0.35 + 0.08) + 1080 + 100)
     assert ssm["parameters"]["field_depth_m"] >= S["value"] / 1000
-    ring = Polygon(ssm["parameters"]["field_polygon"])
+    ring = Polygon(ssm["parameters"]["protective_field"])
     assert ring.contains(Point(0, 0)) and ring.bounds[0] >= -1.5 - 1e-9
     v = meas["z_arm.reduced_speed"]["parameters"]["reduced_speed_m_s"]
     assert v == pytest.approx(pfl_speed("chest", 8.0).value)
@@ -318,7 +318,7 @@ def test_faster_or_slower_stopping_robot_in_evaluate_never_shrinks_the_field():
     def field(speed, stop):
         res = evaluate(_cell(tcp_speed=speed, stopping_time=stop), (zone,)).to_dict()
         m = next(m for m in res["measures"] if m["kind"] == "ssm")
-        return m["parameters"]["field_depth_m"], Polygon(m["parameters"]["field_polygon"]).area
+        return m["parameters"]["field_depth_m"], Polygon(m["parameters"]["protective_field"]).area
 
     for _ in range(8):
         v, t = float(rng.uniform(0.3, 2.0)), float(rng.uniform(0.1, 0.8))

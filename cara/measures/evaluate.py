@@ -230,7 +230,7 @@ def _measure(kind, mid, cell, zone, record, options) -> tuple[MeasureRecord, flo
         poly = protective_field_polygon(footprint, depth_m, cell.floor or None)
         params = {
             "field_depth_m": depth_m,
-            "field_polygon": [list(p) for p in poly],
+            "protective_field": [list(p) for p in poly],
             "T_s": T,
             "edition": edition,
             "footprint": "hazard zone" if zone.footprint else "robot reach disc",

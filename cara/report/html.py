@@ -374,6 +374,9 @@ def _hazards(document: Mapping, before, after) -> str:
                 j = j_params.get("justification") if isinstance(j_params, Mapping) else None
                 if isinstance(j, str) and j:
                     out.append(f"<p><b>Justification ({when}):</b> {t(j)}</p>")
+                elif isinstance(j, (list, tuple)) and j:
+                    items = "".join(f"<li>{t(x)}</li>" for x in j)
+                    out.append(f"<p><b>Justification ({when}):</b></p><ul>{items}</ul>")
             ids = rk.get("measures") or []
             for mid in ids:
                 m = measures.get(mid)
