@@ -178,3 +178,19 @@ def test_real_ur5_reach_on_the_example_layout():
     moved = Layout.model_validate(data, context={"root": path.parent})
     av2 = accessible_volume(moved, spec)
     assert hazard_zones(moved, ["ur5"], {"ur5": reach}, av2, spec) == ()
+
+
+def test_two_robots_get_their_own_zone_ids_and_results_are_deterministic():
+    sc = scene([("op", sbox(0.0, -1.2, 1.0, -0.4))])
+    av = accessible_volume(sc, SPEC)
+    reaches = {"left": ball([0.2, 0.0, 1.0], 0.5), "right": ball([3.4, 0.0, 1.0], 0.5)}
+    zones = hazard_zones(sc, ["right", "left"], reaches, av, SPEC)
+    ids = [z.id for z in zones]
+    assert ids[0].startswith("left-") or ids[0].startswith("right-")
+    assert [z.robot for z in zones] == sorted([z.robot for z in zones], key=["right", "left"].index)
+    assert all(z.id.startswith(z.robot + "-") for z in zones)
+    assert "left-impact-1" in ids and not any(i.startswith("right-") for i in ids)
+    again = hazard_zones(sc, ["right", "left"], reaches, accessible_volume(sc, SPEC), SPEC)
+    assert [z.id for z in again] == ids
+    for a, b in zip(zones, again, strict=True):
+        assert (a.grid.occupancy == b.grid.occupancy).all() and a.as_dict() == b.as_dict()

@@ -46,7 +46,7 @@ LEANING_REGIONS = frozenset({"skull_forehead", "face", "neck", "back_shoulders",
 DERIVED_AREA_ID = "floor"
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class AccessVolume:
     """Where people can be, on one :class:`GridSpec`.
 

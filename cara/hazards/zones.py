@@ -31,7 +31,7 @@ HAZARD_TYPES = ("impact", "crushing")
 _CONN26 = np.ones((3, 3, 3), dtype=bool)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class HazardZone:
     """One connected hazard zone of one robot.
 
