@@ -11,6 +11,12 @@ collision terms are those the environment measured.
 
 ``rewards`` in the samples have shape (batch, k): k = 1 for the plain sparse reward (HER) and
 k = 2 or 1 + n for HRA-2 / HRA-n.
+
+Speed: SB3's ``sample`` scans the whole (buffer_size, n_envs) episode-length array with
+``np.flatnonzero`` on every gradient step (1,000,000 rows by default) although only the filled
+rows can hold complete episodes; :meth:`ComponentHerReplayBuffer.sample` scans only the filled
+rows ``[0, pos)`` until the buffer wraps, which gives the same distribution (unfilled rows have
+``ep_length == 0``) for a cost proportional to the data.
 """
 
 from __future__ import annotations
@@ -18,6 +24,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+import torch as th
 from stable_baselines3 import HerReplayBuffer
 from stable_baselines3.common.type_aliases import DictReplayBufferSamples
 
@@ -50,6 +57,37 @@ class ComponentHerReplayBuffer(HerReplayBuffer):
                 )
             self.forces[self.pos, env_idx] = f
         super().add(obs, next_obs, action, reward, done, infos)
+
+    def sample(self, batch_size: int, env=None) -> DictReplayBufferSamples:  # type: ignore[override]
+        """``batch_size`` transitions, ``her_ratio`` of them relabelled; rewards (batch, k)."""
+        rows = self.buffer_size if self.full else self.pos
+        is_valid = self.ep_length[:rows] > 0
+        valid = np.flatnonzero(is_valid)
+        if valid.size == 0:
+            raise RuntimeError(
+                "unable to sample before the end of the first episode: set learning_starts "
+                "above the episode length (100 steps)"
+            )
+        picked = valid[np.random.randint(valid.size, size=batch_size)]
+        batch_indices, env_indices = np.unravel_index(picked, is_valid.shape)
+        nb_virtual = int(self.her_ratio * batch_size)
+        vb, rb = np.split(batch_indices, [nb_virtual])
+        ve, re = np.split(env_indices, [nb_virtual])
+        real = self._get_real_samples(rb, re, env)
+        virtual = self._get_virtual_samples(vb, ve, env)
+        return DictReplayBufferSamples(
+            observations={
+                k: th.cat((real.observations[k], virtual.observations[k]))
+                for k in virtual.observations
+            },
+            actions=th.cat((real.actions, virtual.actions)),
+            next_observations={
+                k: th.cat((real.next_observations[k], virtual.next_observations[k]))
+                for k in virtual.next_observations
+            },
+            dones=th.cat((real.dones, virtual.dones)),
+            rewards=th.cat((real.rewards, virtual.rewards)),
+        )
 
     def _components(
         self, achieved: np.ndarray, goals: np.ndarray, forces: np.ndarray

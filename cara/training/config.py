@@ -65,8 +65,20 @@ class AgentSection(_Model):
 
 
 class ValidationSection(_Model):
+    """Fixed validation episodes, the same every epoch.
+
+    Without ``scenarios`` the episodes are the env's internal sampler (the built-in cell's
+    workspace) reset with seeds ``seed, seed + 1, ...``; with ``scenarios`` (a ``.npz`` written
+    by ``cara scenarios --split validation`` or :func:`cara.scenarios.save_scenarios`, e.g. the
+    5 cm goal grid) the first ``episodes`` scenarios of that file are used (all when
+    ``episodes`` is larger). ``batch`` envs run in lockstep with one batched policy call per
+    step.
+    """
+
     episodes: int = Field(100, ge=1)
     seed: int = 10_000
+    batch: int = Field(25, ge=1, description="validation envs stepped in lockstep")
+    scenarios: str | None = Field(None, description="scenario file (.npz); relative to the config")
 
 
 class TrainConfig(_Model):
@@ -80,6 +92,9 @@ class TrainConfig(_Model):
     vec_env: Literal["dummy", "subproc"] = "dummy"
     seed: int = 0
     device: str = "cpu"
+    torch_threads: int = Field(
+        1, ge=1, description="torch intra-op threads (1: no oversubscription of shared cores)"
+    )
     validation: ValidationSection = ValidationSection()
 
     def check(self, file: str | Path | None = None) -> TrainConfig:
@@ -157,4 +172,9 @@ def load_config(path: str | Path, overrides: dict | None = None) -> TrainConfig:
             file=path,
             line=mark.line + 1 if mark else None,
         ) from None
-    return parse_config(data, path, overrides)
+    cfg = parse_config(data, path, overrides)
+    scen = cfg.validation.scenarios
+    if scen is not None and not Path(scen).is_absolute():
+        val = cfg.validation.model_copy(update={"scenarios": str(path.parent / scen)})
+        cfg = cfg.model_copy(update={"validation": val})
+    return cfg

@@ -142,6 +142,9 @@ def make_model(cfg: TrainConfig, venv):
             "MultiInputPolicy", venv, policy_kwargs=dict(net_arch=list(a.net_arch)), **kw, **common
         )
     kw = dict(_OFF_POLICY_DEFAULTS)
+    # The buffer never needs more rows than the run has steps (a 1e6-row buffer costs memory
+    # and a ~0.6 GB replay_buffer.pkl per checkpoint); a longer resumed run wraps it (FIFO).
+    kw["buffer_size"] = min(kw["buffer_size"], max(cfg.total_steps, 10_000))
     kw.update(hp)
     buffer_kwargs = dict(
         n_sampled_goal=a.n_sampled_goal, goal_selection_strategy=a.goal_selection_strategy
@@ -183,6 +186,20 @@ def make_model(cfg: TrainConfig, venv):
         **kw,
         **common,
     )
+
+
+def _validation(cfg: TrainConfig) -> tuple[list, dict]:
+    """The validation envs (``validation.batch`` of them) and the episodes for ``evaluate``."""
+    v = cfg.validation
+    if v.scenarios is not None:
+        from cara.scenarios import load_scenarios
+
+        scen = load_scenarios(v.scenarios)
+        episodes = {"scenarios": [scen[i] for i in range(min(v.episodes, len(scen)))]}
+    else:
+        episodes = {"seeds": [v.seed + i for i in range(v.episodes)]}
+    n = min(v.batch, v.episodes)
+    return [make_env(cfg) for _ in range(n)], episodes
 
 
 def _model_class(cfg: TrainConfig):
@@ -264,6 +281,7 @@ def train(
     scenarios every epoch), a checkpoint is written, and a row is added to ``epochs.csv``.
     Ctrl-C writes a checkpoint and returns a summary with status ``interrupted``.
     """
+    import torch as th
     from stable_baselines3.common.callbacks import BaseCallback
     from stable_baselines3.common.logger import configure
 
@@ -272,6 +290,9 @@ def train(
     cfg = config if isinstance(config, TrainConfig) else load_config(config)
     if total_steps is not None:
         cfg = cfg.model_copy(update={"total_steps": int(total_steps)})
+    # Torch's default intra-op pool takes every core; on a shared machine (and next to the
+    # env stepping) that oversubscribes them and was the main cause of 2-3 steps/s.
+    th.set_num_threads(cfg.torch_threads)
     out = Path(output) if output is not None else Path("runs") / cfg.name
     out.mkdir(parents=True, exist_ok=True)
     venv = _vec_env(cfg)
@@ -296,8 +317,7 @@ def train(
     else:
         model = make_model(cfg, venv)
     model.set_logger(configure(str(out), ["csv", "tensorboard"]))
-    val_env = make_env(cfg)
-    seeds = [cfg.validation.seed + i for i in range(cfg.validation.episodes)]
+    val_envs, val_kwargs = _validation(cfg)
     t_start = time.perf_counter()
     steps_start = int(model.num_timesteps)
 
@@ -311,7 +331,9 @@ def train(
             self.t_epoch = time.perf_counter()
 
         def _on_step(self) -> bool:
-            for i, (info, done) in enumerate(zip(self.locals["infos"], self.locals["dones"], strict=True)):
+            for i, (info, done) in enumerate(
+                zip(self.locals["infos"], self.locals["dones"], strict=True)
+            ):
                 self.collided[i] |= bool(info.get("collided", False))
                 if done:
                     self.episodes += 1
@@ -323,7 +345,7 @@ def train(
             return True
 
         def _epoch(self) -> None:
-            stats = evaluate(self.model, val_env, seeds=seeds)
+            stats = evaluate(self.model, val_envs, **val_kwargs)
             rec = EpochRecord(
                 epoch=len(records) + 1,
                 steps=int(self.num_timesteps),

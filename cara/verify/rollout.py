@@ -1,4 +1,4 @@
-"""Deterministic rollouts of a policy on validation episodes."""
+"""Deterministic rollouts of a policy on validation episodes (batched over several envs)."""
 
 from __future__ import annotations
 
@@ -32,6 +32,10 @@ class RolloutStats:
         return asdict(self)
 
 
+def _stack(obs_list: list[dict]) -> dict:
+    return {k: np.stack([o[k] for o in obs_list]) for k in obs_list[0]}
+
+
 def evaluate(
     policy,
     env,
@@ -42,7 +46,12 @@ def evaluate(
     """Roll ``policy`` out once per seed (``env.reset(seed=s)``) or per scenario
     (``env.reset(options={"scenario": s})``), deterministically.
 
-    env : a single (non-vectorised) safe-reach env; policy : has ``predict(obs, deterministic)``.
+    env : one (non-vectorised) safe-reach env, or a sequence of B such envs (identically
+        configured): episodes then run B at a time in lockstep and the policy is queried once
+        per step on the (B, ...) stacked observations, which is what makes per-epoch validation
+        cheap. The result does not depend on B except through float rounding of the batched
+        network evaluation.
+    policy : has ``predict(obs, deterministic=True)`` accepting a batch of Dict observations.
     """
     if (seeds is None) == (scenarios is None):
         raise ValueError("give exactly one of seeds or scenarios")
@@ -51,22 +60,35 @@ def evaluate(
         if seeds is not None
         else [dict(options={"scenario": s}) for s in scenarios]
     )
+    envs = list(env) if isinstance(env, (list, tuple)) else [env]
+    if not envs:
+        raise ValueError("evaluate() needs at least one env")
     safe = succ = coll = 0
     fmax, returns = 0.0, []
-    for kwargs in runs:
-        obs, info = env.reset(**kwargs)
-        collided, ret, done = False, 0.0, False
-        while not done:
-            action, _ = policy.predict(obs, deterministic=True)
-            obs, reward, terminated, truncated, info = env.step(action)
-            ret += float(reward)
-            collided |= bool(info["collided"])
-            fmax = max(fmax, float(info["max_contact_force"]))
-            done = terminated or truncated
-        success = bool(info["is_success"])
-        succ += success
-        coll += collided
-        safe += success and not collided
-        returns.append(ret)
+    for start in range(0, len(runs), len(envs)):
+        chunk = runs[start : start + len(envs)]
+        group = envs[: len(chunk)]
+        obs = [e.reset(**kw)[0] for e, kw in zip(group, chunk, strict=True)]
+        b = len(group)
+        collided = np.zeros(b, dtype=bool)
+        success = np.zeros(b, dtype=bool)
+        ret = np.zeros(b)
+        active = np.ones(b, dtype=bool)
+        while active.any():
+            idx = np.flatnonzero(active)
+            actions, _ = policy.predict(_stack([obs[i] for i in idx]), deterministic=True)
+            for j, i in enumerate(idx):
+                o, reward, terminated, truncated, info = group[i].step(actions[j])
+                obs[i] = o
+                ret[i] += float(reward)
+                collided[i] |= bool(info["collided"])
+                fmax = max(fmax, float(info["max_contact_force"]))
+                if terminated or truncated:
+                    active[i] = False
+                    success[i] = bool(info["is_success"])
+        succ += int(success.sum())
+        coll += int(collided.sum())
+        safe += int((success & ~collided).sum())
+        returns.extend(ret.tolist())
     n = len(runs)
     return RolloutStats(n, safe / n, succ / n, coll / n, fmax, float(np.mean(returns)))
