@@ -396,3 +396,14 @@ def test_body_of_a_person_at_the_edge_protrudes_past_the_area_by_the_overhang():
         assert not g.contains_points(np.array([[1.0 + over + 2 * S, 0.0, z]]))[0], region
     # the standing volume itself stays on the area
     assert av.standing["op"].bounds()[1][0] == pytest.approx(1.0)
+
+
+def test_standards_entries_name_editions_and_unverified_figures():
+    entries = {e["id"]: e for e in ANTHRO.standards()}
+    assert entries["ISO 13857"]["edition"] == "2019"
+    assert entries["ISO 13854"]["edition"] == "2017"
+    unverified = entries["cara anthropometry"]["unverified_values"]
+    assert "reach.torso_lean" in unverified and "reach.upward_high_risk" not in unverified
+    assert ANTHRO.openings[0] == (0.004, 0.002, 0.002, 0.002)
+    assert ANTHRO.openings[-1] == (0.120, 0.850, 0.850, 0.850)
+    assert ANTHRO.reach_through(0.2, "square") is None

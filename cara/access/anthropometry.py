@@ -99,6 +99,7 @@ class Anthropometry:
     min_gap_parts: MappingProxyType
     min_gap_standard: str
     openings: tuple[tuple[float, float, float, float], ...]
+    openings_standard: str
     statures: MappingProxyType
     allowances: MappingProxyType
     default_population: Population
@@ -117,6 +118,31 @@ class Anthropometry:
             hi = self.landmarks[hi_name] * max(p.stature for p in population.persons)
             out[region] = (max(0.0, lo), hi + population.allowance + margin)
         return out
+
+    def standards(self) -> list[dict[str, Any]]:
+        """Entries for the assessment's ``standards[]``: ``{id, edition, unverified_values}``
+        of the standards and data this file draws on (unverified: figures marked [M])."""
+        unverified_reach = sorted(k for k, f in self.reach.items() if not f.verified)
+        return [
+            {
+                "id": "ISO 13857",
+                "edition": self.openings_standard.split(":")[-1].split()[0],
+                "unverified_values": [],
+            },
+            {
+                "id": "ISO 13854",
+                "edition": self.min_gap_standard.split(":")[-1],
+                "unverified_values": [],
+            },
+            {
+                "id": "cara anthropometry",
+                "edition": str(self.version),
+                "unverified_values": (
+                    ["landmark fractions (height bands)"] if not self.landmarks_verified else []
+                )
+                + [f"reach.{k}" for k in unverified_reach],
+            },
+        ]
 
     def reach_through(self, size: float, shape: str) -> float | None:
         """ISO 13857 Table 4 safety distance s_r (m) for an opening of ``size`` e (m) and
@@ -322,6 +348,7 @@ def load_anthropometry(path: str | Path | None = None) -> Anthropometry:
         min_gap_parts=MappingProxyType(gap_parts),
         min_gap_standard=str(_get(doc, "iso13854_min_gaps.standard", file, str)),
         openings=tuple(openings),
+        openings_standard=str(_get(doc, "iso13857_openings.standard", file, str)),
         statures=MappingProxyType(statures),
         allowances=MappingProxyType(allowances),
         default_population=Population(tuple(persons), allowance),
