@@ -157,12 +157,13 @@ def expand_trials(
     return trials
 
 
-def _trainable(spec: dict) -> dict:
-    """Ray Tune function trainable: trains one trial, reports its summary."""
+def _trainable(config: dict) -> None:
+    """Ray Tune function trainable: trains one trial (``config["spec"]``), reports its summary."""
     from ray import tune
 
     from cara.training.run import train
 
+    spec = config["spec"]
     cfg = TrainConfig.model_validate(spec["config"])
     summary = train(cfg, output=spec["output"], resume=True)
     metrics = {
@@ -172,8 +173,7 @@ def _trainable(spec: dict) -> dict:
         "best_val_safe_success": summary.best_val_safe_success,
         "status": summary.status,
     }
-    tune.report({k: (-1.0 if v is None else v) for k, v in metrics.items() if k != "status"})
-    return metrics
+    tune.report({k: (-1.0 if v is None else v) for k, v in metrics.items()})
 
 
 def run_sweep(

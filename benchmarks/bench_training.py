@@ -1,0 +1,186 @@
+"""Training benchmarks (not CI). Each prints its figure next to the paper's.
+
+python benchmarks/bench_training.py throughput [--steps 3000]
+    env steps/s of cara's training set-up against stable-baselines3 defaults, same run,
+    same env (UR5, 3 static obstacles), same network, each arm in its own process.
+python benchmarks/bench_training.py reach RUN_DIR
+    obstacle-free UR5 reach with HER+TD3 (training/ur5_free_her_td3.yaml): the first
+    step at which validation success >= 95 % (paper / issue target: within 20,000 steps).
+python benchmarks/bench_training.py table1 RUN_DIR [RUN_DIR ...]
+    final and best validation safe success of finished 300k-step runs against Table I.
+python benchmarks/bench_training.py transfer MODEL.zip ROBOT [--episodes 100]
+    a policy trained on one robot evaluated on another (same observation space: same
+    n_obstacles and no person; the observation is in the cell frame, TCP-relative).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+#: Table I of the seed paper: safe success rate on the 5 cm validation grid, 3 static
+#: obstacles, after 300,000 steps.
+PAPER_TABLE1 = {("ur5", "her"): 0.625, ("fetch", "her"): 0.635, ("ur5", "hran_best"): 0.672}
+
+ARMS = ("sb3_defaults", "cara")
+
+
+def _arm(name: str, steps: int, net: list[int]) -> dict:
+
+    from cara.training.config import parse_config
+    from cara.training.run import _vec_env, make_model
+
+    base = dict(
+        name=f"bench_{name}",
+        env=dict(robot="ur5", n_obstacles=3),
+        total_steps=steps + 1000,
+        validation=dict(episodes=1),
+    )
+    if name == "sb3_defaults":
+        import torch as th  # default intra-op threads (all cores)
+        from stable_baselines3 import TD3, HerReplayBuffer
+
+        cfg = parse_config({**base, "agent": {"algo": "her_td3"}})
+        venv = _vec_env(cfg)
+        model = TD3(
+            "MultiInputPolicy",
+            venv,
+            replay_buffer_class=HerReplayBuffer,
+            replay_buffer_kwargs=dict(copy_info_dict=True),
+            policy_kwargs=dict(net_arch=net),
+            learning_starts=1000,
+            seed=0,
+            device="cpu",
+        )
+        threads = th.get_num_threads()
+    else:
+        import torch as th
+
+        th.set_num_threads(1)
+        cfg = parse_config(
+            {
+                **base,
+                "n_envs": 4,
+                "agent": {
+                    "algo": "her_td3",
+                    "net_arch": net,
+                    "hyperparameters": {
+                        "learning_starts": 1000,
+                        "batch_size": 512,
+                        "train_freq": 1,
+                        "gradient_steps": 1,
+                    },
+                },
+            }
+        )
+        venv = _vec_env(cfg)
+        model = make_model(cfg, venv)
+        threads = 1
+    model.learn(1000)  # warm-up: fill learning_starts, no timing
+    t = time.perf_counter()
+    model.learn(steps, reset_num_timesteps=False)
+    wall = time.perf_counter() - t
+    return {
+        "arm": name,
+        "steps": steps,
+        "wall_s": wall,
+        "steps_per_s": steps / wall,
+        "torch_threads": threads,
+        "n_envs": venv.num_envs,
+        "updates": int(model._n_updates),
+    }
+
+
+def throughput(steps: int) -> None:
+    net = [256, 256, 256]
+    res = {}
+    for arm in ARMS:
+        code = (
+            "import json, sys; sys.path.insert(0, 'benchmarks'); import bench_training as b; "
+            f"print('RESULT', json.dumps(b._arm({arm!r}, {steps}, {net!r})))"
+        )
+        out = subprocess.run(
+            [sys.executable, "-c", code], capture_output=True, text=True, check=True
+        ).stdout
+        res[arm] = json.loads(out.split("RESULT", 1)[1])
+        r = res[arm]
+        print(
+            f"{arm:13s} {r['steps_per_s']:8.1f} env steps/s  ({r['steps']} steps, "
+            f"{r['updates']} gradient updates, n_envs={r['n_envs']}, "
+            f"torch threads={r['torch_threads']})"
+        )
+    ratio = res["cara"]["steps_per_s"] / res["sb3_defaults"]["steps_per_s"]
+    print(f"ratio cara / sb3_defaults = {ratio:.2f}x   (target >= 3x)")
+
+
+def reach(run: Path) -> None:
+    import csv
+
+    rows = list(csv.DictReader(open(run / "epochs.csv")))
+    first = next((int(r["steps"]) for r in rows if float(r["val_success"]) >= 0.95), None)
+    for r in rows:
+        print(f"steps {int(r['steps']):6d}  val success {float(r['val_success']):.2f}")
+    print(f"first epoch with >= 95 % success: {first} steps   (target: <= 20,000)")
+
+
+def table1(runs: list[Path]) -> None:
+    for run in runs:
+        s = json.loads((run / "summary.json").read_text())
+        print(
+            f"{s['name']:28s} steps {s['steps']:7d}  final {s['final_val_safe_success']}  "
+            f"best {s['best_val_safe_success']}"
+        )
+    print("paper Table I:", {f"{r}/{a}": v for (r, a), v in PAPER_TABLE1.items()})
+
+
+def transfer(model_path: Path, robot: str, episodes: int) -> None:
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from cara.training.config import TrainConfig
+    from cara.training.run import _model_class, make_env
+    from cara.verify import evaluate
+
+    state = json.loads((model_path.parent / "summary.json").read_text())
+    cfg_path = model_path.parent / "checkpoint" / "state.json"
+    cfg = TrainConfig.model_validate(json.loads(cfg_path.read_text())["config"])
+    target = cfg.model_copy(update={"env": cfg.env.model_copy(update={"robot": robot})})
+    venv = DummyVecEnv([lambda: make_env(target)])
+    model = _model_class(cfg).load(model_path, env=venv, device="cpu")
+    seeds = [cfg.validation.seed + i for i in range(episodes)]
+    for name, c in (("source " + cfg.env.robot, cfg), ("target " + robot, target)):
+        envs = [make_env(c) for _ in range(25)]
+        st = evaluate(model, envs, seeds=seeds)
+        print(f"{name:14s} success {st.success:.2f}  safe success {st.safe_success:.2f}")
+    print(f"(trained by {state['name']}; the paper reports no transfer figure)")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    p = sub.add_parser("throughput")
+    p.add_argument("--steps", type=int, default=3000)
+    p = sub.add_parser("reach")
+    p.add_argument("run", type=Path)
+    p = sub.add_parser("table1")
+    p.add_argument("runs", type=Path, nargs="+")
+    p = sub.add_parser("transfer")
+    p.add_argument("model", type=Path)
+    p.add_argument("robot")
+    p.add_argument("--episodes", type=int, default=100)
+    a = ap.parse_args()
+    if a.cmd == "throughput":
+        throughput(a.steps)
+    elif a.cmd == "reach":
+        reach(a.run)
+    elif a.cmd == "table1":
+        table1(a.runs)
+    else:
+        transfer(a.model, a.robot, a.episodes)
+
+
+if __name__ == "__main__":
+    main()
