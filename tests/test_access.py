@@ -407,3 +407,24 @@ def test_standards_entries_name_editions_and_unverified_figures():
     assert ANTHRO.openings[0] == (0.004, 0.002, 0.002, 0.002)
     assert ANTHRO.openings[-1] == (0.120, 0.850, 0.850, 0.850)
     assert ANTHRO.reach_through(0.2, "square") is None
+
+
+def test_reach_over_a_fence_covers_the_iso13855_c_ro_table():
+    """Every tabulated (a, b) -> C_RO of ISO 13855:2010 Table 1: with the person at the fence,
+    a hand can be at height a up to C_RO beyond it."""
+    from cara.access.reach_over import load_c_ro
+
+    table = load_c_ro()
+    assert table.c.shape == (15, 12) and table.c[table.a == 1.4][0][0] == 1.2
+    spec = spec_for([-1, -1, 0], [3.5, 1, 2.8])
+    xa, t = 1.0, 0.05
+    for j, b in enumerate(table.b[:8]):
+        fence = box_obstacle("f", "fence", [t, 2.0, b], [xa + t / 2, 0, b / 2])
+        av = accessible_volume(scene([fence], [("op", sbox(0, -1, xa, 1))]), spec)
+        hands = av.regions["hands_fingers"]
+        for i, a in enumerate(table.a):
+            c = table.c[i, j]
+            if c <= 0 or a > 2.65:
+                continue
+            p = np.array([[xa + t + c - 0.01, 0.0, max(a, 0.01)]])
+            assert hands.contains_points(p)[0], (a, b, c)

@@ -14,7 +14,8 @@ Model (cara access model 1; every figure comes from ``anthropometry.yaml``):
    ``upward_high_risk − upper_limb`` (so the upward reach is 2.7 m, ISO 13857 high risk;
    crouching shoulders reach under tables) and in the leaning volume. Nothing above 2.7 m is
    reachable, so a fence at least 2.7 m high cannot be reached over. Lower structures are
-   reached over by the path around their top edge.
+   reached over by the path around their top edge; over fences and walls the hand envelope
+   also contains the ISO 13855:2010 Table 1 (C_RO) distances (:mod:`cara.access.reach_over`).
 4. **Body regions**: hands/fingers and lower arms anywhere in the accessible volume; upper arms
    in their standing band and within ``upper_arm_length`` of a shoulder; head, face, neck,
    back/shoulders and chest in their standing band and in the leaning volume; every other region
@@ -33,7 +34,8 @@ from cara.access.anthropometry import Anthropometry, Population, load_anthropome
 from cara.access.floor import derived_floor, polygon_columns
 from cara.access.geodesic import euclidean_distance, geodesic_budget, geodesic_distance, within
 from cara.access.occupancy import obstacles_grid
-from cara.access.scene import Scene, StandingArea, scene_from_layout
+from cara.access.reach_over import CRoTable, load_c_ro, reach_over_mask
+from cara.access.scene import BARRIER_KINDS, Scene, StandingArea, scene_from_layout
 from cara.body import BODY_REGIONS
 from cara.errors import GeometryError
 from cara.geometry.grid import GridSpec, VoxelGrid
@@ -100,6 +102,8 @@ def _area_access(
     free: np.ndarray,
     free_body: np.ndarray,
     meshed: list[tuple[np.ndarray, float]],
+    barriers: list[tuple[np.ndarray, float]],
+    c_ro: CRoTable,
     anthro: Anthropometry,
     population: Population,
     bands: dict[str, tuple[float, float]],
@@ -151,6 +155,10 @@ def _area_access(
     upper_arm = within(g, e, r_ua, s) & below_up
 
     access = standing | body | leaning | limbs
+    # reaching over fences and walls: at least the ISO 13855 Table 1 (C_RO) envelope
+    body_cols = hdist <= overhang + s * np.sqrt(2.0)
+    for cols, top in barriers:
+        access |= reach_over_mask(spec, cols, top, body_cols, c_ro, float(c_ro.c.max())) & below_up
     # hands and lower arms through the small openings of fences they can reach (ISO 13857 T.4)
     through = np.zeros(spec.shape, dtype=bool)
     grown = ndimage.binary_dilation(access, structure=np.ones((3, 3, 3), dtype=bool))
@@ -188,9 +196,11 @@ def _assumptions(anthro: Anthropometry, population: Population, bands, s: float)
         f"Upper-limb reach {f('upper_limb_from_shoulder').value:.3f} m from the shoulder along "
         f"obstacle-avoiding paths ({f('upper_limb_from_shoulder').source}); shoulders anywhere in "
         f"the standing volume up to {f('upward_high_risk').value - f('upper_limb_from_shoulder').value:.2f} m "
-        "(tiptoe, crouching) and in the leaning volume. The full ISO 13857 reach-over tables are "
-        "not used: this geometric model replaces them and is meant to be at least as "
-        "conservative; verify against the licensed tables for high-risk fences.",
+        "(tiptoe, crouching) and in the leaning volume. Over fences and walls the hand envelope "
+        "also contains the ISO 13855:2010 Table 1 (C_RO, reach over a vertical ESPE) distances, "
+        "less the person's stand-off from the barrier (one cell, a=1200/b=1300 mm, is "
+        "unverified). The full ISO 13857 reach-over tables are not used: verify against the "
+        "licensed tables for high-risk fences.",
         f"Bending over objects lower than {min(bands['skull_forehead'][0], bands['neck'][0]):.2f} m "
         f"brings head, neck, shoulders and chest down to the object top + "
         f"{f('bend_clearance').value:.2f} m{unv(f('bend_clearance'))}, up to "
@@ -240,6 +250,12 @@ def accessible_volume(
     occ_low = np.zeros(spec.shape, dtype=bool)  # objects one can bend over
     occ_arm = np.zeros(spec.shape, dtype=bool)  # objects arms cannot pass
     occ_body = np.zeros(spec.shape, dtype=bool)  # objects a body cannot pass
+    c_ro = load_c_ro()
+    barriers = [
+        (occ[o.id].occupancy.any(axis=2), o.top)
+        for o in scene.obstacles
+        if o.kind in BARRIER_KINDS and not o.arm_passes
+    ]
     meshed = [
         (occ[o.id].occupancy, o.reach_through) for o in scene.obstacles if o.reach_through > 0
     ]
@@ -280,7 +296,7 @@ def accessible_volume(
                 expected=f"a polygon overlapping the grid {spec.origin} + {spec.upper.tolist()}",
             )
         acc, reg, stand = _area_access(
-            cols, spec, occ_low, free, free_body, meshed, anthro, pop, bands
+            cols, spec, occ_low, free, free_body, meshed, barriers, c_ro, anthro, pop, bands
         )
         per_area[area.id] = VoxelGrid(spec, acc)
         standing[area.id] = VoxelGrid(spec, stand)
