@@ -402,6 +402,7 @@ def test_standards_entries_name_editions_and_unverified_figures():
     entries = {e["id"]: e for e in ANTHRO.standards()}
     assert entries["ISO 13857"]["edition"] == "2019"
     assert entries["ISO 13854"]["edition"] == "2017"
+    assert entries["ISO 13855"]["unverified_values"] == ["Table 1 C_RO a=1200 mm, b=1300 mm"]
     unverified = entries["cara anthropometry"]["unverified_values"]
     assert "reach.torso_lean" in unverified and "reach.upward_high_risk" not in unverified
     assert ANTHRO.openings[0] == (0.004, 0.002, 0.002, 0.002)

@@ -1,9 +1,12 @@
 """Anthropometric data (statures, landmark heights, reach figures, ISO 13854 gaps) and the
 population an assessment uses.
 
-The numbers live in ``cara/data/standards/anthropometry.yaml`` with their source and a
-``verified`` flag; this module loads them and derives the standing height band of each
-ISO/TS 15066 region (:data:`cara.body.BODY_REGIONS`) for a population. Lengths in metres.
+The anthropometric numbers live in ``cara/data/standards/anthropometry.yaml`` with their source
+and a ``verified`` flag; the ISO 13854 gaps, ISO 13857 Table 4 and upward reach are read from
+``iso13854.yaml`` / ``iso13857.yaml`` through :func:`cara.risk.tables.load_standard` (one copy of
+each table). This module derives the standing height band of each ISO/TS 15066 region
+(:data:`cara.body.BODY_REGIONS`) for a population. Lengths in metres here (the tables' mm are
+converted).
 """
 
 from __future__ import annotations
@@ -135,6 +138,13 @@ class Anthropometry:
                 "unverified_values": [],
             },
             {
+                "id": "ISO 13855",
+                "edition": "2010",
+                "unverified_values": [
+                    f"Table 1 C_RO a={a} mm, b={b} mm" for a, b in _c_ro_unverified()
+                ],
+            },
+            {
                 "id": "cara anthropometry",
                 "edition": str(self.version),
                 "unverified_values": (
@@ -212,6 +222,44 @@ def _length(doc: Any, path: str, file: Path) -> float:
     return v
 
 
+def _c_ro_unverified() -> tuple:
+    from cara.risk.tables import load_standard
+
+    return tuple(tuple(c) for c in load_standard("iso13855")["c_ro"].get("unverified_cells", ()))
+
+
+def _iso_tables():
+    """ISO 13854 gaps by region, ISO 13857 Table 4 and upward reach, from cara.risk's tables."""
+    from cara.risk.tables import load_standard
+
+    t54 = load_standard("iso13854")
+    parts = {k: float(v["value"]) / 1000.0 for k, v in t54["gaps_mm"].items()}
+    gaps = {r: max(parts[p] for p in t54["region_parts"][r]) for r in BODY_REGIONS}
+    gap_parts = {r: tuple(t54["region_parts"][r]) for r in BODY_REGIONS}
+    t57 = load_standard("iso13857")
+    rows = tuple(
+        tuple(float(row[k]) / 1000.0 for k in ("max_e", "slot", "square", "round"))
+        for row in t57["table4"]["rows"]
+    )
+    up = t57["upward_reach_mm"]
+    upward = {
+        f"upward_{k}": Figure(
+            float(up[k]["value"]) / 1000.0,
+            f"{t57.id}:{t57.edition} 4.2, reaching upward, {k.replace('_', ' ')}",
+            up[k]["mark"] != "M",
+        )
+        for k in ("high_risk", "low_risk")
+    }
+    return (
+        gaps,
+        gap_parts,
+        f"{t54.id}:{t54.edition}",
+        rows,
+        f"{t57.id}:{t57.edition} Table 4",
+        upward,
+    )
+
+
 def load_anthropometry(path: str | Path | None = None) -> Anthropometry:
     """Load the anthropometry data file (default: the one shipped with cara).
 
@@ -274,47 +322,8 @@ def load_anthropometry(path: str | Path | None = None) -> Anthropometry:
             str(_get(doc, f"reach.{name}.source", file, str)),
             bool(_get(doc, f"reach.{name}.verified", file, bool)),
         )
-    parts = {
-        k: _length(doc, f"iso13854_min_gaps.parts.{k}", file)
-        for k in _get(doc, "iso13854_min_gaps.parts", file, dict)
-    }
-    gaps, gap_parts = {}, {}
-    for region in BODY_REGIONS:
-        names = _get(doc, f"iso13854_min_gaps.regions.{region}", file, list)
-        bad = [n for n in names if n not in parts]
-        if bad or not names:
-            raise ConfigError(
-                "unknown ISO 13854 body part",
-                file=file,
-                key_path=f"iso13854_min_gaps.regions.{region}",
-                found=repr(bad or names),
-                expected="non-empty list of " + ", ".join(sorted(parts)),
-            )
-        gaps[region] = max(parts[n] for n in names)
-        gap_parts[region] = tuple(names)
-    openings = []
-    for i, row in enumerate(_get(doc, "iso13857_openings.rows", file, list)):
-        if not isinstance(row, dict):
-            raise ConfigError(
-                "bad row",
-                file=file,
-                key_path=f"iso13857_openings.rows[{i}]",
-                found=repr(row),
-                expected="{e_max, slot, square, round}",
-            )
-        vals = []
-        for k in ("e_max", "slot", "square", "round"):
-            v = row.get(k)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 < v < 5:
-                raise ConfigError(
-                    "bad value",
-                    file=file,
-                    key_path=f"iso13857_openings.rows[{i}].{k}",
-                    found=repr(v),
-                    expected="a length in metres, 0 < v < 5",
-                )
-            vals.append(float(v))
-        openings.append(tuple(vals))
+    gaps, gap_parts, gap_standard, openings, openings_standard, upward = _iso_tables()
+    reach.update(upward)
     statures = {}
     for table, sexes in _get(doc, "statures", file, dict).items():
         if table in ("source", "verified"):
@@ -346,9 +355,9 @@ def load_anthropometry(path: str | Path | None = None) -> Anthropometry:
         reach=MappingProxyType(reach),
         min_gaps=MappingProxyType(gaps),
         min_gap_parts=MappingProxyType(gap_parts),
-        min_gap_standard=str(_get(doc, "iso13854_min_gaps.standard", file, str)),
-        openings=tuple(openings),
-        openings_standard=str(_get(doc, "iso13857_openings.standard", file, str)),
+        min_gap_standard=gap_standard,
+        openings=openings,
+        openings_standard=openings_standard,
         statures=MappingProxyType(statures),
         allowances=MappingProxyType(allowances),
         default_population=Population(tuple(persons), allowance),

@@ -1,4 +1,4 @@
-# Anthropometric data and body-part clearances used by cara.access and cara.hazards.
+# Anthropometric data used by cara.access and cara.hazards.
 # Lengths in metres. `verified` mirrors the marks of shared/reference/standards.md:
 # [V]/[V2] -> true (read in a cited public source), [M] or [C]-from-[M] -> false.
 schema: cara.anthropometry/1
@@ -68,14 +68,6 @@ height_bands:
     lower_legs: {low: floor, high: knee, reference_mm: [0, 530]}
 
 reach:
-  upward_high_risk:
-    value: 2.700
-    source: "ISO 13857:2019 4.2, reaching upward, high risk"
-    verified: true
-  upward_low_risk:
-    value: 2.500
-    source: "ISO 13857:2019 4.2, reaching upward, low risk"
-    verified: true
   upper_limb_from_shoulder:
     value: 0.850
     source: "ISO 13857:2019 Table 4: openings over 40 mm admit the arm to the shoulder, s_r >= 850 mm"
@@ -97,50 +89,5 @@ reach:
     source: "standards.md section 8 rule 3: head and neck down to table height + 0.3-0.5 m (lower end used)"
     verified: false
 
-iso13854_min_gaps:
-  standard: "ISO 13854:2017"
-  source: "AUVA safety-distances lexicon; ISO 13854:2017 sample confirms body, head and leg"
-  verified: true
-  parts:
-    body: 0.500
-    head: 0.300
-    leg: 0.180
-    foot: 0.120
-    toes: 0.050
-    arm: 0.120
-    hand_wrist_fist: 0.100
-    finger: 0.025
-  # Each ISO/TS 15066 region gets the LARGEST gap of the parts it contains (conservative:
-  # a larger required gap flags more crushing).
-  regions:
-    skull_forehead: [head]
-    face: [head]
-    neck: [head]
-    back_shoulders: [body]
-    chest: [body]
-    abdomen: [body]
-    pelvis: [body]
-    upper_arms_elbows: [arm]
-    lower_arms_wrists: [arm, hand_wrist_fist]
-    hands_fingers: [hand_wrist_fist, finger]
-    thighs_knees: [leg]
-    lower_legs: [leg, foot, toes]
-
-# ISO 13857 Table 4: reaching through regular openings, persons >= 14 years.
-# Rows: largest opening e (m) of the row -> safety distance s_r (m) for slot, square, round.
-# The slot value 0.850 for 20 < e <= 30 mm is used even for slots up to 65 mm long (where the
-# standard allows 0.200): conservative.
-iso13857_openings:
-  standard: "ISO 13857:2019 Table 4"
-  source: "zt-grassberger.at ISO 13857 page (standards.md section 7)"
-  verified: true
-  rows:
-    - {e_max: 0.004, slot: 0.002, square: 0.002, round: 0.002}
-    - {e_max: 0.006, slot: 0.010, square: 0.005, round: 0.005}
-    - {e_max: 0.008, slot: 0.020, square: 0.015, round: 0.005}
-    - {e_max: 0.010, slot: 0.080, square: 0.025, round: 0.020}
-    - {e_max: 0.012, slot: 0.100, square: 0.080, round: 0.080}
-    - {e_max: 0.020, slot: 0.120, square: 0.120, round: 0.120}
-    - {e_max: 0.030, slot: 0.850, square: 0.120, round: 0.120}
-    - {e_max: 0.040, slot: 0.850, square: 0.200, round: 0.120}
-    - {e_max: 0.120, slot: 0.850, square: 0.850, round: 0.850}
+# ISO 13854 gaps (and cara's region mapping), ISO 13857 Table 4 and the upward reach are read
+# from iso13854.yaml / iso13857.yaml (cara.risk.tables), not repeated here.
