@@ -90,12 +90,14 @@ def reach_over_mask(
         return out
     steps = np.floor(d_bar[ok] / s).astype(int)
     ij = np.argwhere(ok)
+    # H = min over barrier columns of (distance to the column + the person's stand-off from it,
+    # rounded down to whole voxels): a hand reaches v at layer z if H(v) <= C_RO(z)
+    reach2d = np.full(barrier_columns.shape, np.inf)
     for k in np.unique(steps):
         src = np.zeros(barrier_columns.shape, dtype=bool)
         sel = ij[steps == k]
         src[sel[:, 0], sel[:, 1]] = True
-        h = ndimage.distance_transform_edt(~src, sampling=s)
-        # the person stands at least k·s from these barrier columns; no reach where C_RO = 0
-        limit = np.where(c_layer > 0, c_layer - k * s + slack, -np.inf)
-        out |= h[:, :, None] <= limit[None, None, :]
+        reach2d = np.minimum(reach2d, ndimage.distance_transform_edt(~src, sampling=s) + k * s)
+    limit = np.where(c_layer > 0, c_layer + slack, -np.inf)  # no reach where C_RO = 0
+    out[:] = reach2d[:, :, None] <= limit[None, None, :]
     return out
