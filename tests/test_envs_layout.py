@@ -13,7 +13,13 @@ from gymnasium.utils.env_checker import check_env as gym_check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 from cara.envs import EnvConfig
-from cara.envs.layout_cell import LayoutSafeReachEnv, cell_from_layout, make_env_from_layout
+from cara.envs.layout_cell import (
+    NO_TOOL_NOTE,
+    TOOL_NOTE,
+    LayoutSafeReachEnv,
+    cell_from_layout,
+    make_env_from_layout,
+)
 from cara.errors import CaraError, LayoutError
 from cara.layout import load_layout
 
@@ -47,7 +53,16 @@ def test_cell_matches_the_layout(ur5_cell):
     assert c.joint_limits == (("shoulder_pan_joint", -np.deg2rad(120), np.deg2rad(120)),)
     assert np.all(c.motion_lower <= c.goal_lower) and np.all(c.motion_upper >= c.goal_upper)
     assert c.layout_sha256 == load_layout(UR5).sha256
-    assert any("tool geometry is not simulated" in a for a in c.approximations)
+    assert TOOL_NOTE in c.approximations and NO_TOOL_NOTE not in c.approximations
+    # The layout's capsule tool (length 0.18 m, radius 0.03 m) on the UR5 flange tool0, as
+    # cara.robots places it: TCP at the capsule's end, geometry from -r to length + r along z.
+    t = c.tool
+    assert t.body == "tool0" and t.kind == "capsule"
+    np.testing.assert_allclose(t.frame, np.eye(4), atol=1e-12)
+    np.testing.assert_allclose(t.tip, [0.0, 0.0, 0.18])
+    np.testing.assert_allclose(t.vertices[:, 2].min(), -0.03, atol=2e-3)
+    np.testing.assert_allclose(t.vertices[:, 2].max(), 0.21, atol=2e-3)
+    assert np.linalg.norm(t.vertices[:, :2], axis=1).max() >= 0.03 - 1e-9
 
 
 def test_gymnasium_and_sb3_checkers_pass():

@@ -5,14 +5,17 @@ All boxes are axis-aligned, metres, cell frame (x, y on the floor, z up, floor a
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from cara.envs.robots import BUILTIN_ROBOTS, RobotSource, builtin_robot
 from cara.errors import ConfigError
 
-__all__ = ["BoxSpec", "CellSpec", "builtin_cell"]
+__all__ = ["TOOL_KINDS", "BoxSpec", "CellSpec", "ToolSpec", "builtin_cell"]
+
+#: Tool shapes of the layout (``cara.layout`` ``Tool``).
+TOOL_KINDS: tuple[str, ...] = ("capsule", "box", "sphere", "mesh")
 
 
 def _vec(name: str, value, shape=(3,)) -> np.ndarray:
@@ -42,6 +45,61 @@ class BoxSpec:
 
 
 @dataclass(frozen=True)
+class ToolSpec:
+    """An end-effector tool fixed to one robot body, simulated as the convex hull of its mesh.
+
+    body : name of the robot body (link) in the robot file that carries the tool (the flange
+        link of ``cara.robots``).
+    frame : (4, 4) the tool frame (the layout's flange frame: z out of the flange) in ``body``'s
+        frame.
+    vertices : (N, 3) metres, tool frame -- the tool's collision mesh (``cara.robots``
+        ``ToolGeometry.mesh``: a circumscribed tessellation that contains the layout shape);
+        MuJoCo collides its convex hull, which contains the mesh (the safe side).
+    tip : (3,) metres, tool frame -- the TCP (``ToolGeometry.tip``).
+    kind : one of :data:`TOOL_KINDS` (for messages and reports).
+    """
+
+    body: str
+    frame: np.ndarray
+    vertices: np.ndarray = field(repr=False)
+    tip: np.ndarray
+    kind: str = "mesh"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "frame", _vec("tool.frame", self.frame, (4, 4)))
+        object.__setattr__(self, "tip", _vec("tool.tip", self.tip))
+        verts = np.array(self.vertices, dtype=float)
+        if (
+            verts.ndim != 2
+            or verts.shape[1] != 3
+            or len(verts) < 4
+            or not np.all(np.isfinite(verts))
+        ):
+            raise ConfigError(
+                "cell.tool.vertices is invalid",
+                key_path="cell.tool.vertices",
+                found=f"array of shape {verts.shape}",
+                expected="finite array (N, 3) with N >= 4 (a solid mesh)",
+            )
+        if np.linalg.matrix_rank(verts - verts.mean(axis=0), tol=1e-9) < 3:
+            raise ConfigError(
+                "cell.tool.vertices are flat: the tool has no volume",
+                key_path="cell.tool.vertices",
+                found=f"{len(verts)} coplanar points",
+                expected="a solid mesh",
+            )
+        verts.flags.writeable = False
+        object.__setattr__(self, "vertices", verts)
+        if self.kind not in TOOL_KINDS:
+            raise ConfigError(
+                "unknown tool kind",
+                key_path="cell.tool.kind",
+                found=repr(self.kind),
+                expected=" | ".join(TOOL_KINDS),
+            )
+
+
+@dataclass(frozen=True)
 class CellSpec:
     """Everything static in an environment.
 
@@ -53,9 +111,11 @@ class CellSpec:
     workspace_lower, workspace_upper : (3,) -- obstacles live here (table top grown by the
         border band); a moving obstacle leaving it is replaced.
     joint_limits : ((joint, lower, upper), ...) -- software (safety-rated) limits of arm joints,
-        rad or m, already intersected with the hardware limits. Applied to the IK by
-        :func:`cara.envs.layout_cell.apply_joint_limits` (the environments of
-        :func:`cara.envs.layout_cell.make_env_from_layout`).
+        rad or m. :func:`cara.envs.scene.build_scene` intersects them with the hardware limits
+        and applies them (IK bounds, MuJoCo ``jnt_range``, home clipped) in every environment.
+    tool : :class:`ToolSpec` or None. With a tool, the TCP (``achieved_goal``, the IK target)
+        is the tool tip and the tool's contacts are robot contacts; without one, the TCP is the
+        robot's end-effector (``robot.ee``).
     layout_sha256 : hex digest of the layout file the cell was built from ('' for built-in
         cells); scenario sets made for another layout are refused.
     approximations : where the cell's geometry approximates the layout (shown in reports).
@@ -74,6 +134,7 @@ class CellSpec:
     joint_limits: tuple[tuple[str, float, float], ...] = ()
     layout_sha256: str = ""
     approximations: tuple[str, ...] = ()
+    tool: ToolSpec | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "base", _vec("base", self.base, (4, 4)))
@@ -94,6 +155,13 @@ class CellSpec:
                 )
             limits.append((str(name), lo, hi))
         object.__setattr__(self, "joint_limits", tuple(limits))
+        if self.tool is not None and not isinstance(self.tool, ToolSpec):
+            raise ConfigError(
+                "cell.tool must be a ToolSpec",
+                key_path="cell.tool",
+                found=type(self.tool).__name__,
+                expected="ToolSpec or None",
+            )
         object.__setattr__(self, "approximations", tuple(str(a) for a in self.approximations))
         for name in (
             "goal_lower",

@@ -13,9 +13,11 @@ Where the cell approximates the layout (each listed in ``CellSpec.approximations
   is reported no later than with the exact shape (the safe side); fence openings are closed.
 - the task region becomes its axis-aligned bounding box (goals of the internal sampler may lie
   slightly outside a rotated region).
-- the layout's tool geometry is **not** simulated: the TCP is the flange (URDF ``tool0`` /
-  the built-in end-effector). This is not on the safe side: a tool can touch an obstacle that
-  the flange misses. Scenario goals are flange positions.
+- the layout's tool is a collision geom on the flange link of ``cara.robots`` (the same flange
+  frame, mesh and tip as :func:`cara.robots.load_robot`): the convex hull of its
+  circumscribed tessellation, which contains the layout shape (the safe side). The TCP
+  (``achieved_goal``, scenario goals) is then the tool tip, as in ``cara.robots``. Without a
+  tool the TCP is the robot's end-effector (URDF ``tool0`` / the built-in end-effector).
 - an MJCF robot other than the built-in Fetch keeps its file's own placement: its layout base
   must be the identity.
 """
@@ -28,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cara.envs.cells import BoxSpec, CellSpec
+from cara.envs.cells import BoxSpec, CellSpec, ToolSpec
 from cara.envs.robots import RobotSource, builtin_robot, robot_spec
 from cara.envs.safe_reach import SafeReachEnv
 from cara.errors import LayoutError, ModelLoadError, ScenarioError
@@ -36,6 +38,8 @@ from cara.errors import LayoutError, ModelLoadError, ScenarioError
 __all__ = [
     "APPROXIMATIONS",
     "BORDER_M",
+    "NO_TOOL_NOTE",
+    "TOOL_NOTE",
     "LayoutSafeReachEnv",
     "apply_joint_limits",
     "cell_from_layout",
@@ -61,9 +65,14 @@ APPROXIMATIONS: tuple[str, ...] = (
     "bounding box of their placed vertices (contains the convex hull; conservative for contact)",
     "fence openings are closed (conservative for contact)",
     "the task region is its axis-aligned bounding box",
-    "the tool geometry is not simulated: the TCP is the flange (not conservative: a tool can "
-    "touch what the flange misses)",
 )
+#: Added to ``CellSpec.approximations`` when the layout robot has a tool.
+TOOL_NOTE = (
+    "the tool is the convex hull of cara.robots' circumscribed tool mesh, fixed to the flange "
+    "(contains the layout shape; conservative for contact); the TCP is the tool tip"
+)
+#: Added when it has none.
+NO_TOOL_NOTE = "the layout robot has no tool: the TCP is the robot's end-effector (flange)"
 
 
 # ------------------------------------------------------------------------------- loading
@@ -413,6 +422,28 @@ def _robot_facts(source: RobotSource, spec, ri: int, file):
     return tuple(limits), bound, root_offset
 
 
+def _tool_spec(spec, ri: int, loaded, source: RobotSource) -> ToolSpec | None:
+    """The layout tool of robot ``spec`` on the flange link of ``cara.robots`` (or None)."""
+    if spec.tool is None:
+        return None
+    from cara.robots import load_robot
+    from cara.robots.chain import TOOL_LINK
+
+    model = load_robot(spec, loaded.root, file=loaded.path, key_path=f"robots[{ri}]")
+    poses = model.link_poses(np.clip(np.zeros(model.nq), model.lower, model.upper))
+    frame = np.linalg.inv(poses[model.flange_link]) @ poses[TOOL_LINK]
+    body = model.flange_link
+    if source.kind == "mjcf" and source.name == "fetch":
+        body = "robot0:" + body  # gymnasium-robotics reach.xml names Fetch's bodies robot0:*
+    return ToolSpec(
+        body=body,
+        frame=frame,
+        vertices=np.asarray(model.tool.mesh.vertices, dtype=float),
+        tip=np.asarray(model.tool.tip, dtype=float),
+        kind=str(model.tool.kind),
+    )
+
+
 # ------------------------------------------------------------------------------- the cell
 def cell_from_layout(layout, robot_id: str | None = None, task: str | None = None) -> CellSpec:
     """The :class:`CellSpec` of one robot of a layout.
@@ -466,7 +497,8 @@ def cell_from_layout(layout, robot_id: str | None = None, task: str | None = Non
     w_hi = np.array(
         [t_hi[0] + BORDER_M, t_hi[1] + BORDER_M, max(top + _WORKSPACE_HEIGHT_M, g_hi[2])]
     )
-    notes = list(APPROXIMATIONS)
+    tool = _tool_spec(spec, ri, loaded, source)
+    notes = [*APPROXIMATIONS, TOOL_NOTE if tool is not None else NO_TOOL_NOTE]
     if source.kind == "mjcf" and source.name != "fetch":
         notes.append("the MJCF robot keeps its file's placement (layout base is the identity)")
     return CellSpec(
@@ -483,12 +515,16 @@ def cell_from_layout(layout, robot_id: str | None = None, task: str | None = Non
         joint_limits=limits,
         layout_sha256=str(loaded.sha256),
         approximations=tuple(notes),
+        tool=tool,
     )
 
 
 def apply_joint_limits(scene, cell: CellSpec):
     """``scene`` (a :class:`cara.envs.scene.Scene`) with the IK bounds narrowed to
-    ``cell.joint_limits`` and the home configuration clipped into them."""
+    ``cell.joint_limits`` and the home configuration clipped into them.
+
+    :func:`cara.envs.scene.build_scene` already does this (and sets MuJoCo's ``jnt_range``) for
+    every environment; applying it again changes nothing."""
     if not cell.joint_limits:
         return scene
     index = {name: i for i, name in enumerate(cell.robot.arm_joints)}
@@ -506,9 +542,10 @@ def apply_joint_limits(scene, cell: CellSpec):
 class LayoutSafeReachEnv(SafeReachEnv):
     """A :class:`SafeReachEnv` on a layout's cell (see :func:`make_env_from_layout`).
 
-    Adds to the base environment: the IK keeps ``cell.joint_limits``; a scenario set whose
-    ``layout_sha256`` differs from the cell's, or a scenario whose table box differs from the
-    cell's table, raises :class:`ScenarioError`.
+    Adds to the base environment: a scenario set whose ``layout_sha256`` differs from the
+    cell's, or a scenario whose table box differs from the cell's table, raises
+    :class:`ScenarioError`. (The software joint limits and the tool come with the cell: every
+    :class:`SafeReachEnv` applies them.)
     """
 
     def __init__(self, cell: CellSpec, scenarios=None, **kwargs) -> None:
@@ -521,14 +558,6 @@ class LayoutSafeReachEnv(SafeReachEnv):
                 expected=f"{cell.layout_sha256} (the layout of this environment)",
             )
         super().__init__(cell=cell, scenarios=scenarios, **kwargs)
-
-    @property
-    def sim(self):
-        fresh = self._sim is None
-        sim = super().sim
-        if fresh:
-            sim.scene = apply_joint_limits(sim.scene, self.cell)
-        return sim
 
     def _check_scenario(self, scenario) -> None:
         super()._check_scenario(scenario)

@@ -13,10 +13,14 @@ Observation (Dict, float64, metres / m/s, cell frame):
   person, per capsule: midpoint minus TCP (3), half axis (3), radius (1), midpoint velocity
   minus TCP velocity (3), present flag (1). Empty slots are zeros.
 
-``info``: ``obstacle_forces`` (K [+1],) N (sum of normal forces per box, then the person),
-``max_contact_force``, ``collided``, ``cost`` (1.0 on collision, safety-gymnasium convention),
-``is_success`` (distance <= delta), ``distance``, ``reward_components``,
-``fixture_contact_force`` (table and fixtures; not in the reward), ``ik_error`` (m).
+``info``: ``obstacle_forces`` (K [+1],) N (sum of the solver's normal forces per box, then the
+person; a collision indicator, capped at :data:`FORCE_INDICATOR_CAP_N`), ``max_contact_force``
+(their maximum), ``contact`` (K [+1],) bool and ``penetration_m`` (K [+1],) m (deepest overlap)
+-- the honest quantities of a kinematic simulation --, ``collided``, ``cost`` (1.0 on
+collision, safety-gymnasium convention), ``is_success`` (distance <= delta), ``distance``,
+``reward_components``, ``fixture_contact`` (bool), ``fixture_penetration_m`` (m),
+``fixture_contact_force`` (N, capped; table and fixtures, not in the reward), ``ik_error`` (m).
+With a tool in the cell, the tool is part of the robot and the TCP is its tip.
 """
 
 from __future__ import annotations
@@ -34,7 +38,15 @@ from cara.envs.rewards import goal_distance, obstacle_forces_from_info, reward_c
 from cara.envs.sampling import sample_scenario
 from cara.errors import ScenarioError
 
-__all__ = ["SafeReachEnv"]
+__all__ = ["FORCE_INDICATOR_CAP_N", "SafeReachEnv"]
+
+#: Upper bound (N) of ``info["obstacle_forces"]``, ``["max_contact_force"]`` and
+#: ``["fixture_contact_force"]``. The
+#: arm is kinematic (set joint positions), so the solver's "force" grows without physical bound
+#: with the penetration and the link inertias (values of 1e17 N occur); it is a collision
+#: indicator only. Capping it keeps reports and aggregates finite; 1e4 N is far above any
+#: ISO/TS 15066 limit, so a capped value still reads as "collision", never as a real force.
+FORCE_INDICATOR_CAP_N = 1.0e4
 
 _BOX_FEATURES = 10
 _CAPSULE_FEATURES = 11
@@ -142,6 +154,22 @@ class SafeReachEnv(gym.Env):
         self._sim: _Sim | None = None
         self._renderer = None
         self._state: dict | None = None
+
+    @classmethod
+    def from_layout(
+        cls, layout, robot: str | None = None, task: str | None = None, scenarios=None, **kwargs
+    ):
+        """The environment of one robot and task of a layout file.
+
+        Delegates to :func:`cara.envs.layout_cell.make_env_from_layout` and returns its
+        :class:`cara.envs.layout_cell.LayoutSafeReachEnv` (a subclass of this class): layout is
+        a path or a ``cara.layout.LoadedLayout``; robot, task : ids (default: the only one);
+        scenarios : None, a scenario set / batch / list, or a ``cara.scenarios/1`` file;
+        further keywords as for :class:`SafeReachEnv` (``config``, ``n_obstacles``...).
+        """
+        from cara.envs.layout_cell import make_env_from_layout
+
+        return make_env_from_layout(layout, robot=robot, task=task, scenarios=scenarios, **kwargs)
 
     # ----------------------------------------------------------------- simulation
     @property
@@ -377,34 +405,53 @@ class SafeReachEnv(gym.Env):
             "desired_goal": st["goal"].astype(np.float64).copy(),
         }
 
-    def _contact_forces(self) -> tuple[np.ndarray, float]:
+    def _contacts(self) -> dict:
+        """Robot contacts of the current state, per collision object and with fixtures.
+
+        Returns ``forces`` (K [+1],) N (sum of the solver's normal forces), ``contact``
+        (K [+1],) bool (any robot contact), ``depth`` (K [+1],) m (deepest penetration), and
+        ``fixture_force`` (N, largest), ``fixture_contact`` (bool), ``fixture_depth`` (m).
+        """
         import mujoco
 
         sim = self._sim
         m, d, sc = sim.model, sim.data, sim.scene
         n_obj = self.config.n_collision_objects
-        forces = np.zeros(n_obj)
-        fixture = 0.0
+        out = {
+            "forces": np.zeros(n_obj),
+            "contact": np.zeros(n_obj, dtype=bool),
+            "depth": np.zeros(n_obj),
+            "fixture_force": 0.0,
+            "fixture_contact": False,
+            "fixture_depth": 0.0,
+        }
         ncon = d.ncon
         if ncon == 0:
-            return forces, fixture
+            return out
         g1 = d.contact.geom1[:ncon]
         g2 = d.contact.geom2[:ncon]
         robot = sc.robot_geom[g1] | sc.robot_geom[g2]
         obj = np.maximum(sc.geom_object[g1], sc.geom_object[g2])
         fix = sc.fixture_geom[g1] | sc.fixture_geom[g2]
+        depth = np.maximum(-d.contact.dist[:ncon], 0.0)
         f6 = sim.force6
         for i in np.flatnonzero(robot & ((obj >= 0) | fix)):
             mujoco.mj_contactForce(m, d, int(i), f6)
             fn = abs(float(f6[0]))
             if obj[i] >= 0:
-                forces[obj[i]] += fn
+                k = int(obj[i])
+                out["forces"][k] += fn
+                out["contact"][k] = True
+                out["depth"][k] = max(out["depth"][k], float(depth[i]))
             else:
-                fixture = max(fixture, fn)
-        return forces, fixture
+                out["fixture_force"] = max(out["fixture_force"], fn)
+                out["fixture_contact"] = True
+                out["fixture_depth"] = max(out["fixture_depth"], float(depth[i]))
+        return out
 
     def _info(self, obs: dict) -> dict:
-        forces, fixture = self._contact_forces()
+        c = self._contacts()
+        forces = np.minimum(c["forces"], FORCE_INDICATOR_CAP_N)
         rcfg = self.config.reward
         comps = reward_components(obs["achieved_goal"], obs["desired_goal"], forces, rcfg)
         fmax = float(forces.max()) if forces.size else 0.0
@@ -413,12 +460,16 @@ class SafeReachEnv(gym.Env):
         return {
             "obstacle_forces": forces,
             "max_contact_force": fmax,
+            "contact": c["contact"],
+            "penetration_m": c["depth"],
             "collided": collided,
             "cost": 1.0 if collided else 0.0,
             "is_success": bool(dist <= rcfg.distance_threshold),
             "distance": dist,
             "reward_components": comps,
-            "fixture_contact_force": float(fixture),
+            "fixture_contact": bool(c["fixture_contact"]),
+            "fixture_penetration_m": float(c["fixture_depth"]),
+            "fixture_contact_force": min(float(c["fixture_force"]), FORCE_INDICATOR_CAP_N),
             "ik_error": float(self._state["ik_error"]),
         }
 

@@ -1,11 +1,24 @@
-"""Builds the MuJoCo model of a cell: robot, table, fixtures, obstacle and person slots.
+"""Builds the MuJoCo model of a cell: robot, tool, table, fixtures, obstacle and person slots.
 
-Collision filtering (``contype`` / ``conaffinity`` bits): robot geoms have contype
-``ROBOT_HITS_OBSTACLE | ROBOT_HITS_FIXTURE`` and conaffinity 0 (no self-collision); obstacle
-and person geoms have conaffinity ``ROBOT_HITS_OBSTACLE``; table and fixture geoms
-``ROBOT_HITS_FIXTURE``. Robot bodies that touch a fixture in the home pose (the base on its
-table) are excluded from contact with it. Obstacles and the person are mocap bodies (kinematic:
-moved by setting ``mocap_pos``); unused slots are parked at ``PARK_Z`` below the floor.
+Collision filtering (``contype`` / ``conaffinity`` bits): robot geoms (the tool included) have
+contype ``ROBOT_HITS_OBSTACLE | ROBOT_HITS_FIXTURE`` and conaffinity 0 (no self-collision);
+obstacle and person geoms have conaffinity ``ROBOT_HITS_OBSTACLE``; table and fixture geoms
+``ROBOT_HITS_FIXTURE``.
+
+Contacts in the home pose: MuJoCo never collides two bodies that are both welded to the world
+(a fixed robot base and its table). A robot body that no arm joint moves but that is not
+welded to the world (e.g. Fetch's base on its slide joints, held at ``fixed_qpos``) and touches
+a fixture at home is excluded from contact with that fixture only (it stands on it, and cannot
+move off it). A body that an arm joint moves and that touches a fixture at home makes the home
+pose invalid: :func:`build_scene` raises :class:`cara.errors.ConfigError` naming the link and
+the fixture (it does not move the home: the home fixes the TCP orientation the IK keeps).
+
+Joint limits: ``CellSpec.joint_limits`` are intersected with the model's hardware limits and
+applied to the IK bounds (``Scene.lower`` / ``upper``) and to MuJoCo's ``jnt_range``; the home
+is clipped into them.
+
+Obstacles and the person are mocap bodies (kinematic: moved by setting ``mocap_pos``); unused
+slots are parked at ``PARK_Z`` below the floor.
 
 Simulation is kinematic: gravity, springs, dampers and actuation are disabled, and the
 environment sets ``qpos`` and calls ``mj_forward``. A contact force is then the constraint
@@ -15,20 +28,31 @@ collision indicator, not a physical impact force.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from cara.envs.cells import CellSpec
+from cara.envs.cells import CellSpec, ToolSpec
 from cara.envs.robots import robot_spec
-from cara.errors import ModelLoadError
+from cara.errors import ConfigError, ModelLoadError
 
-__all__ = ["Scene", "build_scene", "ROBOT_HITS_OBSTACLE", "ROBOT_HITS_FIXTURE", "PARK_Z"]
+__all__ = [
+    "PARK_Z",
+    "ROBOT_HITS_FIXTURE",
+    "ROBOT_HITS_OBSTACLE",
+    "TCP_SITE",
+    "TOOL_GEOM",
+    "Scene",
+    "build_scene",
+]
 
 ROBOT_HITS_OBSTACLE = 1
 ROBOT_HITS_FIXTURE = 2
 #: z (m) where unused obstacle and capsule slots wait, far below the floor.
 PARK_Z = -10.0
+#: Names of the tool's collision geom and of the TCP site at its tip (robot prefix added).
+TOOL_GEOM = "cara_tool"
+TCP_SITE = "cara_tcp"
 
 
 @dataclass(frozen=True)
@@ -37,9 +61,13 @@ class Scene:
 
     model : mujoco.MjModel.
     arm_qpos, arm_dof : (n,) int -- qpos / dof addresses of the arm joints (IK variables).
-    lower, upper : (n,) float, rad -- arm joint limits (+-inf where unlimited).
+    lower, upper : (n,) float, rad or m -- arm joint limits: hardware and
+        ``CellSpec.joint_limits`` intersected (+-inf where unlimited).
     home : (n,) float, rad; base_qpos : (nq,) float -- full qpos with the fixed joints set.
-    ee_site : int -- site id of the TCP.
+    ee_site : int -- site id of the TCP (the tool tip when the cell has a tool).
+    tool_geom : int -- geom id of the tool (-1 without a tool).
+    excluded : ((robot body, fixture), ...) -- pairs excluded from contact (bodies no arm joint
+        moves, touching a fixture at home), names without the robot prefix.
     obstacle_mocap, obstacle_geom : (K,) int -- mocap index and geom id per box slot.
     human_mocap, human_geom : (C,) int -- per person capsule slot.
     geom_object : (ngeom,) int -- collision object index of each geom: 0..K-1 boxes, K the
@@ -64,6 +92,8 @@ class Scene:
     robot_geom: np.ndarray
     fixture_geom: np.ndarray
     goal_site: int
+    tool_geom: int = -1
+    excluded: tuple[tuple[str, str], ...] = ()
 
 
 def _mat_to_quat(rot: np.ndarray) -> np.ndarray:
@@ -86,6 +116,8 @@ def _compose(cell: CellSpec, n_obstacles: int, n_capsules: int, excludes=()):
         else:
             geom.contype = 0
             geom.conaffinity = 0
+    if cell.tool is not None:
+        _add_tool(robot, cell.tool, src)
     if src.kind == "urdf":
         ee_body = robot.body(src.ee)
         if ee_body is None:
@@ -168,8 +200,44 @@ def _compose(cell: CellSpec, n_obstacles: int, n_capsules: int, excludes=()):
     )
     for body1, body2 in excludes:
         world.add_exclude(bodyname1=body1, bodyname2=body2)
-    ee_name = prefix + "cara_ee" if src.kind == "urdf" else src.ee
+    if cell.tool is not None:
+        ee_name = prefix + TCP_SITE
+    else:
+        ee_name = prefix + "cara_ee" if src.kind == "urdf" else src.ee
     return world, prefix, ee_name
+
+
+def _add_tool(robot, tool: ToolSpec, src) -> None:
+    """Add the tool's convex collision mesh and the TCP site to ``tool.body`` of ``robot``."""
+    import mujoco
+
+    body = robot.body(tool.body)
+    if body is None:
+        raise ModelLoadError(
+            "the tool's mounting body is not in the robot model",
+            file=str(src.path),
+            key_path="cell.tool.body",
+            found=repr(tool.body),
+            expected="a body (link) of the robot model",
+        )
+    rot, pos = tool.frame[:3, :3], tool.frame[:3, 3]
+    verts = tool.vertices @ rot.T + pos
+    robot.add_mesh(name=TOOL_GEOM, uservert=verts.reshape(-1).tolist())
+    body.add_geom(
+        name=TOOL_GEOM,
+        type=mujoco.mjtGeom.mjGEOM_MESH,
+        meshname=TOOL_GEOM,
+        contype=ROBOT_HITS_OBSTACLE | ROBOT_HITS_FIXTURE,
+        conaffinity=0,
+        rgba=[0.3, 0.3, 0.9, 1],
+    )
+    body.add_site(
+        name=TCP_SITE,
+        pos=rot @ tool.tip + pos,
+        quat=_mat_to_quat(rot),
+        size=[0.01, 0.01, 0.01],
+        rgba=[1, 1, 0, 1],
+    )
 
 
 def _compile(world, src) -> object:
@@ -185,28 +253,77 @@ def _compile(world, src) -> object:
 
 
 def build_scene(cell: CellSpec, n_obstacles: int, n_capsules: int) -> Scene:
-    """Compile ``cell`` with ``n_obstacles`` box slots and ``n_capsules`` person capsule slots."""
-    import mujoco
+    """Compile ``cell`` with ``n_obstacles`` box slots and ``n_capsules`` person capsule slots.
 
+    Raises ConfigError if a link that an arm joint moves (or the tool) touches the table or a
+    fixture in the home pose, or if ``cell.joint_limits`` names an unknown joint or leaves an
+    empty range; ModelLoadError if MuJoCo cannot compile the robot.
+    """
     src = cell.robot
     world, prefix, ee_name = _compose(cell, n_obstacles, n_capsules)
     model = _compile(world, src)
     scene = _index(model, cell, prefix, ee_name, n_obstacles, n_capsules)
-    # Exclude robot/fixture body pairs already touching at home (a base standing on its table).
+    pairs = _home_fixture_contacts(scene, cell, prefix)
+    if pairs:
+        world, prefix, ee_name = _compose(
+            cell, n_obstacles, n_capsules, excludes=[(prefix + b, f) for b, f in pairs]
+        )
+        model = _compile(world, src)
+        scene = _index(model, cell, prefix, ee_name, n_obstacles, n_capsules)
+        scene = replace(scene, excluded=tuple((b, f.removeprefix("fixture/")) for b, f in pairs))
+    return scene
+
+
+def _moved_by_arm(model, body: int, arm_joints: set[int]) -> bool:
+    """Whether one of ``arm_joints`` lies on the chain from the world to ``body``."""
+    while body > 0:
+        start, n = int(model.body_jntadr[body]), int(model.body_jntnum[body])
+        if any(j in arm_joints for j in range(start, start + n)):
+            return True
+        body = int(model.body_parentid[body])
+    return False
+
+
+def _home_fixture_contacts(scene: Scene, cell: CellSpec, prefix: str) -> list[tuple[str, str]]:
+    """(robot body without prefix, fixture body) pairs touching at home whose body no arm joint
+    moves; raises ConfigError for a moving link (or the tool) touching a fixture at home."""
+    import mujoco
+
+    model = scene.model
     data = mujoco.MjData(model)
     data.qpos[:] = scene.base_qpos
     mujoco.mj_forward(model, data)
-    pairs = set()
+    arm = {
+        int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, prefix + name))
+        for name in cell.robot.arm_joints
+    }
+    pairs: set[tuple[str, str]] = set()
     for i in range(data.ncon):
         g1, g2 = int(data.contact.geom1[i]), int(data.contact.geom2[i])
-        if scene.fixture_geom[g1] or scene.fixture_geom[g2]:
-            b1, b2 = model.body(model.geom_bodyid[g1]).name, model.body(model.geom_bodyid[g2]).name
-            pairs.add((b1, b2))
-    if pairs:
-        world, prefix, ee_name = _compose(cell, n_obstacles, n_capsules, excludes=sorted(pairs))
-        model = _compile(world, src)
-        scene = _index(model, cell, prefix, ee_name, n_obstacles, n_capsules)
-    return scene
+        if scene.fixture_geom[g1] == scene.fixture_geom[g2]:
+            continue
+        g_robot, g_fix = (g2, g1) if scene.fixture_geom[g1] else (g1, g2)
+        if not scene.robot_geom[g_robot]:
+            continue
+        body = int(model.geom_bodyid[g_robot])
+        link = model.body(body).name.removeprefix(prefix)
+        fixture = model.body(int(model.geom_bodyid[g_fix])).name
+        if _moved_by_arm(model, body, arm):
+            what = "the tool" if g_robot == scene.tool_geom else f"link {link!r}"
+            raise ConfigError(
+                "the home pose is invalid: a moving part of the robot touches a fixture",
+                file=str(cell.robot.path),
+                key_path="robot.home",
+                found=(
+                    f"{what} touches {fixture.removeprefix('fixture/')!r} (penetration "
+                    f"{max(0.0, -float(data.contact.dist[i])):.4f} m) at home q = "
+                    f"{np.round(scene.home, 4).tolist()} rad"
+                ),
+                expected="a home pose clear of the table and fixtures (move the object, or "
+                "choose another home or base)",
+            )
+        pairs.add((link, fixture))
+    return sorted(pairs)
 
 
 def _index(
@@ -231,6 +348,7 @@ def _index(
     limited = model.jnt_limited[jids].astype(bool)
     lower = np.where(limited, model.jnt_range[jids, 0], -np.inf)
     upper = np.where(limited, model.jnt_range[jids, 1], np.inf)
+    _apply_joint_limits(model, cell, jids, lower, upper)
     base_qpos = model.qpos0.copy()
     for name, value in src.fixed_qpos:
         jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, prefix + name)
@@ -280,4 +398,35 @@ def _index(
         robot_geom=robot_geom,
         fixture_geom=fixture_geom,
         goal_site=int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "goal")),
+        tool_geom=int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, prefix + TOOL_GEOM))
+        if cell.tool is not None
+        else -1,
     )
+
+
+def _apply_joint_limits(model, cell: CellSpec, jids, lower, upper) -> None:
+    """Narrow ``lower`` / ``upper`` (in place) and the model's ``jnt_range`` to
+    ``cell.joint_limits`` intersected with the hardware limits."""
+    index = {name: i for i, name in enumerate(cell.robot.arm_joints)}
+    for k, (name, lo, hi) in enumerate(cell.joint_limits):
+        if name not in index:
+            raise ConfigError(
+                "cell.joint_limits names a joint that is not an arm joint",
+                file=str(cell.robot.path),
+                key_path=f"cell.joint_limits[{k}]",
+                found=repr(name),
+                expected=f"one of {list(cell.robot.arm_joints)}",
+            )
+        i = index[name]
+        new_lo, new_hi = max(lower[i], lo), min(upper[i], hi)
+        if not new_lo <= new_hi:
+            raise ConfigError(
+                "cell.joint_limits range does not overlap the joint's hardware range",
+                file=str(cell.robot.path),
+                key_path=f"cell.joint_limits[{k}]",
+                found=f"[{lo:.6g}, {hi:.6g}]",
+                expected=f"a range overlapping [{lower[i]:.6g}, {upper[i]:.6g}]",
+            )
+        lower[i], upper[i] = new_lo, new_hi
+        model.jnt_limited[jids[i]] = 1
+        model.jnt_range[jids[i]] = (new_lo, new_hi)

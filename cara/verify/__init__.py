@@ -1,11 +1,29 @@
-"""Verification of trained policies: rollouts over validation scenarios, safe success.
+"""Verification of trained policies: rollouts over validation scenarios, safe success, measured risk.
 
 :func:`cara.verify.rollout.evaluate` runs a policy (anything with
 ``predict(obs, deterministic=True)``) on a fixed set of episodes, each pinned by a seed or a
 :class:`cara.scenarios.Scenario`, and measures success, collisions and safe success (the goal
 reached with no collision in the whole episode, the seed paper's metric).
+
+:mod:`cara.verify.measured_risk`: :func:`verification_rollouts` counts collisions per obstacle
+and per hazard zone over validation scenarios, :func:`measured_risk` turns the counts into the
+``verification`` section of the assessment document (collision rate with its
+:func:`wilson_interval`), :func:`attach_verification` adds it to a copy of the document.
 """
 
+from cara.verify.measured_risk import (
+    attach_verification,
+    measured_risk,
+    verification_rollouts,
+    wilson_interval,
+)
 from cara.verify.rollout import RolloutStats, evaluate
 
-__all__ = ["RolloutStats", "evaluate"]
+__all__ = [
+    "RolloutStats",
+    "attach_verification",
+    "evaluate",
+    "measured_risk",
+    "verification_rollouts",
+    "wilson_interval",
+]
