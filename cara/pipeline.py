@@ -133,7 +133,12 @@ def assess(layout, *, resolution: float | None = None, progress=None) -> Assessm
             rule_files=rule_files, iso13849_edition="2023", low_probability_downgrade=True
         )
         risk = evaluate(cell_facts, zone_facts, options)
+    axis_checks = {}
+    if any(m.kind == "axis_limits" for m in risk.measures):
+        with progress.step("axis limits: re-running the reach geometry"):
+            axis_checks = _check_axis_limits(loaded, spec, robots, reaches, zones, risk)
     document = _document(loaded, res, spec, robots, reaches, access, zones, risk, robot_notes)
+    _apply_axis_checks(document, axis_checks)
     return Assessment(loaded, spec, robots, reaches, access, tuple(zones), risk, document)
 
 
@@ -314,6 +319,103 @@ def _zone_facts(zone, robot):
         footprint=tuple(tuple(p) for p in footprint_polygon(zone.grid)),
         joints=tuple(robot.joint_names),
     )
+
+
+# --------------------------------------------------------------------------- axis limits
+
+
+def _check_axis_limits(loaded, spec, robots, reaches, zones, risk) -> dict:
+    """{measure id: AxisLimitCheck | None} for every proposed axis-limit measure."""
+    from cara.axis_limits import find_base_axis_limits
+    from cara.geometry.reach import reach_volume
+    from cara.robots import load_robot
+
+    lay = loaded.layout
+    specs = {r.id: (i, r) for i, r in enumerate(lay.robots)}
+    by_zone = {z.id: z for z in zones}
+    cache: dict = {}
+
+    def reload_for(rid):
+        i, spec_r = specs[rid]
+
+        def reload(limits_rad):
+            key = (
+                rid,
+                tuple(sorted((k, round(a, 9), round(b, 9)) for k, (a, b) in limits_rad.items())),
+            )
+            if key not in cache:
+                jl = dict(spec_r.joint_limits or {})
+                jl.update(
+                    {k: (math.degrees(a), math.degrees(b)) for k, (a, b) in limits_rad.items()}
+                )
+                cache[key] = load_robot(
+                    spec_r.model_copy(update={"joint_limits": jl}),
+                    loaded.root,
+                    file=loaded.path,
+                    key_path=f"robots[{i}]",
+                )
+            return cache[key]
+
+        return reload
+
+    grids: dict = {}
+
+    def reach_fn(robot):
+        if id(robot) not in grids:
+            grids[id(robot)] = reach_volume(robot, spec).grid
+        return grids[id(robot)]
+
+    out = {}
+    for m in risk.measures:
+        if m.kind != "axis_limits" or m.hazard_zone not in by_zone:
+            continue
+        zone = by_zone[m.hazard_zone]
+        tasks = [
+            (t.id, t.region.box.xyz)
+            for t in lay.tasks
+            if t.robot == zone.robot and getattr(t.region, "box", None) is not None
+        ]
+        out[m.id] = find_base_axis_limits(
+            robots[zone.robot],
+            zone.grid,
+            reaches[zone.robot].grid,
+            reload_for(zone.robot),
+            reach_fn,
+            tasks,
+            zone_id=zone.id,
+        )
+    return out
+
+
+def _apply_axis_checks(document: dict, checks: dict) -> None:
+    """Record the geometric confirmation in each axis-limit measure and its risk's attention."""
+    confirmed_zones = {}
+    for m in document.get("measures", []):
+        if m["id"] not in checks:
+            continue
+        check = checks[m["id"]]
+        params = m.setdefault("parameters", {})
+        if check is None:
+            params["status"] = "not applicable: the robot has no revolute base joint"
+            continue
+        params["geometry_check"] = _jsonable(check.to_dict())
+        params["status"] = check.note
+        confirmed_zones[m["hazard_zone"]] = check
+    for r in document.get("risks", []):
+        check = confirmed_zones.get(r["hazard_zone"])
+        if check is None:
+            continue
+        att = [a for a in r.get("attention", []) if "confirm the axis limits" not in a]
+        if check.confirmed:
+            lim = f"[{math.degrees(check.lower):.1f}°, {math.degrees(check.upper):.1f}°]"
+            lost = [t for t, ok in check.tasks_reachable.items() if not ok]
+            att.append(
+                f"axis limits {check.joint} {lim} confirmed by re-running the reach: the zone is "
+                "excluded" + (f"; but task(s) {', '.join(lost)} become unreachable" if lost else "")
+            )
+        else:
+            att.append(f"axis limits cannot remove this zone: {check.note}")
+        r["attention"] = att
 
 
 # --------------------------------------------------------------------------- document
