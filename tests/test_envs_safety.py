@@ -183,6 +183,14 @@ def test_bad_cell_joint_limits_are_config_errors(ur5_cell):
         build_scene(off, 0, 0)
 
 
+def test_force_threshold_must_stay_below_the_indicator_cap():
+    from cara.envs import RewardConfig
+
+    with pytest.raises(ConfigError, match="reward.force_threshold.*10000"):
+        RewardConfig(force_threshold=FORCE_INDICATOR_CAP_N)
+    assert RewardConfig(force_threshold=100.0).force_threshold == 100.0
+
+
 def test_contact_forces_are_bounded_and_penetration_is_reported():
     env = SafeReachEnv("ur5", n_obstacles=2)
     tcp, _ = env._home_tcp()

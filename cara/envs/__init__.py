@@ -5,7 +5,11 @@
   the seed paper's sparse / HRA-2 / HRA-n rewards, ``compute_reward`` and
   ``compute_reward_components`` for HER.
 - :class:`EnvConfig`, :class:`RewardConfig` (``cara.envs.config``); :class:`CellSpec`,
-  :func:`builtin_cell` (``cara.envs.cells``); :class:`RobotSource`, :func:`builtin_robot`.
+  :class:`ToolSpec`, :func:`builtin_cell` (``cara.envs.cells``); :class:`RobotSource`,
+  :func:`builtin_robot`.
+- Layout files: ``SafeReachEnv.from_layout(path, robot=None, task=None, ...)``, i.e.
+  :func:`cara.envs.layout_cell.make_env_from_layout`, on
+  :func:`cara.envs.layout_cell.cell_from_layout`.
 
 Importing this package registers ``cara/UR5SafeReach-v0``, ``cara/PandaSafeReach-v0``,
 ``cara/FetchSafeReach-v0`` (and UR3 / UR10) with Gymnasium; MuJoCo is imported only when an
@@ -16,13 +20,14 @@ from __future__ import annotations
 
 import gymnasium as gym
 
-from cara.envs.cells import BoxSpec, CellSpec, builtin_cell
-from cara.envs.config import REWARD_MODES, EnvConfig, RewardConfig
+from cara.envs.cells import BoxSpec, CellSpec, ToolSpec, builtin_cell
+from cara.envs.config import FORCE_INDICATOR_CAP_N, REWARD_MODES, EnvConfig, RewardConfig
 from cara.envs.robots import BUILTIN_ROBOTS, RobotSource, builtin_robot
 
 __all__ = [
     "BUILTIN_ROBOTS",
     "ENV_IDS",
+    "FORCE_INDICATOR_CAP_N",
     "REWARD_MODES",
     "BoxSpec",
     "CellSpec",
@@ -30,6 +35,7 @@ __all__ = [
     "RewardConfig",
     "RobotSource",
     "SafeReachEnv",
+    "ToolSpec",
     "builtin_cell",
     "builtin_robot",
     "register_envs",

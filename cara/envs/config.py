@@ -13,7 +13,16 @@ from dataclasses import dataclass, field
 
 from cara.errors import ConfigError
 
-__all__ = ["REWARD_MODES", "RewardConfig", "EnvConfig"]
+__all__ = ["FORCE_INDICATOR_CAP_N", "REWARD_MODES", "RewardConfig", "EnvConfig"]
+
+#: Upper bound (N) of the contact-force indicators in ``info`` (``obstacle_forces``,
+#: ``max_contact_force``, ``fixture_contact_force``). The arm is kinematic (set joint
+#: positions), so the solver's "force" grows without physical bound with the penetration and the
+#: link inertias (1e17 N occurs); it is a collision indicator only. Capping it keeps reports and
+#: aggregates finite; 1e4 N is far above any ISO/TS 15066 limit, so a capped value still reads
+#: as "collision", never as a measured force. Use ``info["contact"]`` and
+#: ``info["penetration_m"]`` for the honest quantities.
+FORCE_INDICATOR_CAP_N = 1.0e4
 
 #: ``sparse``: eq. (5) of the paper, one component (the sum); ``hra2``: eq. (6), goal and
 #: collision components; ``hran``: eq. (7), goal plus one component per obstacle slot.
@@ -62,6 +71,14 @@ class RewardConfig:
         _positive("reward", "alpha_collision", self.alpha_collision, allow_zero=True)
         _positive("reward", "distance_threshold", self.distance_threshold)
         _positive("reward", "force_threshold", self.force_threshold, allow_zero=True)
+        if self.force_threshold >= FORCE_INDICATOR_CAP_N:
+            raise ConfigError(
+                "reward.force_threshold is at or above the force indicator's cap: no contact "
+                "would ever count as a collision",
+                key_path="reward.force_threshold",
+                found=repr(self.force_threshold),
+                expected=f"< {FORCE_INDICATOR_CAP_N:g} N",
+            )
 
     def n_components(self, n_obstacles: int) -> int:
         """Number of reward components for ``n_obstacles`` obstacle slots."""

@@ -32,21 +32,13 @@ import numpy as np
 from gymnasium import spaces
 
 from cara.envs.cells import CellSpec, builtin_cell
-from cara.envs.config import EnvConfig, RewardConfig
+from cara.envs.config import FORCE_INDICATOR_CAP_N, EnvConfig, RewardConfig
 from cara.envs.ik import IKSolver
 from cara.envs.rewards import goal_distance, obstacle_forces_from_info, reward_components
 from cara.envs.sampling import sample_scenario
 from cara.errors import ScenarioError
 
 __all__ = ["FORCE_INDICATOR_CAP_N", "SafeReachEnv"]
-
-#: Upper bound (N) of ``info["obstacle_forces"]``, ``["max_contact_force"]`` and
-#: ``["fixture_contact_force"]``. The
-#: arm is kinematic (set joint positions), so the solver's "force" grows without physical bound
-#: with the penetration and the link inertias (values of 1e17 N occur); it is a collision
-#: indicator only. Capping it keeps reports and aggregates finite; 1e4 N is far above any
-#: ISO/TS 15066 limit, so a capped value still reads as "collision", never as a real force.
-FORCE_INDICATOR_CAP_N = 1.0e4
 
 _BOX_FEATURES = 10
 _CAPSULE_FEATURES = 11
