@@ -45,26 +45,60 @@ def table(headers: Sequence[str], rows: Sequence[Sequence[object]]) -> str:
     return "\n".join(lines)
 
 
+def _regions(ids) -> str:
+    from cara.body import BODY_REGIONS
+
+    ids = list(ids)
+    if not ids:
+        return "-"
+    if len(ids) == len(BODY_REGIONS):
+        return "all 12"
+    text = ", ".join(ids)
+    return text if len(text) <= 40 else f"{len(ids)}: " + ", ".join(i.split("_")[0] for i in ids)
+
+
+def _headline(m) -> str:
+    """The one number of a measure a reader looks for first."""
+    p = m.get("parameters", {})
+    if m["kind"] == "ssm" and "field_depth_m" in p:
+        return f"protective field depth {p['field_depth_m']:.2f} m"
+    if "reduced_speed_m_s" in p:
+        return f"TCP speed <= {p['reduced_speed_m_s']:.2f} m/s"
+    if m["kind"] == "axis_limits":
+        chk = p.get("geometry_check") or {}
+        if chk.get("confirmed"):
+            return f"{chk['joint']} in [{chk['lower_deg']:.0f}, {chk['upper_deg']:.0f}] deg (confirmed)"
+        return "not feasible" if chk else str(p.get("status", ""))[:50]
+    q = (m.get("quantities") or [{}])[0]
+    if q.get("value") is not None:
+        return f"{q.get('name')} = {q['value']:.4g} {q.get('unit', '')}"
+    return ""
+
+
 def print_summary(result, paths: dict, stream: TextIO = sys.stdout) -> None:
     """Hazards, risks and measures of an assessment as terminal tables."""
     doc = result.document
-    stream.write(f"\n{doc['layout']['name']}  (layout sha256 {doc['layout']['sha256'][:12]})\n\n")
+    stream.write(f"\n{doc['layout']['name']}  (layout sha256 {doc['layout']['sha256'][:12]})\n")
+    for r in doc.get("robots", []):
+        stream.write(
+            f"  robot {r['id']}: reach {r['reach']['volume_m3']:.2f} m3 "
+            f"(dilation bound {r['reach']['dilation_m'] * 1000:.1f} mm)\n"
+        )
+    stream.write("\n")
     risks = {r["hazard_zone"]: r for r in doc.get("risks", [])}
-    rows = []
     key = result.risk_key
+    rows = []
     for z in doc.get("hazard_zones", []):
         r = risks.get(z["id"], {})
-        before = r.get("before", {}).get(key, "-")
-        after = r.get("after", {}).get(key, "-")
         rows.append(
             [
                 z["id"],
                 z["type"],
-                ", ".join(z["body_regions"]) or "-",
+                _regions(z["body_regions"]),
                 f"{z['volume_m3']:.3f}",
-                before,
-                after,
-                ", ".join(r.get("measures", [])) or "-",
+                r.get("before", {}).get(key, "-"),
+                r.get("after", {}).get(key, "-"),
+                len(r.get("measures", [])),
             ]
         )
     stream.write(
@@ -74,7 +108,11 @@ def print_summary(result, paths: dict, stream: TextIO = sys.stdout) -> None:
         )
         + "\n\n"
     )
-    for w in doc.get("warnings", []):
-        stream.write(f"warning: {w}\n")
+    if doc.get("measures"):
+        mrows = [[m["id"], m["kind"], _headline(m)] for m in doc["measures"]]
+        stream.write(table(["measure", "kind", "result"], mrows) + "\n\n")
+    n_warn = len(doc.get("warnings", []))
+    if n_warn:
+        stream.write(f"{n_warn} warning(s): see the report\n")
     for name, p in paths.items():
         stream.write(f"{name}: {p}\n")
