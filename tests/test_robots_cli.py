@@ -15,7 +15,9 @@ def test_cara_robots_table(capsys):
     rows = {line.split()[0]: line for line in lines[2:7]}
     assert set(rows) == {"ur3", "ur5", "ur10", "panda", "fetch"}
     assert rows["ur5"].split()[1:4] == ["example-robot-data", "6", "0.85"]
-    assert rows["panda"].split()[2] == "7" and rows["fetch"].split()[2] == "7"
+    assert (
+        rows["panda"].split()[2] == "7" and rows["fetch"].split()[2] == "8"
+    )  # 7 arm joints + torso lift
     assert "(default)" in rows["ur5"]  # stop data are cara defaults
 
 

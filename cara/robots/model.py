@@ -245,7 +245,7 @@ class RobotModel:
         q0,
         orientation=None,
         tol: float = 1e-6,
-        max_iter: int = 300,
+        max_iter: int = 1000,
         damping: float = 1e-3,
     ) -> tuple[np.ndarray, bool]:
         """Damped least-squares IK of the TCP within the effective limits.

@@ -53,11 +53,12 @@ models:
     # The Fetch gripper points along the gripper_link x axis; the layout tool's z axis is
     # turned onto it.
     flange_rpy: [0.0, 90.0, 0.0]
-    # Base slides removed (base fixed at the layout base); torso lift, head and fingers fixed:
-    locked_joints: {torso_lift_joint: 0.0, head_pan_joint: 0.0, head_tilt_joint: 0.0,
+    # Base slides removed (base fixed at the layout base); head and fingers fixed. The torso
+    # lift stays a (prismatic) joint: the assessment must cover the raised torso.
+    locked_joints: {head_pan_joint: 0.0, head_tilt_joint: 0.0,
                     r_gripper_finger_joint: 0.05, l_gripper_finger_joint: 0.05}
     notes:
-      - "torso lift fixed at its MJCF default 0 m (the gymnasium-robotics Fetch envs leave it there); a raised torso reaches up to 0.3861 m higher"
+      - "torso lift kept as a prismatic joint over its whole MJCF range, so the reach covers every torso height (the gymnasium-robotics Fetch envs leave it at 0 m)"
       - "base fixed: the three base slide joints of the env model are removed"
       - "gripper fingers fixed fully open (0.05 m each), the widest geometry"
     figures:
