@@ -8,7 +8,14 @@ import trimesh
 
 from cara.errors import GeometryError
 from cara.geometry import GridSpec
-from cara.geometry.reach import ReachVolume, cell_grid_spec, reach_bounds, reach_volume
+from cara.geometry.profile import Profile
+from cara.geometry.reach import (
+    ReachOptions,
+    ReachVolume,
+    cell_grid_spec,
+    reach_bounds,
+    reach_volume,
+)
 from cara.geometry.surface import surface_samples
 from cara.robots import load_builtin, load_urdf
 
@@ -82,12 +89,18 @@ def test_software_limits_shrink_the_volume(ur5, ur5_reach):
         },
     )
     spec = ur5_reach.grid.spec
-    rv = reach_volume(limited, spec)
     full = ur5_reach.grid.occupancy
-    # subset up to discretisation: the two runs round angles differently (see docs/reach.md)
-    assert np.count_nonzero(rv.grid.occupancy & ~full) <= 0.01 * np.count_nonzero(full)
+    alone = reach_volume(limited, spec)
+    # on its own: a subset up to discretisation (lattice-aligned profiles, see docs/reach.md)
+    assert np.count_nonzero(alone.grid.occupancy & ~full) <= 0.01 * np.count_nonzero(full)
+    rv = reach_volume(limited, spec, within=ur5_reach.grid)
+    assert not np.any(rv.grid.occupancy & ~full)  # strict subset
+    assert rv.grid.count < alone.grid.count or not np.any(alone.grid.occupancy & ~full)
     assert rv.grid.volume_m3 < 0.9 * ur5_reach.grid.volume_m3
+    assert rv.stats["within"] and "intersected" in rv.method
     assert _misses(limited, rv, 1000, seed=11)[0] == 0
+    with pytest.raises(GeometryError, match="another grid"):
+        reach_volume(limited, GridSpec.covering(*reach_bounds(ur5), 0.1), within=ur5_reach.grid)
 
 
 def test_base_pose_moves_the_volume(ur5, ur5_reach):
@@ -173,3 +186,69 @@ def test_cell_grid_spec_covers_floor_and_reach(ur5):
     assert np.all(spec.upper >= np.maximum(hi, [3, 1, 2.7]) - 1e-9)
     with pytest.raises(GeometryError, match="floor polygon"):
         cell_grid_spec([[0, 0], [1, 1]], [ur5], 0.05)
+
+
+def _rot_z(q):
+    c, s = np.cos(q), np.sin(q)
+    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
+
+
+@pytest.mark.parametrize("lo, hi", [(-0.7, 1.9), (-np.pi, np.pi)])
+def test_profile_marks_every_rotated_ball_point_and_emits_a_cover(lo, hi):
+    rng = np.random.default_rng(4)
+    pts = rng.normal(size=(300, 3)) * [0.12, 0.05, 0.08] + [0.15, 0.0, 0.02]
+    pts[:20] *= [0.05, 0.05, 1.0]  # some points close to the axis
+    r, cell = 0.013, 0.01
+    rho = np.hypot(pts[:, 0], pts[:, 1])
+    prof = Profile(
+        [0, 0, 1], lo, hi, cell, 128, rho.max() + r, pts[:, 2].min() - r, pts[:, 2].max() + r
+    )
+    prof.add(pts[:, 0], pts[:, 1], pts[:, 2], r)
+    # every point of every ball, rotated by every q in [lo, hi], lies in a marked cell
+    d = rng.normal(size=(300 * 40, 3))
+    d *= (r * rng.random(len(d)) ** (1 / 3) / np.linalg.norm(d, axis=1))[:, None]
+    ball = np.repeat(pts, 40, axis=0) + d
+    ball[-1000:] = np.repeat(pts[:25], 40, axis=0) + d[-1000:] / np.linalg.norm(d[-1000:], axis=1)[
+        :, None
+    ] * r * (1 - 1e-9)  # on the sphere
+    q = rng.uniform(lo, hi, len(ball))
+    q[:500], q[500:1000] = lo, hi
+    x = np.einsum("nij,nj->ni", np.stack([_rot_z(a) for a in q]), ball)
+    ir = np.floor(np.hypot(x[:, 0], x[:, 1]) / cell).astype(int)
+    ih = np.floor((x[:, 2] - prof.h0) / cell).astype(int)
+    k = (np.mod(np.arctan2(x[:, 1], x[:, 0]), 2 * np.pi) / (2 * np.pi / 128)).astype(int)
+    k = np.minimum(k, 127)
+    bits = prof.bits[ir, ih, k // 64] >> (k % 64).astype(np.uint64) & np.uint64(1)
+    assert np.all(bits == 1)
+    assert prof.full == (hi - lo >= 2 * np.pi - 1e-12)
+    # the emitted points cover the boundary faces of the marked set within their radius
+    prof.fill()
+    emitted, radius = prof.emit(0.004)
+    assert radius == pytest.approx(np.sqrt(cell**2 / 2 + 0.004**2))
+    cells, faces = prof.faces()
+    pick = cells[rng.integers(0, len(cells), 3000)]
+    u = rng.random((3000, 3))
+    rr = (pick[:, 0] + u[:, 0]) * cell
+    hh = prof.h0 + (pick[:, 1] + u[:, 1]) * cell
+    aa = (pick[:, 2] + u[:, 2]) * 2 * np.pi / 128
+    probe = np.column_stack([rr * np.cos(aa), rr * np.sin(aa), hh]) @ prof.frame().T
+    if len(faces):
+        pf = faces[rng.integers(0, len(faces), 1000)]
+        v = rng.random((1000, 2))
+        rr = (pf[:, 0] + v[:, 0]) * cell
+        hh = prof.h0 + (pf[:, 1] + v[:, 1]) * cell
+        aa = pf[:, 2] * 2 * np.pi / 128
+        side = np.column_stack([rr * np.cos(aa), rr * np.sin(aa), hh]) @ prof.frame().T
+        probe = np.vstack([probe, side])
+    from scipy.spatial import cKDTree
+
+    dist, _ = cKDTree(emitted).query(probe)
+    assert dist.max() <= radius + 1e-12
+    assert dist.max() > 0.5 * radius  # the bound is not loose by a large factor
+
+
+def test_reach_options_are_checked():
+    with pytest.raises(GeometryError, match="angle_bins"):
+        ReachOptions(angle_bins=90)
+    with pytest.raises(GeometryError, match="profile_cell"):
+        ReachOptions(profile_cell=0.0)

@@ -4,22 +4,29 @@ A point ``x`` in the joint's child frame has cylindrical coordinates about the j
 ``u`` (through the frame origin): height ``h = x.u``, radius ``rho = |x - h u|`` and angle
 ``psi`` about ``u`` (from a fixed reference direction ``e1``). Rotating the joint by ``q`` only
 adds ``q`` to ``psi``. A :class:`Profile` marks cells ``(rho cell, h cell, psi bin)`` (cell edge
-``cell`` metres, ``bins`` angle bins over a full turn) so that every point within the given
-radius of an added point, rotated by any ``q`` in ``[lo, hi]``, lies in a marked cell.
+``cell`` metres on the lattice ``cell * Z``, ``bins`` angle bins of ``2 pi / bins`` over a full
+turn, bin ``k`` covering ``[k w, (k + 1) w]``) so that every point within the given radius of an
+added point, rotated by any ``q`` in ``[lo, hi]``, lies in a marked cell.
 
-Why this is conservative: the map ``x -> (rho, h)`` is 1-Lipschitz, so a point within ``r`` of
-``x`` has ``(rho, h)`` within ``r`` of ``x``'s (the cells hit by that disc are marked with a
-stencil), and its angle is within ``asin(r / rho)`` of ``x``'s (a full turn when
-``r >= rho``); the rotation range shifts the angle interval by ``[lo, hi]``.
+Storage: the angle bins of one ``(rho, h)`` cell are a bit set of ``bins`` bits in
+``bins / 64`` uint64 words (bin ``k`` is bit ``k % 64`` of word ``k // 64``).
+
+Why marking is conservative: the map ``x -> (rho, h)`` is 1-Lipschitz, so a point within ``r``
+of ``x`` has ``(rho, h)`` within ``r`` of ``x``'s; every cell whose square meets that disc is
+marked (tested per point, exactly). Its angle is within ``asin(r / rho)`` of ``x``'s (a full
+turn when ``r >= rho``); the rotation range shifts the angle interval by ``[lo, hi]``, and the
+interval is rounded outward to whole bins.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from scipy import ndimage
 
-__all__ = ["Profile", "disc_stencil", "perpendicular_basis"]
+__all__ = ["Profile", "perpendicular_basis", "rotate_bits", "interval_bits"]
 
 _TWO_PI = 2.0 * np.pi
+_ONES = np.uint64(0xFFFFFFFFFFFFFFFF)
 
 
 def perpendicular_basis(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -31,129 +38,244 @@ def perpendicular_basis(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return e1, np.cross(u, e1)
 
 
-def disc_stencil(radius: float, cell: float) -> np.ndarray:
-    """(m, 2) int offsets of every cell whose square can meet a disc of ``radius`` centred in
-    cell (0, 0): the gap between the two squares, ``cell * |max(|o| - 1, 0)|``, is <= radius."""
-    s = int(np.ceil(radius / cell)) + 1
-    o = np.arange(-s, s + 1)
-    oi, oj = np.meshgrid(o, o, indexing="ij")
-    gap = cell * np.hypot(np.maximum(np.abs(oi) - 1, 0), np.maximum(np.abs(oj) - 1, 0))
-    keep = gap <= radius
-    return np.column_stack([oi[keep], oj[keep]])
+def rotate_bits(x: np.ndarray, d: int, bins: int) -> np.ndarray:
+    """Bit sets ``x`` (..., bins/64) uint64 rotated so that bin ``k`` of the result is bin
+    ``(k - d) mod bins`` of ``x``."""
+    d = int(d) % bins
+    a, b = divmod(d, 64)
+    y = np.roll(x, a, axis=-1) if a else x
+    if b:
+        y = (y << np.uint64(b)) | (np.roll(y, 1, axis=-1) >> np.uint64(64 - b))
+    return y
+
+
+def interval_bits(bins: int) -> np.ndarray:
+    """Table (bins, bins + 1, bins/64) uint64: entry ``[s, n]`` has bins ``s .. s + n - 1``
+    (mod ``bins``) set."""
+    k = np.arange(bins)
+    rel = np.mod(k[None, None, :] - k[:, None, None], bins)  # (s, 1, bin)
+    on = rel < np.arange(bins + 1)[None, :, None]  # (s, n, bin)
+    return np.packbits(on, axis=-1, bitorder="little").view(np.uint64)
 
 
 class Profile:
     """Marked cylindrical cells of a joint's swept set (a builder, then read-only arrays).
 
     axis : (3,) unit axis in the child frame; lo, hi : joint range (rad); cell : metres;
-    bins : angle bins (1 when the range covers a full turn); rho_max, h_lo, h_hi : metres,
+    bins : angle bins over a full turn (a multiple of 64); rho_max, h_lo, h_hi : metres,
     bounds of everything that will be added (points plus their radius).
+    ``bits`` (nr, nh, bins/64) uint64 holds the marks; ``full`` when the range is a full turn.
     """
 
     def __init__(self, axis, lo: float, hi: float, cell: float, bins: int, rho_max, h_lo, h_hi):
+        if bins % 64 or bins <= 0:
+            raise ValueError(f"bins must be a positive multiple of 64, got {bins!r}")
         self.u = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
         self.e1, self.e2 = perpendicular_basis(self.u)
         self.full = (hi - lo) >= _TWO_PI - 1e-12
         shift = _TWO_PI * np.floor((lo + np.pi) / _TWO_PI)  # lo in [-pi, pi)
         self.lo, self.hi = float(lo - shift), float(hi - shift)
         self.cell = float(cell)
-        self.bins = 1 if self.full else int(bins)
-        self.h0 = float(h_lo) - 2 * cell
+        self.bins = int(bins)
+        self.words = self.bins // 64
+        # lattice-aligned (cell * Z) so that runs with other limits round the same way
+        self.h0 = (np.floor(float(h_lo) / cell) - 2) * cell
         self.nr = int(np.ceil(rho_max / cell)) + 3
         self.nh = int(np.ceil((h_hi - self.h0) / cell)) + 3
-        self.mask = np.zeros((self.nr, self.nh, self.bins), dtype=bool)
+        self.bits = np.zeros((self.nr, self.nh, self.words), dtype=np.uint64)
 
-    def coordinates(self, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(rho, h, psi) of points (n, 3) in the child frame; psi in [0, 2 pi)."""
-        h = pts @ self.u
-        x, y = pts @ self.e1, pts @ self.e2
-        return np.hypot(x, y), h, np.mod(np.arctan2(y, x), _TWO_PI)
+    def frame(self) -> np.ndarray:
+        """(3, 3): columns ``e1, e2, u`` (child frame)."""
+        return np.column_stack([self.e1, self.e2, self.u])
 
-    def add(self, pts: np.ndarray, radius: float) -> None:
-        """Mark the sweep of every point within ``radius`` of ``pts`` (n, 3), child frame."""
-        if len(pts) == 0:
+    def add(self, x: np.ndarray, y: np.ndarray, h: np.ndarray, radius: float) -> None:
+        """Mark the sweep of every point within ``radius`` (m) of the points whose
+        coordinates along ``e1, e2, u`` are ``x, y, h`` (each (n,), metres, child frame).
+
+        Each point marks exactly the (rho, h) cells whose square meets its disc; the angle
+        interval uses ``asin(radius / rho_low)`` with ``rho_low`` the lower edge of the point's
+        own rho cell (an upper bound of the point's ``asin(radius / rho)``)."""
+        if len(x) == 0:
             return
-        rho, h, psi = self.coordinates(pts)
-        ir = np.floor(rho / self.cell).astype(np.int64)
-        ih = np.floor((h - self.h0) / self.cell).astype(np.int64)
         if self.full:
-            k = np.zeros(len(pts), dtype=np.int64)
-        else:
-            k = np.minimum((psi / (_TWO_PI / self.bins)).astype(np.int64), self.bins - 1)
-        raw = np.zeros_like(self.mask)
-        raw[ir, ih, k] = True
-        if not self.full:
-            raw = self._spread_angles(raw, radius)
-        st = disc_stencil(radius, self.cell)
-        out = np.zeros_like(raw)
-        nr, nh = self.nr, self.nh
-        for di, dj in st:  # shifted OR; cells shifted below rho = 0 are dropped (rho >= 0)
-            a0, a1 = max(0, di), min(nr, nr + di)
-            b0, b1 = max(0, dj), min(nh, nh + dj)
-            out[a0:a1, b0:b1] |= raw[a0 - di : a1 - di, b0 - dj : b1 - dj]
-        self.mask |= out
+            self._add_full(np.hypot(x, y), h, radius)
+            return
+        c, K = self.cell, self.bins
+        rho = np.hypot(x, y)
+        ir = np.floor(rho / c).astype(np.int64)
+        ih = np.floor((h - self.h0) / c).astype(np.int64)
+        fr = rho - ir * c  # position inside the cell, [0, c)
+        fh = (h - self.h0) - ih * c
+        psi = np.mod(np.arctan2(y, x), _TWO_PI)
+        b = np.minimum((psi / (_TWO_PI / K)).astype(np.int64), K - 1)
+        bit = np.left_shift(np.uint64(1), (b % 64).astype(np.uint64))
+        word = b // 64
+        W = self.words
+        k = int(np.floor(radius / c)) + 1
+        r2 = radius * radius
+        for oi in range(-k, k + 1):
+            gi = np.maximum(np.maximum(oi * c - fr, fr - (oi + 1) * c), 0.0)
+            s1 = np.flatnonzero((ir + oi >= 0) & (gi <= radius))  # no rows below rho = 0
+            if len(s1) == 0:
+                continue
+            gi2 = gi[s1] ** 2
+            base = (ir[s1] + oi) * self.nh + ih[s1]
+            fh1, bit1, word1 = fh[s1], bit[s1], word[s1]
+            raw = np.zeros(self.nr * self.nh * W, dtype=np.uint64)
+            for oj in range(-k, k + 1):
+                gj = np.maximum(np.maximum(oj * c - fh1, fh1 - (oj + 1) * c), 0.0)
+                sel = gi2 + gj * gj <= r2
+                if not sel.any():
+                    continue
+                np.bitwise_or.at(raw, (base[sel] + oj) * W + word1[sel], bit1[sel])
+            self.bits |= self._spread(raw.reshape(self.nr, self.nh, W), radius, oi)
 
-    def _spread_angles(self, raw: np.ndarray, radius: float) -> np.ndarray:
-        """Widen each row's angle bins by the dilation's angular extent and the joint range."""
-        w = _TWO_PI / self.bins
-        r_lo = np.arange(self.nr) * self.cell
+    def _add_full(self, rho: np.ndarray, h: np.ndarray, radius: float, sub: int = 4) -> None:
+        """Full-turn marking: points are binned into sub-squares of ``cell / sub``; a cell is
+        marked when the disc of ``radius`` about some point of an occupied sub-square can
+        meet it (gap between the sub-square and the cell <= radius)."""
+        c = self.cell
+        q = c / sub
+        fi = np.floor(rho / q).astype(np.int64)
+        fj = np.floor((h - self.h0) / q).astype(np.int64)
+        G = np.zeros((self.nr * sub, self.nh * sub), dtype=bool)
+        G[fi, fj] = True
+        out = np.zeros((self.nr, self.nh), dtype=bool)
+        k = int(np.floor(radius / c)) + 1
+        nr, nh = self.nr, self.nh
+        for a in range(sub):
+            for b in range(sub):
+                raw = G[a::sub, b::sub]
+                if not raw.any():
+                    continue
+                for oi in range(-k, k + 1):
+                    gi = max(0.0, oi * c - (a + 1) * q, a * q - (oi + 1) * c)
+                    for oj in range(-k, k + 1):
+                        gj = max(0.0, oj * c - (b + 1) * q, b * q - (oj + 1) * c)
+                        if gi * gi + gj * gj > radius * radius:
+                            continue
+                        # target (i + oi, j + oj); rows below rho = 0 do not exist
+                        a0, a1 = max(0, oi), min(nr, nr + oi)
+                        b0, b1 = max(0, oj), min(nh, nh + oj)
+                        out[a0:a1, b0:b1] |= raw[a0 - oi : a1 - oi, b0 - oj : b1 - oj]
+        self.bits[out] = _ONES
+
+    def _spread(self, src: np.ndarray, radius: float, oi: int) -> np.ndarray:
+        """Angle bins of ``src`` (nr, nh, words) widened by the joint range and each source
+        row's angular extent of the disc (source row = target row - ``oi``)."""
+        c, K = self.cell, self.bins
+        w = _TWO_PI / K
+        rho_low = (np.arange(self.nr) - oi) * c
         with np.errstate(divide="ignore", invalid="ignore"):
-            alpha = np.where(radius < r_lo, np.arcsin(np.minimum(radius / r_lo, 1.0)), np.pi)
+            alpha = np.where(radius < rho_low, np.arcsin(np.minimum(radius / rho_low, 1)), np.pi)
         d_lo = np.floor((self.lo - alpha) / w).astype(np.int64)
-        d_hi = np.ceil((self.hi + alpha) / w).astype(np.int64)
-        out = np.zeros_like(raw)
-        full_rows = (d_hi - d_lo + 1) >= self.bins
-        out[full_rows] = raw[full_rows].any(axis=2, keepdims=True)
-        K = self.bins
-        kk = np.arange(K)
-        for i in np.flatnonzero(~full_rows & raw.any(axis=(1, 2))):
-            row = raw[i].astype(np.int32)
-            cs = np.concatenate(
-                [np.zeros((row.shape[0], 1), np.int32), np.cumsum(np.tile(row, (1, 5)), axis=1)],
-                axis=1,
-            )
-            # output bin k is hit by source bins k - d_hi .. k - d_lo (circular)
-            out[i] = (cs[:, kk - d_lo[i] + 2 * K + 1] - cs[:, kk - d_hi[i] + 2 * K]) > 0
+        n = np.minimum(np.ceil((self.hi + alpha) / w).astype(np.int64) - d_lo + 1, K)
+        out = np.zeros_like(src)
+        used = np.flatnonzero(np.any(src != 0, axis=(1, 2)))
+        if len(used) == 0:
+            return out
+        keys = np.stack([d_lo[used], n[used]], axis=1)
+        for key in np.unique(keys, axis=0):
+            rows = used[np.all(keys == key, axis=1)]
+            a = src[rows]
+            lo_, width = int(key[0]), int(key[1])
+            if width >= K:
+                out[rows] = np.where(np.any(a != 0, axis=-1, keepdims=True), _ONES, np.uint64(0))
+                continue
+            cur = 1
+            while cur * 2 <= width:
+                a = a | rotate_bits(a, cur, K)
+                cur *= 2
+            if cur < width:
+                a = a | rotate_bits(a, width - cur, K)
+            out[rows] = rotate_bits(a, lo_, K)
         return out
 
-    def boundary(self) -> np.ndarray:
-        """(m, 3) int indices of marked cells with a face neighbour that is not marked.
+    def fill(self) -> int:
+        """Mark every cell enclosed by fully marked cells (all bins), returning the count.
 
-        Row rho = 0 counts as bordering an unmarked cell (safe side: the axis is emitted)."""
-        m = self.mask
-        inner = m.copy()
-        inner[0] = False
-        inner[1:] &= m[:-1]
-        inner[:-1] &= m[1:]
-        inner[-1] = False
-        inner[:, 1:] &= m[:, :-1]
-        inner[:, :-1] &= m[:, 1:]
-        inner[:, 0] = inner[:, -1] = False
-        if not self.full:
-            inner &= np.roll(m, 1, axis=2) & np.roll(m, -1, axis=2)
-        return np.argwhere(m & ~inner)
+        A component of the (rho, h) half-plane outside the fully marked cells that does not
+        reach the outer grid edge (rho max, h min, h max) revolves into a bounded region whose
+        boundary lies in the revolved full cells (crossing the axis stays in the component)."""
+        full = np.all(self.bits == _ONES, axis=-1)
+        lab, n = ndimage.label(~full)
+        if n == 0:
+            return 0
+        border = np.unique(np.concatenate([lab[-1], lab[:, 0], lab[:, -1]]))
+        inside = (lab > 0) & ~np.isin(lab, border)
+        self.bits[inside] = _ONES
+        return int(inside.sum())
+
+    def faces(self) -> tuple[np.ndarray, np.ndarray]:
+        """Boundary of the marked set as ``(cells, psi_faces)``.
+
+        cells (m, 3) int ``(ir, ih, bin)``: marked cells with an unmarked (rho, h) face
+        neighbour in the same bin (row rho = 0 always counts: the axis is emitted).
+        psi_faces (p, 3) int ``(ir, ih, k)``: the plane at angle ``k w`` between bins
+        ``k - 1`` and ``k`` separates a marked from an unmarked cell whose (rho, h) faces are
+        all interior."""
+        B = self.bits
+        nb = B.copy()
+        nb[0] = 0
+        nb[1:] &= B[:-1]
+        nb[:-1] &= B[1:]
+        nb[-1] = 0
+        nb[:, 1:] &= B[:, :-1]
+        nb[:, :-1] &= B[:, 1:]
+        nb[:, 0] = 0
+        nb[:, -1] = 0
+        cells = _unpack(B & ~nb, self.bins)
+        inner = B & nb  # marked, every (rho, h) neighbour marked in the same bin
+        prev = rotate_bits(B, 1, self.bins)  # bin k holds bin k - 1
+        nxt = rotate_bits(B, -1, self.bins)  # bin k holds bin k + 1
+        lower = _unpack(inner & ~prev, self.bins)  # face at k w
+        upper = _unpack(inner & ~nxt, self.bins)  # face at (k + 1) w
+        upper[:, 2] = (upper[:, 2] + 1) % self.bins
+        return cells, np.concatenate([lower, upper])
 
     def emit(self, eps: float) -> tuple[np.ndarray, float]:
-        """Points (n, 3) in the child frame covering the swept cells' boundary.
+        """Points (n, 3) in the child frame covering the boundary of the marked cells.
 
-        Every point of the revolved boundary cells lies within ``cell/sqrt(2) + eps`` (the
-        returned radius) of a returned point: cell centre to cell corner in (rho, h), plus
-        at most ``eps`` of arc between neighbouring emitted angles."""
-        idx = self.boundary()
-        if len(idx) == 0:
+        Boundary cells are emitted along their arc at the cell-centre (rho, h), at most
+        ``2 eps`` of arc apart measured at the cell's outer radius; psi faces by their centre.
+        Every point of the boundary lies within ``sqrt(cell^2 / 2 + eps^2)`` (the returned
+        radius) of a returned point (docs/reach.md)."""
+        cells, faces = self.faces()
+        c, K = self.cell, self.bins
+        w = _TWO_PI / K
+        radius = float(np.sqrt(0.5 * c * c + eps * eps))
+        if len(cells) == 0 and len(faces) == 0:
             return np.zeros((0, 3)), 0.0
-        rc = (idx[:, 0] + 0.5) * self.cell
-        hc = self.h0 + (idx[:, 1] + 0.5) * self.cell
-        w = _TWO_PI / self.bins
-        n = np.maximum(1, np.ceil(rc * w / (2 * eps))).astype(np.int64)
-        rep = np.repeat(np.arange(len(idx)), n)
+        # a (rho, h) cell whose every bin is a boundary cell is emitted as one full circle
+        key = cells[:, 0] * self.nh + cells[:, 1]
+        uk, first, cnt = np.unique(key, return_index=True, return_counts=True)
+        whole = np.isin(key, uk[cnt == K])
+        circ = cells[first[cnt == K]].copy()
+        circ[:, 2] = 0
+        cells = np.concatenate([cells[~whole], circ])
+        span = np.concatenate([np.full(int((~whole).sum()), w), np.full(len(circ), _TWO_PI)])
+        n = np.maximum(1, np.ceil((cells[:, 0] + 1) * c * span / (2 * eps))).astype(np.int64)
+        rep = np.repeat(np.arange(len(cells)), n)
         start = np.repeat(np.cumsum(n) - n, n)
         m = np.arange(len(rep)) - start
-        ang = idx[rep, 2] * w + (m + 0.5) * w / n[rep]
-        r = rc[rep]
-        pts = (
-            hc[rep, None] * self.u
-            + r[:, None] * np.cos(ang)[:, None] * self.e1
-            + r[:, None] * np.sin(ang)[:, None] * self.e2
-        )
-        return pts, self.cell / np.sqrt(2.0) + eps
+        ang = np.concatenate([cells[rep, 2] * w + (m + 0.5) * span[rep] / n[rep], faces[:, 2] * w])
+        ir = np.concatenate([cells[rep, 0], faces[:, 0]])
+        ih = np.concatenate([cells[rep, 1], faces[:, 1]])
+        r = (ir + 0.5) * c
+        hc = self.h0 + (ih + 0.5) * c
+        rc, rs = r * np.cos(ang), r * np.sin(ang)
+        pts = np.empty((len(r), 3))
+        for d in range(3):
+            pts[:, d] = hc * self.u[d] + rc * self.e1[d] + rs * self.e2[d]
+        return pts, radius
+
+
+def _unpack(bits: np.ndarray, bins: int) -> np.ndarray:
+    """(m, 3) int ``(ir, ih, bin)`` of every set bit of ``bits`` (nr, nh, bins/64)."""
+    any_ = np.any(bits != 0, axis=-1)
+    ij = np.argwhere(any_)
+    if len(ij) == 0:
+        return np.zeros((0, 3), dtype=np.int64)
+    sub = np.unpackbits(bits[any_].view(np.uint8), axis=-1, bitorder="little")[:, :bins]
+    row, k = np.nonzero(sub)
+    return np.column_stack([ij[row], k]).astype(np.int64)

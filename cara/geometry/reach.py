@@ -29,12 +29,29 @@ from scipy import ndimage
 
 from cara.errors import GeometryError
 from cara.geometry.grid import GridSpec, VoxelGrid
-from cara.geometry.profile import Profile
+from cara.geometry.profile import Profile, interval_bits, perpendicular_basis
 from cara.geometry.surface import solid_mesh, surface_samples
 
 __all__ = ["ReachOptions", "ReachVolume", "reach_volume", "reach_bounds", "cell_grid_spec"]
 
 _TWO_PI = 2.0 * np.pi
+_EYE = np.eye(4)
+_EYE.setflags(write=False)
+
+
+def _or_table(bits: np.ndarray, lr: int, lh: int) -> np.ndarray:
+    """``out[i, j]`` = OR of ``bits[i : i + 2**lr, j : j + 2**lh]`` (nr, nh, words) uint64
+    (windows cut at the array end; queries use only full windows)."""
+    a = bits.copy()
+    step = 1
+    for _ in range(lr):
+        a[:-step] = a[:-step] | a[step:]
+        step *= 2
+    step = 1
+    for _ in range(lh):
+        a[:, :-step] = a[:, :-step] | a[:, step:]
+        step *= 2
+    return a
 
 
 @dataclass(frozen=True)
@@ -45,7 +62,7 @@ class ReachOptions:
     profile_cell : edge of the cylindrical profile cells of each joint sweep.
     arc_step : largest arc (metres, fraction of h) between re-emitted points of a sweep.
     prismatic_step : largest half-step of a prismatic joint's sampling.
-    angle_bins : angle bins over a full turn for joints with a limited range.
+    angle_bins : angle bins over a full turn (a multiple of 64; 128 = 2.8125 degrees).
     max_points : refuse (GeometryError) beyond this many points at one step (memory guard).
     """
 
@@ -53,8 +70,24 @@ class ReachOptions:
     profile_cell: float = 0.1
     arc_step: float = 0.05
     prismatic_step: float = 0.05
-    angle_bins: int = 90
+    angle_bins: int = 128
     max_points: int = 30_000_000
+
+    def __post_init__(self) -> None:
+        for name in ("surface_edge", "profile_cell", "arc_step", "prismatic_step"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
+                raise GeometryError(
+                    "bad reach option", key_path=name, found=repr(v), expected="a number > 0"
+                )
+        b = self.angle_bins
+        if not (isinstance(b, int) and b > 0 and b % 64 == 0):
+            raise GeometryError(
+                "bad reach option",
+                key_path="angle_bins",
+                found=repr(b),
+                expected="a positive multiple of 64 (64, 128, 192, ...)",
+            )
 
 
 @dataclass(frozen=True)
@@ -165,6 +198,12 @@ def cell_grid_spec(floor_polygon_xy, robots, voxel_size: float, z_max: float = 2
 
 # --------------------------------------------------------------------------- sweeps
 class _Ctx:
+    """One computation: the robot's tree, meshes and the per-link surface samples.
+
+    A *piece* is ``(points (n, 3), radius (m), T (4, 4))``: the points are given in their
+    own frame and ``T`` maps them into the frame of the link being processed (so point sets
+    are never copied just to change frames)."""
+
     def __init__(self, robot, h: float, opt: ReachOptions):
         self.robot, self.h, self.opt = robot, h, opt
         self.children = _children(robot)
@@ -172,6 +211,7 @@ class _Ctx:
         self.replaced: list[str] = []
         self.samples = 0
         self.max_rho = 0.0
+        self.levels: list[dict] = []
         self._own: dict[str, tuple[np.ndarray, float]] = {}
         known = set(robot.link_names)
         for name in self.meshes:
@@ -183,7 +223,7 @@ class _Ctx:
                     expected=f"one of {sorted(known)}",
                 )
 
-    def own(self, link: str) -> list[tuple[np.ndarray, float]]:
+    def own(self, link: str) -> list[tuple[np.ndarray, float, np.ndarray]]:
         if link not in self.meshes:
             return []
         if link not in self._own:
@@ -193,11 +233,11 @@ class _Ctx:
             self._own[link] = surface_samples(mesh, self.opt.surface_edge * self.h)
         pts, r = self._own[link]
         self.samples += len(pts)
-        return [(pts, r)]
+        return [(pts, r, _EYE)]
 
-    def cover(self, link: str) -> list[tuple[np.ndarray, float]]:
-        """Pieces (points (n, 3) in ``link``'s frame, radius) whose radius-balls contain the
-        boundary of a set containing the subtree's solids at every configuration."""
+    def cover(self, link: str) -> list[tuple[np.ndarray, float, np.ndarray]]:
+        """Pieces whose radius-balls contain the boundary of a set containing the subtree's
+        solids at every configuration, mapped into ``link``'s frame."""
         pieces = self.own(link)
         for j in self.children.get(link, ()):
             sub = self.cover(j.child)
@@ -207,12 +247,12 @@ class _Ctx:
                 swept = self._prismatic(sub, j)
             else:
                 swept = self._revolve(sub, j)
-            pieces += [(_tf(j.origin, p), r) for p, r in swept]
+            pieces += [(p, r, j.origin @ T) for p, r, T in swept]
         self._check(pieces)
         return pieces
 
     def _check(self, pieces) -> None:
-        n = sum(len(p) for p, _ in pieces)
+        n = sum(len(p) for p, _, _ in pieces)
         if n > self.opt.max_points:
             raise GeometryError(
                 "reach computation needs too many points",
@@ -227,36 +267,51 @@ class _Ctx:
         step = (hi - lo) / n
         qs = lo + (np.arange(n) + 0.5) * step
         out = []
-        for p, r in sub:
-            moved = np.concatenate([p + q * j.axis for q in qs])
-            out.append((moved, r + step / 2))
+        for p, r, T in sub:
+            w = _tf(T, p)
+            moved = np.concatenate([w + q * np.asarray(j.axis, dtype=float) for q in qs])
+            out.append((moved, r + step / 2, _EYE))
         return out
 
     def profile(self, sub, j) -> Profile:
         lo, hi = _limits(self.robot, j)
         u = np.asarray(j.axis, dtype=float)
-        rho_max, h_lo, h_hi = 0.0, np.inf, -np.inf
-        big_r = 0.0
-        for p, r in sub:
+        e1, e2 = perpendicular_basis(u / np.linalg.norm(u))
+        F = np.column_stack([e1, e2, u / np.linalg.norm(u)])
+        coords = []
+        rho_max, h_lo, h_hi, big_r = 0.0, np.inf, -np.inf, 0.0
+        for p, r, T in sub:
             if len(p) == 0:
                 continue
-            hh = p @ u
-            rr = np.linalg.norm(p - hh[:, None] * u, axis=1)
-            rho_max = max(rho_max, float(rr.max()) + r)
-            h_lo, h_hi = min(h_lo, float(hh.min()) - r), max(h_hi, float(hh.max()) + r)
+            A = F.T @ T[:3, :3]
+            b = F.T @ T[:3, 3]
+            # explicit multiply-adds: predictable on a shared machine (no BLAS threads)
+            xyz = [
+                p[:, 0] * A[i, 0] + p[:, 1] * A[i, 1] + p[:, 2] * A[i, 2] + b[i] for i in range(3)
+            ]
+            rho = np.hypot(xyz[0], xyz[1])
+            rho_max = max(rho_max, float(rho.max()) + r)
+            h_lo = min(h_lo, float(xyz[2].min()) - r)
+            h_hi = max(h_hi, float(xyz[2].max()) + r)
             big_r = max(big_r, r)
+            coords.append((xyz, r))
         self.max_rho = max(self.max_rho, big_r)
+        if not coords:
+            h_lo = h_hi = 0.0
         prof = Profile(
             u, lo, hi, self.opt.profile_cell * self.h, self.opt.angle_bins, rho_max, h_lo, h_hi
         )
-        for p, r in sub:
-            prof.add(p, r)
+        for xyz, r in coords:
+            prof.add(xyz[0], xyz[1], xyz[2], r)
+        self.levels.append({"joint": j.name, "points_in": sum(len(x[0]) for x, _ in coords)})
         return prof
 
     def _revolve(self, sub, j):
         prof = self.profile(sub, j)
+        filled = prof.fill()
         pts, r = prof.emit(self.opt.arc_step * self.h)
-        return [(pts, r)]
+        self.levels[-1].update(filled_cells=filled, points_out=len(pts))
+        return [(pts, r, _EYE)]
 
 
 # --------------------------------------------------------------------------- world marking
@@ -273,74 +328,130 @@ class _World:
         self.occ = np.zeros(self.shape, dtype=bool)
         self.origin = o + s * self.i0
 
-    def centers(self) -> np.ndarray:
+    def centers(self) -> list[np.ndarray]:
         s = self.spec.voxel_size
-        ax = [self.origin[a] + s * (np.arange(self.shape[a]) + 0.5) for a in range(3)]
-        return ax
+        return [self.origin[a] + s * (np.arange(self.shape[a]) + 0.5) for a in range(3)]
 
     def mark_points(self, pts: np.ndarray, radius: float) -> None:
+        if len(pts) == 0:
+            return
         s = self.spec.voxel_size
         idx = np.floor((pts - self.origin) / s).astype(np.int64)
-        raw = np.zeros(self.shape, dtype=bool)
-        raw[idx[:, 0], idx[:, 1], idx[:, 2]] = True
         k = int(np.ceil(radius / s)) + 1
+        a = np.maximum(idx.min(axis=0) - k, 0)
+        b = np.minimum(idx.max(axis=0) + k + 1, self.shape)
+        box = tuple(slice(int(a[d]), int(b[d])) for d in range(3))
+        raw = np.zeros(tuple(int(v) for v in b - a), dtype=bool)
+        idx = idx - a
+        raw[idx[:, 0], idx[:, 1], idx[:, 2]] = True
         o = np.arange(-k, k + 1)
         g = np.maximum(np.abs(o) - 1, 0) * s
         st = (g[:, None, None] ** 2 + g[None, :, None] ** 2 + g[None, None, :] ** 2) <= radius**2
-        self.occ |= ndimage.binary_dilation(raw, structure=st)
+        self.occ[box] |= ndimage.binary_dilation(raw, structure=st)
 
     def rasterise(self, prof: Profile, T: np.ndarray) -> None:
-        """Mark voxels whose (rho, h, psi) ranges about the joint (frame T (4, 4), cell frame,
-        at q = 0) meet a marked cell of ``prof`` (already swept over the joint range)."""
+        """Mark voxels whose exact (rho, h, psi) ranges about the joint (frame T (4, 4), cell
+        frame, at q = 0) meet a marked cell of ``prof`` (already swept over the joint range).
+
+        The ranges are those of the voxel cube itself: rho from the distance of the axis to
+        the cube's projection (a zonotope, the same for every voxel) to its farthest corner,
+        h from the corners, psi from the corners' angles (the projection is convex and does
+        not contain the axis; a full turn when it does)."""
+        from scipy.spatial import ConvexHull
+
         s = self.spec.voxel_size
         R, t = T[:3, :3], T[:3, 3]
-        u_w = R @ prof.u
-        e1_w, e2_w = R @ prof.e1, R @ prof.e2
-        signs = np.array([[a, b, 1.0] for a in (-1, 1) for b in (-1, 1)])
-        r_perp = 0.5 * s * np.sqrt(3.0 - np.min((signs @ u_w) ** 2))
-        h_half = 0.5 * s * np.abs(u_w).sum()
-        # summed-area table over (rho, h, psi) with the psi axis tiled for wrap-around
-        m = prof.mask.astype(np.int32)
-        K = prof.bins
-        sat = np.zeros((m.shape[0] + 1, m.shape[1] + 1, 2 * K + 1), dtype=np.int32)
-        sat[1:, 1:, 1:] = np.tile(m, (1, 1, 2)).cumsum(0).cumsum(1).cumsum(2)
-        ax = self.centers()
-        c = prof.cell
+        F = R @ prof.frame()  # columns e1, e2, u in the cell frame
+        signs = np.array([[a, b, cc] for a in (-1, 1) for b in (-1, 1) for cc in (-1, 1)])
+        D = 0.5 * s * signs.astype(float) @ F  # (8, 3) corner offsets in (e1, e2, u)
+        hull = D[ConvexHull(D[:, :2]).vertices, :2]  # (m, 2) counter-clockwise
+        edge = np.roll(hull, -1, axis=0) - hull
+        h_half = float(np.abs(D[:, 2]).max())
+        c, K, H0 = prof.cell, prof.bins, prof.h0
         w = _TWO_PI / K
-        for ix in range(self.shape[0]):
-            X = np.stack(np.meshgrid([ax[0][ix]], ax[1], ax[2], indexing="ij"), -1).reshape(-1, 3)
-            d = X - t
-            hh = d @ u_w
-            px, py = d @ e1_w, d @ e2_w
-            rho = np.hypot(px, py)
-            r0 = np.clip(np.floor((rho - r_perp) / c), 0, prof.nr).astype(np.int64)
-            r1 = np.clip(np.floor((rho + r_perp) / c) + 1, 0, prof.nr).astype(np.int64)
-            h0 = np.clip(np.floor((hh - h_half - prof.h0) / c), 0, prof.nh).astype(np.int64)
-            h1 = np.clip(np.floor((hh + h_half - prof.h0) / c) + 1, 0, prof.nh).astype(np.int64)
-            ok = (r1 > r0) & (h1 > h0)
-            if K == 1:
-                k0 = np.zeros_like(r0)
-                k1 = np.ones_like(r0)
-            else:
-                psi = np.mod(np.arctan2(py, px), _TWO_PI)
-                with np.errstate(divide="ignore", invalid="ignore"):
-                    alpha = np.where(r_perp < rho, np.arcsin(np.minimum(r_perp / rho, 1.0)), np.pi)
-                raw0 = np.floor((psi - alpha) / w).astype(np.int64)
-                span = np.floor((psi + alpha) / w).astype(np.int64) + 1 - raw0
-                wide = span >= K
-                k0 = np.where(wide, 0, np.mod(raw0, K))
-                k1 = np.where(wide, K, k0 + span)
-            tot = (
-                sat[r1, h1, k1]
-                - sat[r0, h1, k1]
-                - sat[r1, h0, k1]
-                - sat[r1, h1, k0]
-                + sat[r0, h0, k1]
-                + sat[r0, h1, k0]
-                + sat[r1, h0, k0]
-                - sat[r0, h0, k0]
+        tiny = 1e-9
+        tables: dict[tuple[int, int], np.ndarray] = {}
+        ranges = interval_bits(K)
+        any_partial = not prof.full
+        ax = self.centers()
+        reach_rho = prof.nr * c + np.sqrt(3.0) * s
+        r_perp = 0.5 * s * np.sqrt(3.0 - np.min((signs @ F[:, 2]) ** 2))
+        any2d = np.any(prof.bits != 0, axis=-1)
+        full2d = np.all(prof.bits == np.uint64(0xFFFFFFFFFFFFFFFF), axis=-1)
+        sat = np.zeros((prof.nr + 1, prof.nh + 1), dtype=np.int64)
+        sat[1:, 1:] = any2d.cumsum(0).cumsum(1)
+        per = max(1, 200_000 // (self.shape[1] * self.shape[2]))
+        for ix in range(0, self.shape[0], per):
+            xs = ax[0][ix : ix + per]
+            X = np.stack(np.meshgrid(xs, ax[1], ax[2], indexing="ij"), -1).reshape(-1, 3) - t
+            L = np.column_stack(
+                [X[:, 0] * F[0, i] + X[:, 1] * F[1, i] + X[:, 2] * F[2, i] for i in range(3)]
             )
-            self.occ[ix] |= (ok & (tot > 0)).reshape(self.shape[1], self.shape[2])
+            rho_c = np.hypot(L[:, 0], L[:, 1])
+            hh = L[:, 2]
+            # cheap pre-test with the bounding ranges rho +- r_perp (a superset of the exact
+            # ranges); voxels whose centre lies in a fully marked cell are hits
+            ok = rho_c <= reach_rho
+            lr0 = np.clip(np.floor((rho_c - r_perp) / c), 0, prof.nr).astype(np.int64)
+            lr1 = np.clip(np.floor((rho_c + r_perp) / c) + 1, 0, prof.nr).astype(np.int64)
+            lh0 = np.clip(np.floor((hh - h_half - H0) / c) - 1, 0, prof.nh).astype(np.int64)
+            lh1 = np.clip(np.floor((hh + h_half - H0) / c) + 2, 0, prof.nh).astype(np.int64)
+            tot = sat[lr1, lh1] - sat[lr0, lh1] - sat[lr1, lh0] + sat[lr0, lh0]
+            cand = ok & (tot > 0)
+            ci = np.clip(np.floor(rho_c / c), 0, prof.nr - 1).astype(np.int64)
+            cj = np.clip(np.floor((hh - H0) / c), 0, prof.nh - 1).astype(np.int64)
+            sure = cand & full2d[ci, cj]
+            flat = self.occ[ix : ix + per].reshape(-1)
+            flat[sure] = True
+            keep = np.flatnonzero(cand & ~sure)
+            if len(keep) == 0:
+                continue
+            P = L[keep, :2]
+            hk = hh[keep]
+            corners = P[:, None, :] + D[None, :, :2]  # (n, 8, 2)
+            rho_max = np.hypot(corners[..., 0], corners[..., 1]).max(axis=1)
+            # distance from the axis (origin) to the projected cube P + hull
+            q = -P[:, None, :] - hull[None]  # origin relative to each hull vertex
+            cross = edge[None, :, 0] * q[:, :, 1] - edge[None, :, 1] * q[:, :, 0]
+            inside = np.all(cross >= 0, axis=1)
+            e2 = edge[:, 0] ** 2 + edge[:, 1] ** 2
+            dot = q[..., 0] * edge[None, :, 0] + q[..., 1] * edge[None, :, 1]
+            tpar = np.clip(dot / e2[None], 0.0, 1.0)
+            dseg = np.hypot(
+                q[..., 0] - tpar * edge[None, :, 0], q[..., 1] - tpar * edge[None, :, 1]
+            ).min(axis=1)
+            rho_min = np.where(inside, 0.0, dseg)
+            r0 = np.clip(np.floor((rho_min - tiny) / c), 0, prof.nr).astype(np.int64)
+            r1 = np.clip(np.floor((rho_max + tiny) / c) + 1, 0, prof.nr).astype(np.int64)
+            h0 = np.floor((hk - h_half - H0 - tiny) / c)
+            h1 = np.floor((hk + h_half - H0 + tiny) / c) + 1
+            h0 = np.clip(h0, 0, prof.nh).astype(np.int64)
+            h1 = np.clip(h1, 0, prof.nh).astype(np.int64)
+            ok = (r1 > r0) & (h1 > h0)
+            if any_partial:
+                phi = np.arctan2(P[:, 1], P[:, 0])
+                dphi = np.arctan2(corners[..., 1], corners[..., 0]) - phi[:, None]
+                dphi = np.mod(dphi + np.pi, _TWO_PI) - np.pi
+                k0 = np.floor((phi + dphi.min(axis=1) - tiny) / w).astype(np.int64)
+                k1 = np.floor((phi + dphi.max(axis=1) + tiny) / w).astype(np.int64)
+                span = np.where(inside | (rho_min <= tiny), K, np.minimum(k1 - k0 + 1, K))
+                k0 = np.mod(k0, K)
+            hit = np.zeros(len(keep), dtype=bool)
+            sel = np.flatnonzero(ok)
+            lr = np.floor(np.log2(r1[sel] - r0[sel])).astype(np.int64)
+            lh = np.floor(np.log2(h1[sel] - h0[sel])).astype(np.int64)
+            for a_, b_ in set(zip(lr.tolist(), lh.tolist(), strict=True)):
+                if (a_, b_) not in tables:
+                    tables[(a_, b_)] = _or_table(prof.bits, a_, b_)
+                tab = tables[(a_, b_)]
+                g = sel[(lr == a_) & (lh == b_)]
+                i0, j0 = r0[g], h0[g]
+                i1, j1 = r1[g] - (1 << a_), h1[g] - (1 << b_)
+                bits = tab[i0, j0] | tab[i1, j0] | tab[i0, j1] | tab[i1, j1]
+                if any_partial:
+                    bits = bits & ranges[k0[g], span[g]]
+                hit[g] = np.any(bits != 0, axis=-1)
+            flat[keep[hit]] = True
 
     def fill(self) -> None:
         lab, _ = ndimage.label(~self.occ)  # 6-connected background
@@ -372,11 +483,29 @@ class _World:
         return out, clipped
 
 
-def reach_volume(robot, spec: GridSpec, *, options: ReachOptions = ReachOptions()) -> ReachVolume:
+def reach_volume(
+    robot,
+    spec: GridSpec,
+    *,
+    options: ReachOptions = ReachOptions(),
+    within: VoxelGrid | None = None,
+) -> ReachVolume:
     """Conservative full reachable volume of ``robot`` (a :class:`cara.robots.RobotModel`)
     on ``spec`` (cell frame): every point of every link's collision geometry (tool and payload
     geometry included), for every joint vector within the effective limits, lies in an
-    occupied voxel (closed voxels; see docs/reach.md for the theorem and its bound)."""
+    occupied voxel (closed voxels; see docs/reach.md for the theorem and its bound).
+
+    within : optional VoxelGrid on ``spec``, the reach volume of the same robot with wider
+        limits (e.g. without its software limits); the result is intersected with it, so that
+        narrowing limits never adds a voxel. Both are conservative, hence so is the
+        intersection."""
+    if within is not None and within.spec != spec:
+        raise GeometryError(
+            "within grid is on another grid",
+            key_path="within.spec",
+            found=repr(within.spec),
+            expected=repr(spec),
+        )
     t0 = time.perf_counter()
     h = spec.voxel_size
     ctx = _Ctx(robot, h, options)
@@ -386,7 +515,7 @@ def reach_volume(robot, spec: GridSpec, *, options: ReachOptions = ReachOptions(
     parts = []
 
     def static(link: str, T: np.ndarray) -> None:
-        for p, r in ctx.own(link):
+        for p, r, _ in ctx.own(link):
             world.mark_points(_tf(T, p), r)
             ctx.max_rho = max(ctx.max_rho, r)
         for j in ctx.children.get(link, ()):
@@ -394,12 +523,13 @@ def reach_volume(robot, spec: GridSpec, *, options: ReachOptions = ReachOptions(
             if j.kind == "fixed":
                 static(j.child, Tj)
             elif j.kind == "prismatic":
-                for p, r in ctx._prismatic(ctx.cover(j.child), j):
-                    world.mark_points(_tf(Tj, p), r)
+                for p, r, Tp in ctx._prismatic(ctx.cover(j.child), j):
+                    world.mark_points(_tf(Tj @ Tp, p), r)
                     ctx.max_rho = max(ctx.max_rho, r)
                 parts.append("prismatic sampled")
             else:
                 prof = ctx.profile(ctx.cover(j.child), j)
+                prof.fill()
                 world.rasterise(prof, Tj)
                 parts.append(
                     f"revolution about {j.name}"
@@ -409,6 +539,8 @@ def reach_volume(robot, spec: GridSpec, *, options: ReachOptions = ReachOptions(
     static(_root(robot), base)
     world.fill()
     occ, clipped = world.into(spec)
+    if within is not None:
+        occ &= within.occupancy
     dt = time.perf_counter() - t0
     method = (
         "boundary sweep: surface samples (covering radius 2/3 edge), exact-angle "
@@ -416,6 +548,8 @@ def reach_volume(robot, spec: GridSpec, *, options: ReachOptions = ReachOptions(
         + ", ".join(parts)
         + "; cavities filled (6-connected)"
     )
+    if within is not None:
+        method += "; intersected with the wider-limit reach volume"
     if ctx.replaced:
         method += f"; convex hull used for non-watertight meshes {ctx.replaced}"
     stats = {
@@ -423,5 +557,7 @@ def reach_volume(robot, spec: GridSpec, *, options: ReachOptions = ReachOptions(
         "time_s": dt,
         "clipped": clipped,
         "mesh_replaced": tuple(ctx.replaced),
+        "levels": tuple(ctx.levels),
+        "within": within is not None,
     }
     return ReachVolume(VoxelGrid(spec, occ), float(ctx.max_rho), method, stats)

@@ -67,5 +67,6 @@ def surface_samples(mesh: trimesh.Trimesh, max_edge: float) -> tuple[np.ndarray,
         wi, wj = (i[keep] / n)[None, :, None], (j[keep] / n)[None, :, None]
         A, B, C = a[sel][:, None], b[sel][:, None], c[sel][:, None]
         out.append((A + wi * (B - A) + wj * (C - A)).reshape(-1, 3))
-    pts = np.concatenate(out)
-    return np.unique(np.round(pts, 12), axis=0), 2.0 * max_edge / 3.0
+    # points shared by neighbouring faces are kept twice: deduplicating costs more than the
+    # duplicates do downstream (they fall into the same profile cells)
+    return np.concatenate(out), 2.0 * max_edge / 3.0
