@@ -154,23 +154,32 @@ def _effective_mass(robot, seed: int = 0, n: int = 64) -> tuple[float, dict]:
     """Worst effective mass at the TCP (kg) over ``n`` seeded configurations within the limits
     and the directions of ``_DIRECTIONS``; capped at the moving mass plus tool and payload
     (near a singularity the effective mass in the blocked direction grows without bound: such
-    a contact is quasi-static against the structure, which the clamping check covers)."""
+    a contact is quasi-static against the structure, which the clamping check covers).
+
+    Per configuration one Jacobian and one mass matrix give the TCP's inverse Cartesian inertia
+    Λ⁻¹ = J_v M⁻¹ J_vᵀ (3, 3); m_u = 1 / (uᵀ Λ⁻¹ u) for every direction at once (the same
+    quantity as ``robot.effective_mass(q, u)``, same samples, so the same worst case)."""
     rng = np.random.default_rng(seed)
     lo, hi = np.asarray(robot.lower), np.asarray(robot.upper)
     lo = np.where(np.isfinite(lo), lo, -np.pi)
     hi = np.where(np.isfinite(hi), hi, np.pi)
     tool_mass = float(getattr(robot.tool, "mass", 0.0) or 0.0) if robot.tool is not None else 0.0
     cap = float(robot.moving_mass) + tool_mass + float(robot.payload)
+    units = _DIRECTIONS / np.linalg.norm(_DIRECTIONS, axis=1, keepdims=True)  # (8, 3)
     worst = 0.0
     for _ in range(n):
         q = lo + (hi - lo) * rng.random(len(lo))
-        for d in _DIRECTIONS:
-            try:
-                m = float(robot.effective_mass(q, d / np.linalg.norm(d)))
-            except (np.linalg.LinAlgError, ValueError):
-                continue
-            if math.isfinite(m):
-                worst = max(worst, min(m, cap))
+        try:
+            jv = np.asarray(robot.jacobian(q), dtype=float)[:3]  # (3, nq)
+            lam_inv = jv @ np.linalg.solve(np.asarray(robot.mass_matrix(q), dtype=float), jv.T)
+        except (np.linalg.LinAlgError, ValueError):
+            continue
+        inv = np.einsum("di,ij,dj->d", units, lam_inv, units)  # (8,) 1/kg
+        with np.errstate(divide="ignore"):
+            m = np.where(inv > 1e-12, 1.0 / inv, np.inf)
+        m = m[np.isfinite(m)]
+        if len(m):
+            worst = max(worst, float(np.minimum(m, cap).max()))
     worst = worst if worst > 0 else cap
     return worst, {
         "value": round(worst, 3),

@@ -131,8 +131,8 @@ def _area_access(
         & _z_band(spec, 0.0, stature)[None, None, :]
     )
     # obstacle-avoiding distance from the standing volume (for leaning and the body overhang)
-    e = euclidean_distance(standing & free_body, s)
     budget = geodesic_budget(max(lean, overhang), s)
+    e = euclidean_distance(standing & free_body, s, limit=budget)  # exact up to the budget
     g = geodesic_distance(standing, free_body & (e <= budget), s, budget)
     leaning &= within(g, e, lean, s)
     # the body of a person at the area's edge protrudes past it by up to `overhang`
@@ -145,11 +145,10 @@ def _area_access(
     # upper-limb volume
     low_enough = _z_band(spec, -1.0, shoulder_top)[None, None, :]
     shoulders = (standing | leaning) & low_enough & free
-    e = euclidean_distance(shoulders, s)
+    budget = geodesic_budget(r_arm, s)
+    e = euclidean_distance(shoulders, s, limit=budget)  # exact up to the budget
     # a path through a voxel farther (straight) than the budget is longer than the budget
-    g = geodesic_distance(
-        shoulders, free & (e <= geodesic_budget(r_arm, s)), s, geodesic_budget(r_arm, s)
-    )
+    g = geodesic_distance(shoulders, free & (e <= budget), s, budget)
     below_up = (z0 < h_up - 1e-9)[None, None, :]
     limbs = within(g, e, r_arm, s) & below_up
     upper_arm = within(g, e, r_ua, s) & below_up
@@ -165,7 +164,9 @@ def _area_access(
     for occ, s_r in meshed:
         touched = occ & grown
         if touched.any():
-            through |= (euclidean_distance(touched, s) <= s_r + np.sqrt(3.0) * s) & below_up
+            r_through = s_r + np.sqrt(3.0) * s
+            near = euclidean_distance(touched, s, limit=r_through) <= r_through
+            through |= near & below_up
     through &= ~access
     access |= through
     regions = {}

@@ -84,21 +84,55 @@ def _components(mask: np.ndarray) -> list[np.ndarray]:
     labels, n = ndimage.label(mask, structure=_CONN26)
     if n == 0:
         return []
-    counts = np.bincount(labels.ravel())[1:]
-    first = ndimage.minimum(
-        np.arange(mask.size).reshape(mask.shape), labels, index=np.arange(1, n + 1)
-    )
+    flat = labels.ravel()
+    counts = np.bincount(flat, minlength=n + 1)[1:]
+    first = np.zeros(n, dtype=np.int64)
+    if len(np.unique(counts)) < n:  # ties: order them by their lowest voxel index
+        nz = np.flatnonzero(flat)
+        lab, at = np.unique(flat[nz], return_index=True)
+        first[lab - 1] = nz[at]
     order = sorted(range(n), key=lambda i: (-counts[i], first[i]))
     return [labels == (i + 1) for i in order]
 
 
-def _distance_lower_bound(target: np.ndarray, s: float) -> np.ndarray:
+def _distance_lower_bound(target: np.ndarray, s: float, limit: float | None = None) -> np.ndarray:
     """(nx, ny, nz) float: lower bound of the distance from any point of each voxel to any point
-    of the ``target`` voxels (centre distance − voxel diagonal, at least 0); inf if no target."""
+    of the ``target`` voxels (centre distance − voxel diagonal, at least 0); inf if no target.
+
+    limit : metres; when given, the transform is cropped to the targets' bounds grown by
+        ``limit`` + one voxel diagonal: bounds below ``limit`` are exact, voxels outside the crop
+        (whose bound exceeds ``limit``) get ``inf``.
+    """
     if not target.any():
         return np.full(target.shape, np.inf)
-    d = ndimage.distance_transform_edt(~target, sampling=s)
-    return np.maximum(d - np.sqrt(3.0) * s, 0.0)
+    diag = np.sqrt(3.0) * s
+    if limit is None:
+        d = ndimage.distance_transform_edt(~target, sampling=s)
+        return np.maximum(d - diag, 0.0)
+    idx = np.argwhere(target)
+    pad = int(np.ceil((limit + diag) / s)) + 1
+    lo = np.maximum(idx.min(axis=0) - pad, 0)
+    hi = np.minimum(idx.max(axis=0) + pad + 1, target.shape)
+    sl = tuple(slice(int(a), int(b)) for a, b in zip(lo, hi, strict=True))
+    out = np.full(target.shape, np.inf)
+    out[sl] = np.maximum(ndimage.distance_transform_edt(~target[sl], sampling=s) - diag, 0.0)
+    return out
+
+
+def _nearest_approach(standing: np.ndarray, reach: np.ndarray, s: float) -> float:
+    """Lower bound (m) of the distance between the ``reach`` and ``standing`` voxels (0 when
+    they overlap, inf when either is empty). Exact for the lower bound of
+    :func:`_distance_lower_bound`: the transform is cropped to the bounds of both sets, which
+    hold every target."""
+    if not reach.any() or not standing.any():
+        return float("inf")
+    if (reach & standing).any():
+        return 0.0
+    both = np.argwhere(reach | standing)
+    lo, hi = both.min(axis=0), both.max(axis=0) + 1
+    sl = tuple(slice(int(a), int(b)) for a, b in zip(lo, hi, strict=True))
+    d = ndimage.distance_transform_edt(~standing[sl], sampling=s)[reach[sl]].min()
+    return float(max(d - np.sqrt(3.0) * s, 0.0))
 
 
 def _check_grid(name: str, grid: VoxelGrid, spec: GridSpec) -> None:
@@ -140,8 +174,11 @@ def hazard_zones(
         _check_grid(f"fixed[{oid}]", g, spec)
     s = spec.voxel_size
     gaps = anthro.min_gaps
-    obj_dist = {oid: _distance_lower_bound(g.occupancy, s) for oid, g in fixed.items()}
-    stand_dist = {aid: _distance_lower_bound(g.occupancy, s) for aid, g in access.standing.items()}
+    # only bounds below the largest gap matter (crushing tests d < gap; min_gap_m is taken over
+    # zones where some d < gap): the transforms are cropped to that distance
+    g_max = max(gaps.values())
+    obj_dist = {oid: _distance_lower_bound(g.occupancy, s, g_max) for oid, g in fixed.items()}
+    region_flat = {region: access.regions[region].occupancy.ravel() for region in BODY_REGIONS}
     z_lo = spec.origin[2] + s * np.arange(spec.shape[2])
 
     zones: list[HazardZone] = []
@@ -159,21 +196,21 @@ def hazard_zones(
         impact = r & access.grid.occupancy
         # crushing: per (object, region), voxels of reach where that region can be and the
         # object is nearer than the region's gap
+        # (flat voxel indices, evaluated only where the object is nearer than the largest gap)
         crush_parts: dict[tuple[str, str], np.ndarray] = {}
         for oid, d in obj_dist.items():
-            near = impact & (d < max(gaps.values()))
-            if not near.any():
+            near = np.flatnonzero(impact & (d < g_max))
+            if not len(near):
                 continue
+            d_near = d.ravel()[near]
             for region in BODY_REGIONS:
-                m = near & access.regions[region].occupancy & (d < gaps[region])
-                if m.any():
+                m = near[region_flat[region][near] & (d_near < gaps[region])]
+                if len(m):
                     crush_parts[(oid, region)] = m
         crushing = np.zeros(spec.shape, dtype=bool)
         for m in crush_parts.values():
-            crushing |= m
-        approach = {
-            aid: float(d[r].min()) if r.any() else float("inf") for aid, d in stand_dist.items()
-        }
+            crushing.ravel()[m] = True
+        approach = {aid: _nearest_approach(g.occupancy, r, s) for aid, g in access.standing.items()}
         for kind, mask in (("impact", impact), ("crushing", crushing)):
             for n, comp in enumerate(_components(mask), start=1):
                 zones.append(
@@ -190,7 +227,8 @@ def _zone(rid, kind, n, comp, spec, access, crush_parts, obj_dist, approach, z_l
         clamping: tuple[str, ...] = ()
         min_gap = None
     else:
-        hit = [(o, r) for (o, r), m in crush_parts.items() if (m & comp).any()]
+        flat = comp.ravel()
+        hit = [(o, r) for (o, r), m in crush_parts.items() if flat[m].any()]
         regions = tuple(r for r in BODY_REGIONS if any(r == h[1] for h in hit))
         clamping = tuple(sorted({o for o, _ in hit}))
         min_gap = float(min(obj_dist[o][comp].min() for o in clamping))

@@ -1,0 +1,98 @@
+"""The compiled-free geodesic sweeps of cara.access.geodesic against scikit-image's Dijkstra
+(MCP_Geometric, the implementation cara used before), and the cropped distance transforms of
+cara.access / cara.hazards against uncropped ones."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy import ndimage
+from skimage.graph import MCP_Geometric
+
+from cara.access.geodesic import euclidean_distance, geodesic_distance
+from cara.hazards.zones import _distance_lower_bound, _nearest_approach
+
+
+def _scene(seed: int, shape=(34, 27, 22)):
+    """Random boxes, a wall with a small hole and an enclosed pocket; a blob of sources."""
+    rng = np.random.default_rng(seed)
+    free = np.ones(shape, dtype=bool)
+    for _ in range(12):
+        lo = rng.integers(0, np.array(shape) - 3)
+        hi = lo + rng.integers(1, 8, size=3)
+        free[lo[0] : hi[0], lo[1] : hi[1], lo[2] : hi[2]] = False
+    free[20, :, :] = False  # a wall across x ...
+    free[20, 5:7, 3:5] = True  # ... with one small hole
+    free[26:31, 2:7, 2:7] = False  # a closed box with an unreachable free pocket inside
+    free[27:30, 3:6, 3:6] = True
+    src = np.zeros(shape, dtype=bool)
+    c = rng.integers(2, 10, size=3)
+    src[c[0] : c[0] + 4, c[1] : c[1] + 3, c[2] : c[2] + 5] = True
+    src[1, 20, 15] = True
+    return src, free
+
+
+def _mcp(src: np.ndarray, free: np.ndarray, s: float) -> np.ndarray:
+    mcp = MCP_Geometric(np.where(free, 1.0, np.inf), fully_connected=True)
+    costs, _ = mcp.find_costs(np.argwhere(src & free))
+    out = costs * s
+    out[~free] = np.inf
+    return out
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_sweeps_equal_scikit_image_dijkstra(seed):
+    src, free = _scene(seed)
+    s = 0.02
+    ref = _mcp(src, free, s)
+    got = geodesic_distance(src, free, s, limit=10.0)  # crop covers the whole grid
+    reach = np.isfinite(ref)
+    assert reach.sum() > 0.5 * free.sum()
+    assert not reach[27:30, 3:6, 3:6].any()  # the pocket: unreachable in both
+    np.testing.assert_array_equal(np.isfinite(got), reach)
+    np.testing.assert_allclose(got[reach], ref[reach], rtol=0, atol=1e-12)
+    # the wall forces detours through its hole: some distances exceed the straight ones a lot
+    e = ndimage.distance_transform_edt(~(src & free), sampling=s)
+    assert (got[reach] > 1.5 * e[reach] + 2 * s).any()
+
+
+def test_crop_keeps_every_distance_up_to_the_limit():
+    src, free = _scene(5, shape=(60, 40, 30))
+    s, limit = 0.02, 0.25
+    full = geodesic_distance(src, free, s, limit=10.0)
+    crop = geodesic_distance(src, free, s, limit=limit)
+    near = full <= limit
+    np.testing.assert_array_equal(crop[near], full[near])
+    assert (crop[~near] > limit).all()
+    assert np.isinf(crop).sum() > np.isinf(full).sum()  # the crop did cut something off
+
+
+def test_cropped_euclidean_distance_is_exact_up_to_the_limit():
+    src, _ = _scene(6, shape=(60, 40, 30))
+    s, limit = 0.02, 0.3
+    full = euclidean_distance(src, s)
+    crop = euclidean_distance(src, s, limit=limit)
+    near = full <= limit
+    np.testing.assert_array_equal(crop[near], full[near])
+    assert (crop[~near] > limit).all()
+    assert np.isinf(crop).any()
+
+
+def test_cropped_hazard_distance_bounds_are_exact_below_the_limit():
+    rng = np.random.default_rng(7)
+    target = np.zeros((70, 50, 40), dtype=bool)
+    target[30:36, 20:24, 0:15] = True
+    target[tuple(rng.integers(0, 40, size=(3, 5)))] = True
+    s, limit = 0.02, 0.3
+    full = _distance_lower_bound(target, s)
+    crop = _distance_lower_bound(target, s, limit)
+    near = full < limit
+    np.testing.assert_array_equal(crop[near], full[near])
+    assert (crop[~near] >= limit).all()
+    # nearest approach of a set to the target: the cropped transform gives the full minimum
+    for k in (2, 10, 25):
+        reach = np.zeros_like(target)
+        reach[60:66, 5 + k : 12 + k, 20:30] = True
+        assert _nearest_approach(target, reach, s) == pytest.approx(float(full[reach].min()))
+    assert _nearest_approach(target, target, s) == 0.0
+    assert _nearest_approach(target, np.zeros_like(target), s) == float("inf")
