@@ -378,6 +378,44 @@ def _defaults(layout: Layout) -> list[Finding]:
     return out
 
 
+#: ESPE resolution d (mm) and scan-plane height H (mm) assumed for a laser scanner that gives
+#: none (``cara.measures.Options`` defaults).
+SCANNER_DEFAULT_D_MM = 70.0
+SCANNER_DEFAULT_H_MM = 300.0
+
+
+def _devices(layout: Layout) -> list[Finding]:
+    """Warnings for laser scanners whose scan-plane height H is outside the ISO 13855
+    parallel-approach range 15·(d − 50) <= H <= 1000 mm for their detection capability d: the
+    installation does not comply (the assessment sizes the field for the nearest legal H)."""
+    from cara.measures.iso13855 import parallel_height_range
+
+    out: list[Finding] = []
+    edition = layout.assessment.iso13855_edition
+    for i, dev in enumerate(layout.safety_devices):
+        if dev.kind != "laser_scanner":
+            continue
+        given_d = dev.detection_capability is not None
+        d_mm = dev.detection_capability * 1000.0 if given_d else SCANNER_DEFAULT_D_MM
+        h_mm = dev.height * 1000.0 if dev.height is not None else SCANNER_DEFAULT_H_MM
+        lo, hi = parallel_height_range(d_mm, edition=edition)
+        if not lo <= h_mm <= hi:
+            out.append(
+                Finding(
+                    ("safety_devices", i, "height"),
+                    f"scanner {dev.id!r}: scan plane at {h_mm / 1000.0:g} m"
+                    + ("" if dev.height is not None else " (default)")
+                    + f" is outside the ISO 13855:{edition} range {lo / 1000.0:g} to "
+                    f"{hi / 1000.0:g} m for d = {d_mm:g} mm"
+                    + ("" if given_d else " (default)")
+                    + " (15·(d − 50) <= H <= 1000 mm): the installation does not comply; "
+                    f"the field is sized for H = {min(max(h_mm, lo), hi) / 1000.0:g} m",
+                    error=False,
+                )
+            )
+    return out
+
+
 def check_layout(layout: Layout, root: Path) -> list[Finding]:
     """Every cross-field, file and geometry finding of ``layout`` (file paths absolute).
 
@@ -399,4 +437,4 @@ def check_layout(layout: Layout, root: Path) -> list[Finding]:
                     )
                 )
         findings += _geometry(layout, bounds)
-    return findings + _defaults(layout)
+    return findings + _devices(layout) + _defaults(layout)

@@ -13,7 +13,7 @@ from cara.measures.axis_limits import propose_axis_limits
 from cara.measures.devices import installed_device_distances
 from cara.measures.field import protective_field_polygon
 from cara.measures.guards import reach_over_distance
-from cara.measures.iso13855 import parallel_distance
+from cara.measures.iso13855 import parallel_distance, parallel_height_range
 from cara.measures.pfl import clamping_check, pfl_speed
 from cara.measures.quantity import Quantity
 from cara.measures.ssm import protective_separation_distance
@@ -205,6 +205,18 @@ def _measure(kind, mid, cell, zone, record, options) -> tuple[MeasureRecord, flo
             else options.scanner_resolution_mm
         )
         T = robot.stopping_time + resp
+        h_lo, h_hi = parallel_height_range(d_mm, edition=edition)
+        h_note = None
+        if not h_lo <= H <= h_hi:
+            # the installed scanner is mounted outside the ISO 13855 range for its resolution:
+            # say so, and size the field for the nearest height the standard allows
+            H_used = min(max(H, h_lo), h_hi)
+            h_note = (
+                f"scanner {sc.id if sc else '(default)'}: scan plane H = {H:g} mm is outside "
+                f"{h_lo:g} <= H <= {h_hi:g} mm for d = {d_mm:g} mm (ISO 13855:{edition}): the "
+                f"installation does not comply; the field is sized for H = {H_used:g} mm"
+            )
+            H = H_used
         S = parallel_distance(
             T,
             H,
@@ -235,6 +247,8 @@ def _measure(kind, mid, cell, zone, record, options) -> tuple[MeasureRecord, flo
             "edition": edition,
             "footprint": "hazard zone" if zone.footprint else "robot reach disc",
         }
+        if h_note is not None:
+            params["noncompliant"] = h_note
         return MeasureRecord(
             mid,
             kind,

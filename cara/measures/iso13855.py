@@ -11,7 +11,13 @@ import bisect
 from cara.measures.quantity import Input, Quantity
 from cara.risk.tables import load_standard, marked
 
-__all__ = ["EDITIONS", "perpendicular_distance", "parallel_distance", "reach_over_c_ro"]
+__all__ = [
+    "EDITIONS",
+    "perpendicular_distance",
+    "parallel_distance",
+    "parallel_height_range",
+    "reach_over_c_ro",
+]
 
 EDITIONS: tuple[str, ...] = ("2010", "2024")
 
@@ -93,6 +99,14 @@ def perpendicular_distance(
         unverified,
         tuple(notes),
     )
+
+
+def parallel_height_range(d: float, *, edition: str = "2010") -> tuple[float, float]:
+    """Allowed detection-plane heights (mm) of a parallel approach for ESPE resolution ``d``
+    (mm): ``(max(0, 15·(d − 50)), 1000)``."""
+    p = _ed(edition)["parallel"]
+    h_min = marked(p["H_min_per_d"]).value * (d - marked(p["H_min_d_offset_mm"]).value)
+    return max(0.0, float(h_min)), float(marked(p["H_max_mm"]).value)
 
 
 def parallel_distance(

@@ -39,6 +39,9 @@ class ZoneChange:
     old_before, old_after, new_before, new_after : risk levels (e.g. PLr), None if absent.
     match : how the zones were paired (``id``, ``overlap 0.83``, ``body regions``, or '').
     details : human-readable differences (risk parameters, volume, body regions, areas).
+    reshaped : the zone's volume (by more than :data:`RESHAPE_TOL`), extent, body regions or
+        areas differ: the same risk, but the hazard is not where it was (re-check the layout of
+        the measures, e.g. a scanner field drawn for the old zone).
     """
 
     status: str
@@ -52,6 +55,7 @@ class ZoneChange:
     new_after: str | None
     match: str
     details: tuple[str, ...]
+    reshaped: bool = False
 
     @property
     def id(self) -> str:
@@ -108,6 +112,11 @@ class AssessmentDiff:
     robots_added: tuple[str, ...]
     robots_removed: tuple[str, ...]
 
+    @property
+    def reshaped(self) -> tuple[ZoneChange, ...]:
+        """Zones of unchanged risk whose geometry, body regions or areas changed."""
+        return tuple(z for z in self.zones if z.status == "same" and z.reshaped)
+
     def by_status(self, status: str) -> tuple[ZoneChange, ...]:
         return tuple(z for z in self.zones if z.status == status)
 
@@ -137,6 +146,10 @@ class AssessmentDiff:
 
     def to_dict(self) -> dict:
         return asdict(self) | {"identical": self.identical}
+
+
+#: Relative volume change (and 1 − bounds overlap) above which a zone counts as reshaped.
+RESHAPE_TOL = 0.05
 
 
 def _n(v) -> str:
@@ -214,6 +227,7 @@ def _zone_change(zo, zn, how, ro, rn) -> ZoneChange:
     bo, ao = (ro or {}).get("before"), (ro or {}).get("after")
     bn, an = (rn or {}).get("before"), (rn or {}).get("after")
     details: list[str] = []
+    reshaped = False
     if zo is None:
         status = "appeared"
     elif zn is None:
@@ -226,12 +240,20 @@ def _zone_change(zo, zn, how, ro, rn) -> ZoneChange:
         vo, vn = zo.get("volume_m3"), zn.get("volume_m3")
         if vo != vn and vo is not None and vn is not None:
             details.append(f"volume {_n(vo)} → {_n(vn)} m³")
+            reshaped |= abs(float(vn) - float(vo)) > RESHAPE_TOL * max(abs(float(vo)), 1e-12)
+        if zo.get("bounds") is not None and zn.get("bounds") is not None:
+            iou = bounds_iou(zo["bounds"], zn["bounds"])
+            if iou < 1.0 - RESHAPE_TOL:
+                details.append(f"extent overlap {iou:.2f}")
+                reshaped = True
         ro_, rn_ = set(zo.get("body_regions") or []), set(zn.get("body_regions") or [])
         if ro_ != rn_:
             diff = [f"+{r}" for r in sorted(rn_ - ro_)] + [f"−{r}" for r in sorted(ro_ - rn_)]
             details.append("body regions " + " ".join(diff))
+            reshaped = True
         if set(zo.get("areas") or []) != set(zn.get("areas") or []):
             details.append(f"areas {_short(zo.get('areas'))} → {_short(zn.get('areas'))}")
+            reshaped = True
         if zo.get("min_gap_m") != zn.get("min_gap_m") and "min_gap_m" in zn:
             details.append(f"min gap {_n(zo.get('min_gap_m'))} → {_n(zn.get('min_gap_m'))} m")
     return ZoneChange(
@@ -246,6 +268,7 @@ def _zone_change(zo, zn, how, ro, rn) -> ZoneChange:
         new_after=level_of(an),
         match=how,
         details=tuple(details),
+        reshaped=reshaped,
     )
 
 

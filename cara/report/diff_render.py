@@ -37,8 +37,13 @@ def format_diff_text(diff: AssessmentDiff) -> str:
         f"old: {diff.old_layout.get('name')} (sha256 {str(diff.old_layout.get('sha256'))[:12]})",
         f"new: {diff.new_layout.get('name')} (sha256 {str(diff.new_layout.get('sha256'))[:12]})",
         f"hazards: {len(diff.appeared)} appeared, {len(diff.disappeared)} disappeared, "
-        f"{len(diff.changed)} changed risk, {len(diff.by_status('same'))} unchanged; "
-        f"{len(diff.measures)} measures to revise",
+        f"{len(diff.changed)} changed risk, {len(diff.by_status('same'))} unchanged"
+        + (
+            f" ({len(diff.reshaped)} of them reshaped: same risk, different place or extent)"
+            if diff.reshaped
+            else ""
+        )
+        + f"; {len(diff.measures)} measures to revise",
     ]
     if diff.robots_added or diff.robots_removed:
         lines.append(
@@ -48,7 +53,8 @@ def format_diff_text(diff: AssessmentDiff) -> str:
     rows = [["status", "zone", "robot", "type", "old risk", "new risk", "matched by", "details"]]
     for z in diff.zones:
         old, new = _risk(z)
-        rows.append([z.status, z.id, z.robot, z.type, old, new, z.match, "; ".join(z.details)])
+        status = "reshaped" if z.status == "same" and z.reshaped else z.status
+        rows.append([status, z.id, z.robot, z.type, old, new, z.match, "; ".join(z.details)])
     lines += ["", "Hazard zones (risk before→after measures)", *_table(rows)]
     if diff.measures:
         lines += ["", "Measures that must change"]
@@ -74,8 +80,9 @@ def render_diff_html(diff: AssessmentDiff) -> str:
     title = f"Assessment diff: {o.get('name')} → {n.get('name')}"
     rows = []
     for z in diff.zones:
+        status = "reshaped" if z.status == "same" and z.reshaped else z.status
         rows.append(
-            f"<tr><td>{t(z.status)}</td><td><code>{t(z.id)}</code></td><td>{t(z.robot)}</td>"
+            f"<tr><td>{t(status)}</td><td><code>{t(z.id)}</code></td><td>{t(z.robot)}</td>"
             f"<td>{t(z.type)}</td><td>{_level(z.old_before)} → {_level(z.old_after)}</td>"
             f"<td>{_level(z.new_before)} → {_level(z.new_after)}</td><td>{t(z.match)}</td>"
             f"<td>{'<br>'.join(t(d) for d in z.details)}</td></tr>"
@@ -103,7 +110,13 @@ def render_diff_html(diff: AssessmentDiff) -> str:
         "</div></header><main>"
         f"<h2>Hazard zones</h2><p>{len(diff.appeared)} appeared, {len(diff.disappeared)} "
         f"disappeared, {len(diff.changed)} changed risk, {len(diff.by_status('same'))} "
-        f"unchanged.</p>{robots}"
+        f"unchanged"
+        + (
+            f" ({len(diff.reshaped)} of them reshaped: same risk, different place or extent)"
+            if diff.reshaped
+            else ""
+        )
+        + f".</p>{robots}"
         "<table><tr><th>status</th><th>zone</th><th>robot</th><th>type</th><th>old risk</th>"
         "<th>new risk</th><th>matched by</th><th>details</th></tr>"
         + "".join(rows)

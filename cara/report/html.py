@@ -230,8 +230,15 @@ def _summary(document: Mapping, before: Mapping, after: Mapping) -> str:
             or r.get("datasheet")
             or {}
         )
+        used = (model.get("defaults_used") if isinstance(model, Mapping) else None) or r.get(
+            "defaults_used"
+        )
+        out.append(_robot_used_table(r, used or []))
         if sheet:
-            out.append("<table><tr><th>figure</th><th>value</th><th>unit</th><th>source</th></tr>")
+            out.append(
+                "<p class=note>Model figures (for reference; the values used are above):</p>"
+                "<table><tr><th>figure</th><th>value</th><th>unit</th><th>source</th></tr>"
+            )
             for name, fig in sheet.items():
                 if isinstance(fig, Mapping):
                     tag = (
@@ -248,9 +255,6 @@ def _summary(document: Mapping, before: Mapping, after: Mapping) -> str:
                         f"<tr><td>{t(name)}</td><td class=num>{_value(fig)}</td><td></td><td></td></tr>"
                     )
             out.append("</table>")
-        used = (model.get("defaults_used") if isinstance(model, Mapping) else None) or r.get(
-            "defaults_used"
-        )
         if used:
             out.append(
                 "<p class=warn>Defaults used: "
@@ -259,6 +263,44 @@ def _summary(document: Mapping, before: Mapping, after: Mapping) -> str:
             )
     out.append("</div></div></section>")
     return "".join(out)
+
+
+#: The robot values an assessment uses: (label, document key path, unit, defaults_used name).
+_USED_FIGURES = (
+    ("TCP speed", ("tcp_speed",), "m/s", "tcp_speed"),
+    ("stopping time", ("stopping", "time"), "s", "stopping.time"),
+    ("stopping distance", ("stopping", "distance"), "m", "stopping.distance"),
+    ("payload", ("payload_kg",), "kg", "payload"),
+    ("tool mass", ("tool", "mass"), "kg", None),
+    ("tool edges", ("tool", "edges"), "", None),
+)
+
+
+def _robot_used_table(robot: Mapping, defaults_used) -> str:
+    """The stop data, speed, payload and tool the assessment used, each marked as given in
+    the layout or a default (the model's datasheet figures below are for reference only)."""
+    rows = []
+    for label, path, unit, default_name in _USED_FIGURES:
+        value: object = robot
+        for key in path:
+            value = value.get(key) if isinstance(value, Mapping) else None
+        if value is None:
+            continue
+        if default_name is not None and default_name in defaults_used:
+            src = '<span class="tag default">default</span> not in the layout'
+        else:
+            src = "layout"
+        cell = _num(value) if isinstance(value, (int, float)) else t(value)
+        rows.append(
+            f"<tr><td>{t(label)}</td><td class=num>{cell}</td><td>{t(unit)}</td><td>{src}</td></tr>"
+        )
+    if not rows:
+        return ""
+    return (
+        "<table><tr><th>used in this assessment</th><th>value</th><th>unit</th><th>from</th></tr>"
+        + "".join(rows)
+        + "</table>"
+    )
 
 
 def _plan(document, grids, origin, voxel_size, after_or_before) -> str:
@@ -422,6 +464,9 @@ def _lists(document: Mapping, report_notes: Sequence[str]) -> str:
     out.append("</section><section id=assumptions><h2>Assumptions, defaults and warnings</h2>")
     out.append("<h3>Assumptions</h3><ul class=tight>")
     out.extend(f"<li>{t(a)}</li>" for a in document.get("assumptions") or [])
+    pop = document.get("population")
+    if isinstance(pop, Mapping) and pop.get("source"):
+        out.append(f"<li>Statures of the people considered from: {t(pop['source'])}</li>")
     out.append("</ul><h3>Defaults used</h3><ul class=tight>")
     any_default = False
     for r in document.get("robots") or []:
