@@ -71,6 +71,8 @@ def test_cropped_euclidean_distance_is_exact_up_to_the_limit():
     src, _ = _scene(6, shape=(60, 40, 30))
     s, limit = 0.02, 0.3
     full = euclidean_distance(src, s)
+    # bit for bit scipy's transform (cara computes the distances without the full index grid)
+    np.testing.assert_array_equal(full, ndimage.distance_transform_edt(~src, sampling=s))
     crop = euclidean_distance(src, s, limit=limit)
     near = full <= limit
     np.testing.assert_array_equal(crop[near], full[near])

@@ -125,6 +125,25 @@ def geodesic_distance(
     return out
 
 
+def _edt(sources: np.ndarray, voxel_size: float) -> np.ndarray:
+    """Euclidean distance transform (metres) to the nearest ``sources`` voxel: the same values,
+    bit for bit, as ``ndimage.distance_transform_edt(~sources, sampling=voxel_size)`` (same
+    feature transform, same float operations in the same order), without its full index grid.
+    """
+    ft = ndimage.distance_transform_edt(
+        ~sources, sampling=voxel_size, return_distances=False, return_indices=True
+    )
+    out = None
+    for a in range(sources.ndim):
+        shape = [1] * sources.ndim
+        shape[a] = sources.shape[a]
+        t = (ft[a] - np.arange(sources.shape[a], dtype=ft.dtype).reshape(shape)).astype(float)
+        t *= voxel_size
+        np.multiply(t, t, out=t)
+        out = t if out is None else np.add(out, t, out=out)
+    return np.sqrt(out, out=out)
+
+
 def euclidean_distance(
     sources: np.ndarray, voxel_size: float, limit: float | None = None
 ) -> np.ndarray:
@@ -138,14 +157,14 @@ def euclidean_distance(
     if not sources.any():
         return np.full(sources.shape, np.inf)
     if limit is None:
-        return ndimage.distance_transform_edt(~sources, sampling=voxel_size)
+        return _edt(sources, voxel_size)
     idx = np.argwhere(sources)
     pad = int(np.ceil(limit / voxel_size)) + 1
     lo = np.maximum(idx.min(axis=0) - pad, 0)
     hi = np.minimum(idx.max(axis=0) + pad + 1, sources.shape)
     sl = tuple(slice(int(a), int(b)) for a, b in zip(lo, hi, strict=True))
     out = np.full(sources.shape, np.inf)
-    out[sl] = ndimage.distance_transform_edt(~sources[sl], sampling=voxel_size)
+    out[sl] = _edt(np.ascontiguousarray(sources[sl]), voxel_size)
     return out
 
 

@@ -19,6 +19,7 @@ import numpy as np
 from scipy import ndimage
 
 from cara.access.anthropometry import Anthropometry, load_anthropometry
+from cara.access.geodesic import euclidean_distance
 from cara.access.occupancy import fixed_objects_grid
 from cara.access.volume import AccessVolume
 from cara.body import BODY_REGIONS
@@ -103,20 +104,9 @@ def _distance_lower_bound(target: np.ndarray, s: float, limit: float | None = No
         ``limit`` + one voxel diagonal: bounds below ``limit`` are exact, voxels outside the crop
         (whose bound exceeds ``limit``) get ``inf``.
     """
-    if not target.any():
-        return np.full(target.shape, np.inf)
     diag = np.sqrt(3.0) * s
-    if limit is None:
-        d = ndimage.distance_transform_edt(~target, sampling=s)
-        return np.maximum(d - diag, 0.0)
-    idx = np.argwhere(target)
-    pad = int(np.ceil((limit + diag) / s)) + 1
-    lo = np.maximum(idx.min(axis=0) - pad, 0)
-    hi = np.minimum(idx.max(axis=0) + pad + 1, target.shape)
-    sl = tuple(slice(int(a), int(b)) for a, b in zip(lo, hi, strict=True))
-    out = np.full(target.shape, np.inf)
-    out[sl] = np.maximum(ndimage.distance_transform_edt(~target[sl], sampling=s) - diag, 0.0)
-    return out
+    d = euclidean_distance(target, s, None if limit is None else limit + diag)
+    return np.maximum(d - diag, 0.0)
 
 
 def _nearest_approach(standing: np.ndarray, reach: np.ndarray, s: float) -> float:
@@ -131,7 +121,7 @@ def _nearest_approach(standing: np.ndarray, reach: np.ndarray, s: float) -> floa
     both = np.argwhere(reach | standing)
     lo, hi = both.min(axis=0), both.max(axis=0) + 1
     sl = tuple(slice(int(a), int(b)) for a, b in zip(lo, hi, strict=True))
-    d = ndimage.distance_transform_edt(~standing[sl], sampling=s)[reach[sl]].min()
+    d = euclidean_distance(np.ascontiguousarray(standing[sl]), s)[reach[sl]].min()
     return float(max(d - np.sqrt(3.0) * s, 0.0))
 
 
