@@ -327,7 +327,10 @@ def test_iso13855_2024_edition_reaches_the_scanner_measure(run):
         assert S["value"] == pytest.approx(
             1600 * T + 1200 + S["inputs"]["TZ"]["value"] + S["inputs"]["Z_R"]["value"]
         )
-    assert "ISO 13855:2024" in (out / "report.html").read_text(encoding="utf-8")
+    html = (out / "report.html").read_text(encoding="utf-8")
+    assert "ISO 13855:2024" in html
+    # the installed scanner's own field is drawn on the floor plan (layout polygon, y flipped)
+    assert '<polygon class="device-field" points="-0.5,1.9 1.7,1.9 1.7,0.45 -0.5,0.45"' in html
 
 
 def test_noncompliant_scanner_height_is_reported_not_a_crash(tmp_path):

@@ -309,10 +309,10 @@ def _plan(document, grids, origin, voxel_size, after_or_before) -> str:
         ("#f1f3f5", "cell floor"),
         ("#cfe0f0", "access area (hatched)"),
         (REACH_COLOUR + "40", "reach envelope (floor projection, dashed)"),
-        ("#d81b6033", "scanner protective field (dashed)"),
+        ("#d81b6033", "required scanner protective field (dashed)"),
         ("#ef8f0033", "scanner warning field (dotted)"),
         ("#17324d", "robot base"),
-        ("#ffd54f", "safety device"),
+        ("#ffd54f", "installed safety device / its field (solid)"),
     ]
     items += [(OBJECT_STYLE[k][0], f"{k}") for k in ("table", "fixture", "fence")]
     items += [(level_colour(lv), f"hazard zone, residual {lv}") for lv in "abcde"]

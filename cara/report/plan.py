@@ -270,9 +270,29 @@ def floor_plan_svg(
                 )
     # devices
     for dev in cell.get("devices") or []:
-        if not isinstance(dev, Mapping) or dev.get("xyz") is None:
+        if not isinstance(dev, Mapping):
             continue
-        x, y = float(dev["xyz"][0]), float(dev["xyz"][1])
+        label = f"{escape.text(dev.get('id'))} ({escape.text(dev.get('kind', 'device'))})"
+        field = dev.get("field")
+        if field and len(field) >= 3:  # the installed device's own field, as in the layout
+            out.append(
+                f'<polygon class="device-field" points="{_pts(field)}" fill="#ffd54f" '
+                f'fill-opacity="0.18" stroke="#b08800" stroke-width="2" '
+                f'vector-effect="non-scaling-stroke"><title>{label}: installed field (layout)'
+                f"</title></polygon>"
+            )
+        line = dev.get("line")
+        if line and len(line) == 2:
+            (ax, ay), (bx_, by_) = line
+            out.append(
+                f'<line class="device-line" x1="{_f(ax)}" y1="{_f(-ay)}" x2="{_f(bx_)}" '
+                f'y2="{_f(-by_)}" stroke="#b08800" stroke-width="3" '
+                f'vector-effect="non-scaling-stroke"><title>{label}</title></line>'
+            )
+        xyz = dev.get("xyz") or (dev.get("pose") or {}).get("xyz")
+        if xyz is None:
+            continue
+        x, y = float(xyz[0]), float(xyz[1])
         out.append(
             f'<g class="device"><rect x="{_f(x - u)}" y="{_f(-y - u)}" width="{_f(2 * u)}" '
             f'height="{_f(2 * u)}" fill="#ffd54f" stroke="#6d4c00" stroke-width="1" '
