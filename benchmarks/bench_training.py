@@ -1,6 +1,6 @@
 """Training benchmarks (not CI). Each prints its figure next to the paper's.
 
-python benchmarks/bench_training.py throughput [--steps 3000]
+python benchmarks/bench_training.py throughput [--steps 1000]
     env steps/s of cara's training set-up against stable-baselines3 defaults, same run,
     same env (UR5, 3 static obstacles), same network, each arm in its own process.
 python benchmarks/bench_training.py reach RUN_DIR
@@ -27,6 +27,7 @@ from pathlib import Path
 PAPER_TABLE1 = {("ur5", "her"): 0.625, ("fetch", "her"): 0.635, ("ur5", "hran_best"): 0.672}
 
 ARMS = ("sb3_defaults", "cara")
+_WARMUP = 400  # >= n_envs (4) x 100-step episodes: a complete episode before sampling
 
 
 def _arm(name: str, steps: int, net: list[int]) -> dict:
@@ -37,7 +38,7 @@ def _arm(name: str, steps: int, net: list[int]) -> dict:
     base = dict(
         name=f"bench_{name}",
         env=dict(robot="ur5", n_obstacles=3),
-        total_steps=steps + 1000,
+        total_steps=steps + _WARMUP,
         validation=dict(episodes=1),
     )
     if name == "sb3_defaults":
@@ -52,7 +53,7 @@ def _arm(name: str, steps: int, net: list[int]) -> dict:
             replay_buffer_class=HerReplayBuffer,
             replay_buffer_kwargs=dict(copy_info_dict=True),
             policy_kwargs=dict(net_arch=net),
-            learning_starts=1000,
+            learning_starts=_WARMUP,
             seed=0,
             device="cpu",
         )
@@ -69,7 +70,7 @@ def _arm(name: str, steps: int, net: list[int]) -> dict:
                     "algo": "her_td3",
                     "net_arch": net,
                     "hyperparameters": {
-                        "learning_starts": 1000,
+                        "learning_starts": _WARMUP,
                         "batch_size": 512,
                         "train_freq": 1,
                         "gradient_steps": 1,
@@ -80,7 +81,7 @@ def _arm(name: str, steps: int, net: list[int]) -> dict:
         venv = _vec_env(cfg)
         model = make_model(cfg, venv)
         threads = 1
-    model.learn(1000)  # warm-up: fill learning_starts, no timing
+    model.learn(_WARMUP)  # warm-up: fill learning_starts, no timing
     t = time.perf_counter()
     model.learn(steps, reset_num_timesteps=False)
     wall = time.perf_counter() - t
@@ -104,7 +105,7 @@ def throughput(steps: int) -> None:
             f"print('RESULT', json.dumps(b._arm({arm!r}, {steps}, {net!r})))"
         )
         out = subprocess.run(
-            [sys.executable, "-c", code], capture_output=True, text=True, check=True
+            [sys.executable, "-c", code], stdout=subprocess.PIPE, text=True, check=True
         ).stdout
         res[arm] = json.loads(out.split("RESULT", 1)[1])
         r = res[arm]
@@ -162,7 +163,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     sub = ap.add_subparsers(dest="cmd", required=True)
     p = sub.add_parser("throughput")
-    p.add_argument("--steps", type=int, default=3000)
+    p.add_argument("--steps", type=int, default=1000)
     p = sub.add_parser("reach")
     p.add_argument("run", type=Path)
     p = sub.add_parser("table1")

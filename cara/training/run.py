@@ -146,6 +146,10 @@ def make_model(cfg: TrainConfig, venv):
     # and a ~0.6 GB replay_buffer.pkl per checkpoint); a longer resumed run wraps it (FIFO).
     kw["buffer_size"] = min(kw["buffer_size"], max(cfg.total_steps, 10_000))
     kw.update(hp)
+    # HER samples only complete episodes: the first ends after max_steps steps of every env.
+    kw["learning_starts"] = max(
+        int(kw["learning_starts"]), venv.num_envs * int(venv.get_attr("config", [0])[0].max_steps)
+    )
     buffer_kwargs = dict(
         n_sampled_goal=a.n_sampled_goal, goal_selection_strategy=a.goal_selection_strategy
     )
