@@ -244,3 +244,37 @@ def test_bundled_configs_are_valid():
     for f in configs:
         cfg = load_config(f)
         assert cfg.name == f.stem
+
+
+def test_validation_grid_from_cara_scenarios_on_the_builtin_cell():
+    from cara.training.validation import validation_scenarios
+
+    env = SafeReachEnv(robot="ur5", config=EnvConfig(n_obstacles=3))
+    full = validation_scenarios(env, "static3", None, seed=0)
+    goals = np.array([s.goal for s in full])
+    lo, hi = np.asarray(env.cell.goal_lower), np.asarray(env.cell.goal_upper)
+    assert np.all(goals >= lo - 0.025 - 1e-9) and np.all(goals <= hi + 0.025 + 1e-9)
+    steps = np.diff(np.unique(goals[:, 1]))
+    np.testing.assert_allclose(steps, 0.05, atol=1e-9)  # the 5 cm grid
+    assert len({tuple(g) for g in goals.round(6)}) == len(full)  # each grid goal once
+    assert all(len(s.obstacles) == 3 and not any(o.dynamic for o in s.obstacles) for s in full)
+    sub = validation_scenarios(env, "static3", 20, seed=0)
+    again = validation_scenarios(env, "static3", 20, seed=0)
+    assert len(sub) == 20 and [s.goal.tolist() for s in sub] == [s.goal.tolist() for s in again]
+    assert np.ptp(np.array([s.goal for s in sub]), axis=0).min() > 0.1  # spread over the box
+    stats = evaluate(GreedyPolicy(), [env], scenarios=sub[:4])
+    assert stats.episodes == 4 and stats.success >= 0.75
+    cfg = parse_config(
+        small_config(
+            {"algo": "her_td3"},
+            "sparse",
+            env={"robot": "ur5", "n_obstacles": 3},
+            validation={"episodes": 2, "batch": 2, "strategy": "static3"},
+        )
+    )
+    from cara.training.run import _validation
+
+    envs, kw = _validation(cfg)
+    assert len(envs) == 2 and [s.goal.tolist() for s in kw["scenarios"]] == [
+        s.goal.tolist() for s in validation_scenarios(env, "static3", 2, seed=cfg.validation.seed)
+    ]

@@ -23,3 +23,4 @@ validation:
   episodes: 100
   seed: 10000
   batch: 25
+  strategy: dynamic3

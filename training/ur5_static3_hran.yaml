@@ -25,3 +25,4 @@ validation:
   episodes: 100
   seed: 10000
   batch: 25
+  strategy: static3

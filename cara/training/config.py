@@ -71,6 +71,9 @@ class ValidationSection(_Model):
     workspace) reset with seeds ``seed, seed + 1, ...``; with ``scenarios`` (a ``.npz`` written
     by ``cara scenarios --split validation`` or :func:`cara.scenarios.save_scenarios`, e.g. the
     5 cm goal grid) the first ``episodes`` scenarios of that file are used (all when
+    ``episodes`` is larger); with ``strategy`` (and no file) the validation split of that
+    ``cara.scenarios`` strategy on the env's built-in cell (5 cm goal grid,
+    :mod:`cara.training.validation`), ``episodes`` of them at evenly spaced indices (all when
     ``episodes`` is larger). ``batch`` envs run in lockstep with one batched policy call per
     step.
     """
@@ -79,6 +82,11 @@ class ValidationSection(_Model):
     seed: int = 10_000
     batch: int = Field(25, ge=1, description="validation envs stepped in lockstep")
     scenarios: str | None = Field(None, description="scenario file (.npz); relative to the config")
+    strategy: str | None = Field(
+        None,
+        description="cara.scenarios strategy (static3, dynamic3, ...): its 5 cm validation grid "
+        "for the env's built-in cell (cara.training.validation)",
+    )
 
 
 class TrainConfig(_Model):

@@ -200,9 +200,14 @@ def _validation(cfg: TrainConfig) -> tuple[list, dict]:
 
         scen = load_scenarios(v.scenarios)
         episodes = {"scenarios": [scen[i] for i in range(min(v.episodes, len(scen)))]}
+    elif v.strategy is not None:
+        from cara.training.validation import validation_scenarios
+
+        scen = validation_scenarios(make_env(cfg), v.strategy, v.episodes, seed=v.seed)
+        episodes = {"scenarios": scen}
     else:
         episodes = {"seeds": [v.seed + i for i in range(v.episodes)]}
-    n = min(v.batch, v.episodes)
+    n = min(v.batch, len(next(iter(episodes.values()))))
     return [make_env(cfg) for _ in range(n)], episodes
 
 
