@@ -94,7 +94,7 @@ safety_devices:
     response_time: 0.08
     detection_capability: 0.07
     approach: parallel
-    height: 0.2
+    height: 0.3
     field: [[3.0, -1.9], [4.9, -1.9], [4.9, -0.8], [3.0, -0.8]]
     performance_level: d
     stop_category: 1
