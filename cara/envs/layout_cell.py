@@ -34,6 +34,7 @@ from cara.envs.cells import BoxSpec, CellSpec, ToolSpec
 from cara.envs.robots import RobotSource, builtin_robot, robot_spec
 from cara.envs.safe_reach import SafeReachEnv
 from cara.errors import LayoutError, ModelLoadError, ScenarioError
+from cara.layout.schema import rpy_matrix
 
 __all__ = [
     "APPROXIMATIONS",
@@ -149,20 +150,12 @@ def _find_task(loaded, robot_id: str, task_id: str | None) -> tuple[int, object]
 
 
 # ------------------------------------------------------------------------------- geometry
-def _rotation(rpy_deg) -> np.ndarray:
-    """(3, 3) rotation of fixed-axis XYZ roll, pitch, yaw given in degrees."""
-    r, p, y = np.deg2rad(np.asarray(rpy_deg, dtype=float))
-    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
-    rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
-    ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
-    rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
-    return rz @ ry @ rx
 
 
 def _box_aabb(box) -> tuple[np.ndarray, np.ndarray]:
     """Centre (3,) and half size (3,) of the axis-aligned bounding box of a layout box."""
     half = np.asarray(box.size, dtype=float) / 2
-    return np.asarray(box.xyz, dtype=float), np.abs(_rotation(box.rpy)) @ half
+    return np.asarray(box.xyz, dtype=float), np.abs(rpy_matrix(box.rpy)) @ half
 
 
 def _mesh_aabb(mesh, file, key_path: str) -> tuple[np.ndarray, np.ndarray]:
@@ -188,7 +181,7 @@ def _mesh_aabb(mesh, file, key_path: str) -> tuple[np.ndarray, np.ndarray]:
             found=str(mesh.file),
             expected="a non-empty mesh",
         )
-    placed = (vertices * float(mesh.scale)) @ _rotation(mesh.rpy).T + np.asarray(mesh.xyz)
+    placed = (vertices * float(mesh.scale)) @ rpy_matrix(mesh.rpy).T + np.asarray(mesh.xyz)
     lo, hi = placed.min(axis=0), placed.max(axis=0)
     return (lo + hi) / 2, np.maximum((hi - lo) / 2, 1e-4)
 

@@ -15,6 +15,7 @@ import numpy as np
 
 from cara.errors import ScenarioError
 from cara.geometry.grid import VoxelGrid
+from cara.layout.schema import rpy_matrix
 
 __all__ = [
     "ScenarioContext",
@@ -116,15 +117,6 @@ class ScenarioContext:
         return float(self.table_center[2] + self.table_half_size[2])
 
 
-def _rpy_matrix(rpy_deg) -> np.ndarray:
-    r, p, y = np.deg2rad(np.asarray(rpy_deg, dtype=float))
-    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
-    rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
-    ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
-    rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
-    return rz @ ry @ rx
-
-
 def _box_aabb(box) -> tuple[np.ndarray, np.ndarray]:
     """Centre and half size of the axis-aligned bounding box of a layout ``box`` block."""
     size = np.asarray(box.size, dtype=float)
@@ -132,7 +124,7 @@ def _box_aabb(box) -> tuple[np.ndarray, np.ndarray]:
     rpy = getattr(box, "rpy", None)
     half = size / 2
     if rpy is not None and np.any(np.asarray(rpy, dtype=float) != 0):
-        half = np.abs(_rpy_matrix(rpy)) @ half
+        half = np.abs(rpy_matrix(rpy)) @ half
     return center, half
 
 
