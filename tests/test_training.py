@@ -69,7 +69,8 @@ def test_every_agent_trains_and_validates(tmp_path, name):
     assert 0.0 <= rec.val_safe_success <= rec.val_success <= 1.0
     for f in ("model.zip", "summary.json", "epochs.csv", "learning_curve.png"):
         assert (tmp_path / f).stat().st_size > 0
-    assert any(p.name.startswith("events.out.tfevents") for p in tmp_path.iterdir())
+    assert any(p.name.startswith("events.out.tfevents") for p in tmp_path.rglob("*"))
+    assert (tmp_path / "logs" / "run000" / "progress.csv").stat().st_size > 0
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["steps"] == s.steps and summary["records"][0]["steps"] == rec.steps
     venv = DummyVecEnv([lambda: make_env(cfg)])
@@ -172,6 +173,10 @@ def test_resume_continues_steps_and_records(tmp_path):
     assert model.num_timesteps == 800
     lines = (tmp_path / "epochs.csv").read_text().strip().splitlines()
     assert len(lines) == 5
+    # Each start logs on its own: the first run's progress.csv survives the resume.
+    first_log = (tmp_path / "logs" / "run000" / "progress.csv").read_text()
+    assert "epoch/val_safe_success" in first_log and "400" in first_log
+    assert (tmp_path / "logs" / "run001" / "progress.csv").stat().st_size > 0
 
 
 def test_resume_refuses_another_agent(tmp_path):

@@ -2,8 +2,8 @@
 
 Output folder layout (``runs/<name>/`` by default)::
 
-    progress.csv          SB3 logger (CSV) incl. the epoch metrics (validation/safe_success ...)
-    tb/                   TensorBoard event files
+    logs/runNNN/          SB3 logger per start (progress.csv + TensorBoard events), incl.
+                          the epoch metrics (epoch/val_safe_success ...); a resume adds run001 ...
     epochs.csv            one row per epoch: steps, train and validation safe success ...
     checkpoint/           model.zip, replay_buffer.pkl, state.json (latest epoch; resume)
     model.zip             final model            summary.json   final figures
@@ -325,7 +325,11 @@ def train(
         records = [EpochRecord(**r) for r in state["records"]]
     else:
         model = make_model(cfg, venv)
-    model.set_logger(configure(str(out), ["csv", "tensorboard"]))
+    # SB3's CSV logger truncates its file: each start (fresh or resumed) logs to its own
+    # folder so a resume keeps the earlier progress.csv and TensorBoard events.
+    logs = out / "logs"
+    start_no = len(list(logs.glob("run*"))) if logs.exists() else 0
+    model.set_logger(configure(str(logs / f"run{start_no:03d}"), ["csv", "tensorboard"]))
     val_envs, val_kwargs = _validation(cfg)
     t_start = time.perf_counter()
     steps_start = int(model.num_timesteps)
