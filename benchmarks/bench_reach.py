@@ -1,6 +1,19 @@
 """Reach-volume benchmark: time, peak memory, conservativeness, tightness vs Monte Carlo.
 
-python benchmarks/bench_reach.py [--configs 100000] [--check 1000000] [--sizes 0.05 0.02]
+    python benchmarks/bench_reach.py                         # UR5 + Panda at 5 and 2 cm
+    python benchmarks/bench_reach.py --check-configs 1000000 # the full conservativeness check
+    python benchmarks/bench_reach.py --robots ur5 --sizes 0.02 --no-cell
+
+For every robot and voxel size it prints the reach time, the reach's peak traced memory, the
+Monte Carlo baseline's time in the same run and the ratio of the two, the tightness (reach
+voxels / voxels of the Monte Carlo occupancy dilated by one voxel) and the conservativeness
+check (surface points of every link at random joint vectors that fall outside the reach;
+target 0). Then the time of the three-robot cell (layouts/three_robot_cell.yaml) at 2 cm.
+
+Monte Carlo baseline: plain FK sampling, q uniform in the effective limits, fixed surface
+points of every collision mesh marked into the voxels (no hole filling).
+Targets (issue "Reach, human access and hazard zones"): UR5 at 2 cm < 2 s on one core, cell
+< 10 s, memory < 2 GiB, tightness <= 1.15, zero misses.
 """
 
 from __future__ import annotations
@@ -8,66 +21,148 @@ from __future__ import annotations
 import argparse
 import time
 import tracemalloc
+from pathlib import Path
 
 import numpy as np
+import trimesh
 from scipy import ndimage
 
 from cara.geometry import GridSpec
-from cara.geometry.reach import reach_bounds, reach_volume
+from cara.geometry.reach import cell_grid_spec, reach_bounds, reach_volume
 from cara.robots import load_builtin
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def configurations(robot, n: int, rng: np.random.Generator) -> np.ndarray:
+    """(n, nq): uniform in the effective limits, 10 % at limit corners, 10 % stretched."""
+    lo, hi = robot.lower, robot.upper
+    Q = rng.uniform(lo, hi, size=(n, robot.nq))
+    k = n // 10
+    Q[:k] = np.where(rng.random((k, robot.nq)) < 0.5, lo, hi)
+    Q[k : 2 * k, 1:] = np.clip(0.0, lo[1:], hi[1:])
+    return Q
+
+
+def _world_points(robot, F, pts: dict) -> np.ndarray:
+    li = {k: i for i, k in enumerate(robot.link_names)}
+    out = []
+    for k, p in pts.items():
+        T = F[:, li[k]]
+        out.append((np.einsum("mij,nj->mni", T[:, :3, :3], p) + T[:, None, :3, 3]).reshape(-1, 3))
+    return np.concatenate(out)
 
 
 def monte_carlo(robot, spec, n, seed, pts_per_link=200, chunk=2000):
-    """Plain Monte Carlo occupancy (uniform q in the effective limits, mesh surface points)."""
-    import trimesh
-
+    """Plain Monte Carlo occupancy (bool, spec.shape): uniform q in the effective limits,
+    ``pts_per_link`` fixed surface points of every collision mesh (plus its vertices)."""
     rng = np.random.default_rng(seed)
     meshes = robot.collision_meshes()
-    li = {k: i for i, k in enumerate(robot.link_names)}
     pts = {
-        k: trimesh.sample.sample_surface(m, pts_per_link, seed=seed)[0] for k, m in meshes.items()
+        k: np.vstack([trimesh.sample.sample_surface(m, pts_per_link, seed=seed)[0], m.vertices])
+        for k, m in meshes.items()
     }
     occ = spec.empty()
     for s in range(0, n, chunk):
         Q = rng.uniform(robot.lower, robot.upper, size=(min(chunk, n - s), robot.nq))
-        F = robot.fk_batch(Q)
-        for k, p in pts.items():
-            T = F[:, li[k]]
-            w = (np.einsum("mij,nj->mni", T[:, :3, :3], p) + T[:, None, :3, 3]).reshape(-1, 3)
-            idx = spec.index_of(w)
-            ok = spec.inside(idx)
-            i = idx[ok]
-            occ[i[:, 0], i[:, 1], i[:, 2]] = True
+        idx = spec.index_of(_world_points(robot, robot.fk_batch(Q), pts))
+        i = idx[spec.inside(idx)]
+        occ[i[:, 0], i[:, 1], i[:, 2]] = True
     return occ
 
 
+def misses(robot, grid, n, seed, pts_per_link=32, chunk=5000) -> tuple[int, int]:
+    """(points outside ``grid``, points checked): ``n`` configurations (uniform, corners,
+    stretched), each with ``pts_per_link`` fresh random surface points of every link."""
+    rng = np.random.default_rng(seed)
+    meshes = robot.collision_meshes()
+    miss = total = 0
+    for s in range(0, n, chunk):
+        Q = configurations(robot, min(chunk, n - s), rng)
+        pts = {
+            k: trimesh.sample.sample_surface(m, pts_per_link, seed=int(rng.integers(2**31)))[0]
+            for k, m in meshes.items()
+        }
+        inside = grid.contains_points(_world_points(robot, robot.fk_batch(Q), pts))
+        miss += int((~inside).sum())
+        total += inside.size
+    return miss, total
+
+
+def timed(fn):
+    t = time.perf_counter()
+    out = fn()
+    return out, time.perf_counter() - t
+
+
+def peak_gib(fn) -> float:
+    tracemalloc.start()
+    try:
+        fn()
+        return tracemalloc.get_traced_memory()[1] / 2**30
+    finally:
+        tracemalloc.stop()
+
+
+def bench_robot(name, h, a) -> None:
+    robot = load_builtin(name)
+    spec = GridSpec.covering(*reach_bounds(robot), h)
+    rv, dt = timed(lambda: reach_volume(robot, spec))
+    peak = peak_gib(lambda: reach_volume(robot, spec))
+    mc, dmc = timed(lambda: monte_carlo(robot, spec, a.mc_configs, 0, a.mc_points))
+    outside = np.count_nonzero(mc & ~rv.grid.occupancy)
+    dil = ndimage.binary_dilation(mc, np.ones((3, 3, 3), bool))
+    ratio = rv.grid.count / max(1, np.count_nonzero(dil))
+    (miss, total), dchk = timed(lambda: misses(robot, rv.grid, a.check_configs, 1))
+    print(
+        f"{name} h={h}: reach {dt:.2f} s, peak {peak:.2f} GiB; MC {a.mc_configs} configs "
+        f"{dmc:.1f} s (reach/MC time {dt / dmc:.3f}); tightness {ratio:.3f} "
+        f"(reach {rv.grid.count} / dilated MC {np.count_nonzero(dil)} voxels); MC voxels "
+        f"outside {outside}; check {a.check_configs} configs: {miss} misses of {total} points "
+        f"({dchk:.0f} s); dilation {rv.dilation_m:.4f} m",
+        flush=True,
+    )
+
+
+def bench_cell(path: Path, h: float) -> None:
+    from cara.layout import load_layout
+    from cara.robots import load_robot
+
+    loaded = load_layout(path)
+    lay = loaded.layout
+    robots = [
+        load_robot(r, loaded.root, file=loaded.path, key_path=f"robots[{i}]")
+        for i, r in enumerate(lay.robots)
+    ]
+    spec = cell_grid_spec(np.asarray(lay.cell.floor, dtype=float), robots, h)
+
+    def run():
+        return [reach_volume(r, spec) for r in robots]
+
+    _, dt = timed(run)
+    peak = peak_gib(run)
+    print(
+        f"cell {path.name} h={h}: {len(robots)} robots reach {dt:.2f} s (target < 10 s), "
+        f"peak {peak:.2f} GiB, grid {spec.shape}",
+        flush=True,
+    )
+
+
 def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--configs", type=int, default=20_000, help="Monte Carlo baseline configs")
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    ap.add_argument("--mc-configs", type=int, default=20_000, help="Monte Carlo baseline configs")
+    ap.add_argument("--mc-points", type=int, default=200, help="MC surface points per link")
+    ap.add_argument("--check-configs", type=int, default=20_000, help="conservativeness check")
     ap.add_argument("--sizes", type=float, nargs="+", default=[0.05, 0.02])
     ap.add_argument("--robots", nargs="+", default=["ur5", "panda"])
+    ap.add_argument("--cell", default=str(ROOT / "layouts" / "three_robot_cell.yaml"))
+    ap.add_argument("--no-cell", action="store_true")
     a = ap.parse_args()
     for name in a.robots:
-        robot = load_builtin(name)
         for h in a.sizes:
-            spec = GridSpec.covering(*reach_bounds(robot), h)
-            tracemalloc.start()
-            t = time.perf_counter()
-            rv = reach_volume(robot, spec)
-            dt = time.perf_counter() - t
-            peak = tracemalloc.get_traced_memory()[1] / 2**30
-            tracemalloc.stop()
-            t = time.perf_counter()
-            mc = monte_carlo(robot, spec, a.configs, seed=0)
-            dmc = time.perf_counter() - t
-            missed = np.count_nonzero(mc & ~rv.grid.occupancy)
-            dil = ndimage.binary_dilation(ndimage.binary_fill_holes(mc), np.ones((3, 3, 3), bool))
-            ratio = rv.grid.count / max(1, np.count_nonzero(dil))
-            print(
-                f"{name} h={h}: reach {dt:.2f} s (target UR5@2cm < 2 s), peak {peak:.2f} GiB "
-                f"(< 2), MC {a.configs} configs {dmc:.1f} s, MC voxels outside reach {missed} "
-                f"(target 0), tightness {ratio:.3f} (target <= 1.15), dilation {rv.dilation_m:.4f} m"
-            )
+            bench_robot(name, h, a)
+    if not a.no_cell:
+        bench_cell(Path(a.cell), 0.02)
 
 
 if __name__ == "__main__":

@@ -225,20 +225,24 @@ def test_profile_marks_every_rotated_ball_point_and_emits_a_cover(lo, hi):
     prof.fill()
     emitted, radius = prof.emit(0.004)
     assert radius == pytest.approx(np.sqrt(cell**2 / 2 + 0.004**2))
-    cells, faces = prof.faces()
+    rings, cells, faces = prof.faces()
+    ring_cells = np.column_stack(
+        [np.repeat(rings, 128, axis=0), np.tile(np.arange(128), len(rings))]
+    )
+    cells = np.vstack([cells, ring_cells])
     pick = cells[rng.integers(0, len(cells), 3000)]
     u = rng.random((3000, 3))
     rr = (pick[:, 0] + u[:, 0]) * cell
     hh = prof.h0 + (pick[:, 1] + u[:, 1]) * cell
     aa = (pick[:, 2] + u[:, 2]) * 2 * np.pi / 128
-    probe = np.column_stack([rr * np.cos(aa), rr * np.sin(aa), hh]) @ prof.frame().T
+    probe = np.column_stack([rr * np.cos(aa), rr * np.sin(aa), hh])  # profile frame
     if len(faces):
         pf = faces[rng.integers(0, len(faces), 1000)]
         v = rng.random((1000, 2))
         rr = (pf[:, 0] + v[:, 0]) * cell
         hh = prof.h0 + (pf[:, 1] + v[:, 1]) * cell
         aa = pf[:, 2] * 2 * np.pi / 128
-        side = np.column_stack([rr * np.cos(aa), rr * np.sin(aa), hh]) @ prof.frame().T
+        side = np.column_stack([rr * np.cos(aa), rr * np.sin(aa), hh])
         probe = np.vstack([probe, side])
     from scipy.spatial import cKDTree
 

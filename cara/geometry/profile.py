@@ -88,17 +88,18 @@ class Profile:
         """(3, 3): columns ``e1, e2, u`` (child frame)."""
         return np.column_stack([self.e1, self.e2, self.u])
 
-    def add(self, x: np.ndarray, y: np.ndarray, h: np.ndarray, radius: float) -> None:
+    def add(self, x: np.ndarray, y: np.ndarray, h: np.ndarray, radius: float, sub: int = 3) -> None:
         """Mark the sweep of every point within ``radius`` (m) of the points whose
         coordinates along ``e1, e2, u`` are ``x, y, h`` (each (n,), metres, child frame).
 
-        Each point marks exactly the (rho, h) cells whose square meets its disc; the angle
-        interval uses ``asin(radius / rho_low)`` with ``rho_low`` the lower edge of the point's
-        own rho cell (an upper bound of the point's ``asin(radius / rho)``)."""
+        Points are binned into sub-squares of ``cell / sub``; a cell is marked when the disc
+        about some point of an occupied sub-square can meet it. The angle interval uses
+        ``asin(radius / rho_low)`` with ``rho_low`` the lower edge of the point's own rho cell
+        (an upper bound of the point's ``asin(radius / rho)``)."""
         if len(x) == 0:
             return
         if self.full:
-            self._add_full(np.hypot(x, y), h, radius)
+            self._add_full(np.hypot(x, y), h, radius, 4)
             return
         c, K = self.cell, self.bins
         rho = np.hypot(x, y)
@@ -108,27 +109,38 @@ class Profile:
         fh = (h - self.h0) - ih * c
         psi = np.mod(np.arctan2(y, x), _TWO_PI)
         b = np.minimum((psi / (_TWO_PI / K)).astype(np.int64), K - 1)
-        bit = np.left_shift(np.uint64(1), (b % 64).astype(np.uint64))
-        word = b // 64
         W = self.words
+        q = c / sub
+        cls = np.minimum((fr / q).astype(np.int64), sub - 1) * sub
+        cls += np.minimum((fh / q).astype(np.int64), sub - 1)
+        # one bit set per point, one array per sub-square class, in source cells
+        raws = np.zeros((sub * sub, self.nr * self.nh * W), dtype=np.uint64)
+        lin = (ir * self.nh + ih) * W + b // 64
+        np.bitwise_or.at(raws, (cls, lin), np.left_shift(np.uint64(1), (b % 64).astype(np.uint64)))
+        raws = raws.reshape(sub * sub, self.nr, self.nh, W)
         k = int(np.floor(radius / c)) + 1
-        r2 = radius * radius
+        nr, nh = self.nr, self.nh
         for oi in range(-k, k + 1):
-            gi = np.maximum(np.maximum(oi * c - fr, fr - (oi + 1) * c), 0.0)
-            s1 = np.flatnonzero((ir + oi >= 0) & (gi <= radius))  # no rows below rho = 0
-            if len(s1) == 0:
-                continue
-            gi2 = gi[s1] ** 2
-            base = (ir[s1] + oi) * self.nh + ih[s1]
-            fh1, bit1, word1 = fh[s1], bit[s1], word[s1]
-            raw = np.zeros(self.nr * self.nh * W, dtype=np.uint64)
-            for oj in range(-k, k + 1):
-                gj = np.maximum(np.maximum(oj * c - fh1, fh1 - (oj + 1) * c), 0.0)
-                sel = gi2 + gj * gj <= r2
-                if not sel.any():
+            acc = np.zeros((nr, nh, W), dtype=np.uint64)  # source rows, shifted in h only
+            hit = False
+            for ca in range(sub):
+                gi = max(0.0, oi * c - (ca + 1) * q, ca * q - (oi + 1) * c)
+                if gi > radius:
                     continue
-                np.bitwise_or.at(raw, (base[sel] + oj) * W + word1[sel], bit1[sel])
-            self.bits |= self._spread(raw.reshape(self.nr, self.nh, W), radius, oi)
+                for cb in range(sub):
+                    raw = raws[ca * sub + cb]
+                    for oj in range(-k, k + 1):
+                        gj = max(0.0, oj * c - (cb + 1) * q, cb * q - (oj + 1) * c)
+                        if gi * gi + gj * gj > radius * radius:
+                            continue
+                        b0, b1 = max(0, oj), min(nh, nh + oj)
+                        acc[:, b0:b1] |= raw[:, b0 - oj : b1 - oj]
+                        hit = True
+            if not hit:
+                continue
+            spread = self._spread(acc, radius, 0)  # angle widths of the source rows
+            a0, a1 = max(0, oi), min(nr, nr + oi)  # rows below rho = 0 do not exist
+            self.bits[a0:a1] |= spread[a0 - oi : a1 - oi]
 
     def _add_full(self, rho: np.ndarray, h: np.ndarray, radius: float, sub: int = 4) -> None:
         """Full-turn marking: points are binned into sub-squares of ``cell / sub``; a cell is
@@ -206,14 +218,15 @@ class Profile:
         self.bits[inside] = _ONES
         return int(inside.sum())
 
-    def faces(self) -> tuple[np.ndarray, np.ndarray]:
-        """Boundary of the marked set as ``(cells, psi_faces)``.
+    def faces(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Boundary of the marked set as ``(rings, cells, psi_faces)``.
 
         cells (m, 3) int ``(ir, ih, bin)``: marked cells with an unmarked (rho, h) face
-        neighbour in the same bin (row rho = 0 always counts: the axis is emitted).
-        psi_faces (p, 3) int ``(ir, ih, k)``: the plane at angle ``k w`` between bins
-        ``k - 1`` and ``k`` separates a marked from an unmarked cell whose (rho, h) faces are
-        all interior."""
+        neighbour in the same bin (row rho = 0 always counts: the axis is emitted);
+        rings (q, 2) int ``(ir, ih)``: cells where that holds for every bin (a whole ring),
+        not repeated in ``cells``; psi_faces (p, 3) int ``(ir, ih, k)``: the plane at angle
+        ``k w`` between bins ``k - 1`` and ``k`` separates a marked from an unmarked cell
+        whose (rho, h) faces are all interior."""
         B = self.bits
         nb = B.copy()
         nb[0] = 0
@@ -224,49 +237,49 @@ class Profile:
         nb[:, :-1] &= B[:, 1:]
         nb[:, 0] = 0
         nb[:, -1] = 0
-        cells = _unpack(B & ~nb, self.bins)
+        edge = B & ~nb
+        ring = np.all(edge == _ONES, axis=-1)
+        rings = np.argwhere(ring)
+        edge[ring] = 0
+        cells = _unpack(edge, self.bins)
+        if self.full:
+            return rings, cells, np.zeros((0, 3), dtype=np.int64)
         inner = B & nb  # marked, every (rho, h) neighbour marked in the same bin
         prev = rotate_bits(B, 1, self.bins)  # bin k holds bin k - 1
         nxt = rotate_bits(B, -1, self.bins)  # bin k holds bin k + 1
         lower = _unpack(inner & ~prev, self.bins)  # face at k w
         upper = _unpack(inner & ~nxt, self.bins)  # face at (k + 1) w
         upper[:, 2] = (upper[:, 2] + 1) % self.bins
-        return cells, np.concatenate([lower, upper])
+        return rings, cells, np.concatenate([lower, upper])
 
     def emit(self, eps: float) -> tuple[np.ndarray, float]:
-        """Points (n, 3) in the child frame covering the boundary of the marked cells.
+        """Points (n, 3) covering the boundary of the marked cells, in the profile frame
+        (coordinates along ``e1, e2, u`` of the child frame; see :meth:`frame`).
 
-        Boundary cells are emitted along their arc at the cell-centre (rho, h), at most
-        ``2 eps`` of arc apart measured at the cell's outer radius; psi faces by their centre.
-        Every point of the boundary lies within ``sqrt(cell^2 / 2 + eps^2)`` (the returned
-        radius) of a returned point (docs/reach.md)."""
-        cells, faces = self.faces()
+        Boundary cells are emitted along their arc (a whole ring as one circle) at the
+        cell-centre (rho, h), at most ``2 eps`` of arc apart measured at the cell's outer
+        radius; psi faces by their centre. Every point of the boundary lies within
+        ``sqrt(cell^2 / 2 + eps^2)`` (the returned radius) of a returned point
+        (docs/reach.md)."""
+        rings, cells, faces = self.faces()
         c, K = self.cell, self.bins
         w = _TWO_PI / K
         radius = float(np.sqrt(0.5 * c * c + eps * eps))
-        if len(cells) == 0 and len(faces) == 0:
+        if len(rings) == 0 and len(cells) == 0 and len(faces) == 0:
             return np.zeros((0, 3)), 0.0
-        # a (rho, h) cell whose every bin is a boundary cell is emitted as one full circle
-        key = cells[:, 0] * self.nh + cells[:, 1]
-        uk, first, cnt = np.unique(key, return_index=True, return_counts=True)
-        whole = np.isin(key, uk[cnt == K])
-        circ = cells[first[cnt == K]].copy()
-        circ[:, 2] = 0
-        cells = np.concatenate([cells[~whole], circ])
-        span = np.concatenate([np.full(int((~whole).sum()), w), np.full(len(circ), _TWO_PI)])
-        n = np.maximum(1, np.ceil((cells[:, 0] + 1) * c * span / (2 * eps))).astype(np.int64)
-        rep = np.repeat(np.arange(len(cells)), n)
-        start = np.repeat(np.cumsum(n) - n, n)
-        m = np.arange(len(rep)) - start
-        ang = np.concatenate([cells[rep, 2] * w + (m + 0.5) * span[rep] / n[rep], faces[:, 2] * w])
-        ir = np.concatenate([cells[rep, 0], faces[:, 0]])
-        ih = np.concatenate([cells[rep, 1], faces[:, 1]])
-        r = (ir + 0.5) * c
-        hc = self.h0 + (ih + 0.5) * c
-        rc, rs = r * np.cos(ang), r * np.sin(ang)
+        ir = np.concatenate([rings[:, 0], cells[:, 0]])
+        ih = np.concatenate([rings[:, 1], cells[:, 1]])
+        start = np.concatenate([np.zeros(len(rings)), cells[:, 2] * w])
+        span = np.concatenate([np.full(len(rings), _TWO_PI), np.full(len(cells), w)])
+        n = np.maximum(1, np.ceil((ir + 1) * c * span / (2 * eps))).astype(np.int64)
+        rep = np.repeat(np.arange(len(n)), n)
+        m = np.arange(len(rep)) - np.repeat(np.cumsum(n) - n, n)
+        ang = np.concatenate([start[rep] + (m + 0.5) * (span / n)[rep], faces[:, 2] * w])
+        r = (np.concatenate([ir[rep], faces[:, 0]]) + 0.5) * c
         pts = np.empty((len(r), 3))
-        for d in range(3):
-            pts[:, d] = hc * self.u[d] + rc * self.e1[d] + rs * self.e2[d]
+        pts[:, 0] = r * np.cos(ang)
+        pts[:, 1] = r * np.sin(ang)
+        pts[:, 2] = self.h0 + (np.concatenate([ih[rep], faces[:, 1]]) + 0.5) * c
         return pts, radius
 
 

@@ -311,7 +311,9 @@ class _Ctx:
         filled = prof.fill()
         pts, r = prof.emit(self.opt.arc_step * self.h)
         self.levels[-1].update(filled_cells=filled, points_out=len(pts))
-        return [(pts, r, _EYE)]
+        frame = np.eye(4)
+        frame[:3, :3] = prof.frame()  # emitted points are in the profile frame
+        return [(pts, r, frame)]
 
 
 # --------------------------------------------------------------------------- world marking
