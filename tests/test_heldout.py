@@ -356,12 +356,17 @@ def test_noncompliant_scanner_height_is_reported_not_a_crash(tmp_path):
 
 @pytest.mark.slow
 def test_narrowed_base_joint_shrinks_the_reach(run):
+    """Pan 60..120° (arm plane within ±30° of the y axis), lift −150..−30°. The arm can still
+    fold over its shoulder to the −y side, so y keeps its full extent; x does not: at most
+    1.1·sin(30°) + the shoulder and wrist offsets (~0.25 m) + margins from the base, against
+    ±1.1 m unrestricted; and the lift limit keeps it above z = 0.3 m."""
     _, _, doc, grids = run("narrowed_base")
     origin, size = grids["origin"], float(grids["voxel_size"])
     p = _centres(grids["ur5_reach"], origin, size)
-    # pan limited to 60..120° (arm towards +y), shoulder lift -150..-30°: the far -y side
-    # (the operator) is out of reach beyond the base's own footprint and the shoulder offset
-    assert p[:, 1].min() > -0.6
+    assert np.abs(p[:, 0]).max() < 0.95
+    assert p[:, 1].max() > 1.0 and p[:, 1].min() < -1.0
+    assert p[:, 2].min() > 0.3
+    assert doc["robots"][0]["reach"]["volume_m3"] < 0.75 * 4 / 3 * np.pi * 1.1**3
     for z in doc["hazard_zones"]:
         assert z["areas"] == ["operator"]
 
