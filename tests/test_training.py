@@ -185,6 +185,11 @@ def test_resume_refuses_another_agent(tmp_path):
     other = parse_config(small_config({"algo": "her_ddpg"}, "sparse", total_steps=400))
     with pytest.raises(ConfigError, match="config.agent"):
         train(other, output=tmp_path)
+    moved = parse_config(
+        small_config(agent, mode, total_steps=400, env={"robot": "ur5", "n_obstacles": 1})
+    )
+    with pytest.raises(ConfigError, match="config.env"):
+        train(moved, output=tmp_path)
 
 
 def test_batched_evaluate_matches_sequential():

@@ -309,13 +309,16 @@ def train(
     state_path = out / "checkpoint" / "state.json"
     if resume and state_path.exists():
         state = json.loads(state_path.read_text())
-        if state.get("config", {}).get("agent") != cfg.model_dump()["agent"]:
-            raise ConfigError(
-                "the checkpoint was written by a different agent config",
-                file=state_path,
-                key_path="config.agent",
-                expected="the same agent section, or --no-resume",
-            )
+        now = cfg.model_dump()
+        for section in ("agent", "env"):
+            if state.get("config", {}).get(section) != now[section]:
+                raise ConfigError(
+                    f"the checkpoint was written by a different {section} config",
+                    file=state_path,
+                    key_path=f"config.{section}",
+                    found=repr(state.get("config", {}).get(section))[:120],
+                    expected=f"the same {section} section, or --no-resume",
+                )
         model = _model_class(cfg).load(
             out / "checkpoint" / "model.zip", env=venv, device=cfg.device
         )
