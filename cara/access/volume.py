@@ -269,7 +269,7 @@ def accessible_volume(
             occ_body |= occ[o.id].occupancy
     z0 = spec.origin[2] + s * np.arange(spec.shape[2])
     # people are above the floor (z = 0) and below the upward reach: nothing passes under it
-    below_up = ((z0 < anthro.figure("upward_high_risk").value) & (z0 + s > 0))[None, None, :]
+    below_up = ((z0 < anthro.figure("upward_high_risk").value) & (z0 + s > 1e-9))[None, None, :]
     free = ~occ_arm & below_up  # where arms can be
     free_body = ~occ_body & below_up  # where a leaning or protruding body can be
 
