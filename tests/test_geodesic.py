@@ -1,5 +1,5 @@
-"""The compiled-free geodesic sweeps of cara.access.geodesic against scikit-image's Dijkstra
-(MCP_Geometric, the implementation cara used before), and the cropped distance transforms of
+"""The vectorised geodesic sweeps of cara.access.geodesic against scikit-image's Dijkstra
+(MCP_Geometric, the implementation cara used before: a float64 Dijkstra), and the cropped distance transforms of
 cara.access / cara.hazards against uncropped ones."""
 
 from __future__ import annotations
@@ -50,7 +50,12 @@ def test_sweeps_equal_scikit_image_dijkstra(seed):
     assert reach.sum() > 0.5 * free.sum()
     assert not reach[27:30, 3:6, 3:6].any()  # the pocket: unreachable in both
     np.testing.assert_array_equal(np.isfinite(got), reach)
-    np.testing.assert_allclose(got[reach], ref[reach], rtol=0, atol=1e-12)
+    # float32 sweeps rounded down by their error bound: never above the exact length, and
+    # within the documented relative 2·rho of it (rho = 1.2e-4 for limit/s = 500)
+    rho = float(np.expm1((2.0 * (10.0 / s + 1.0) + 3.0) * 2.0**-23))
+    assert (got[reach] <= ref[reach] + 1e-12).all()
+    assert (got[reach] >= ref[reach] * (1.0 - 2.0 * rho)).all()
+    assert (got[reach] < ref[reach]).mean() > 0.9  # the downward shift is real, not skipped
     # the wall forces detours through its hole: some distances exceed the straight ones a lot
     e = ndimage.distance_transform_edt(~(src & free), sampling=s)
     assert (got[reach] > 1.5 * e[reach] + 2 * s).any()
@@ -61,9 +66,11 @@ def test_crop_keeps_every_distance_up_to_the_limit():
     s, limit = 0.02, 0.25
     full = geodesic_distance(src, free, s, limit=10.0)
     crop = geodesic_distance(src, free, s, limit=limit)
-    near = full <= limit
-    np.testing.assert_array_equal(crop[near], full[near])
-    assert (crop[~near] > limit).all()
+    # the crop changes nothing up to the limit except the (limit-dependent) rounding margin:
+    # every voxel within the limit stays within it
+    near = full <= limit * 0.999
+    assert (crop[near] <= limit).all()
+    np.testing.assert_allclose(crop[near], full[near], rtol=3e-4, atol=0)
     assert np.isinf(crop).sum() > np.isinf(full).sum()  # the crop did cut something off
 
 

@@ -1,8 +1,10 @@
 """Obstacle-avoiding (geodesic) distances on a voxel grid, with conservative bounds.
 
 Distances are lengths of shortest 26-connected voxel paths through free voxels (steps of 1, √2
-and √3 voxels, the metric of scikit-image's ``MCP_Geometric`` that cara used before: the values
-are the same). Such a path is never shorter than the true shortest path, and at most
+and √3 voxels, the metric of scikit-image's ``MCP_Geometric`` that cara used before), rounded
+down by a proven float32 error bound (relative 2ρ ≈ 3e-5, see :func:`geodesic_distance`), so
+every threshold set contains the exact one. Such a path is never shorter than the true
+shortest path, and at most
 :data:`CHAMFER_STRETCH` times longer than a straight segment, so a set "discrete distance ≤
 CHAMFER_STRETCH · (budget + margin)" contains every voxel whose true obstacle-avoiding distance
 is at most ``budget`` (for the margin see :func:`within`).
@@ -10,8 +12,9 @@ is at most ``budget`` (for the margin see :func:`within`).
 The shortest paths are found by Gauss-Seidel sweeps (Bellman-Ford relaxation of every edge of
 the 26-neighbour graph, slice by slice along ±x, ±y and ±z, vectorised over each slice),
 repeated until one full round changes nothing: then every edge satisfies
-``d[v] ≤ d[u] + |u − v|`` with ``d = 0`` on the sources, which makes ``d`` the exact shortest
-path length (see docs/access-and-hazards.md).
+``d[v] ≤ d[u] + |u − v|`` with ``d = 0`` on the sources, which makes ``d`` the shortest path
+length (exactly in real arithmetic; for float32 see :func:`geodesic_distance` and
+docs/access-and-hazards.md).
 """
 
 from __future__ import annotations
@@ -31,72 +34,101 @@ __all__ = [
 #: gives (√3+1)/√6 ≈ 1.1154; sampled over all directions 1.1281). Rounded up.
 CHAMFER_STRETCH = 1.13
 
-_R2, _R3 = float(np.sqrt(2.0)), float(np.sqrt(3.0))
+# float32 sweeps (twice as fast as float64); the rounding is bounded in geodesic_distance
+_R2, _R3 = np.float32(np.sqrt(2.0)), np.float32(np.sqrt(3.0))
+_ONE = np.float32(1.0)
+#: unit roundoff of float32
+_U32 = 2.0**-24
 
 
-def _relax_sweep(d: np.ndarray, block: np.ndarray, ax: int, step: int, ver, seen) -> bool:
-    """Relax, slice after slice along axis ``ax`` in direction ``step`` (±1), every edge whose
-    step along ``ax`` is ``step`` (9 per voxel). ``d`` : (n+2, m+2, l+2) voxel-unit distances
-    with an ``inf`` border; ``block`` : (n, m, w), 0 on free voxels and ``inf`` on blocked ones.
-    ``ver[a][k]`` counts the changes of slice k along axis a; ``seen[(ax, step)][k]`` is the
-    count when slice k last relaxed its edges in this direction (unchanged slices are skipped).
-    Returns whether any distance decreased."""
-    dv = np.moveaxis(d, ax, 0)
-    bv = np.moveaxis(block, ax, 0)
-    n, m, w = bv.shape
+def _slice_boxes(free: np.ndarray, ax: int) -> np.ndarray:
+    """(n, 4) int: per slice k along ``ax``, the bounding rectangle [r0, r1) x [c0, c1) of its
+    free voxels in the slice's two other axes (in order); r0 = r1 = 0 for a slice with none."""
+    fv = np.moveaxis(free, ax, 0)
+    rows, cols = fv.any(axis=2), fv.any(axis=1)  # (n, m), (n, w)
+    has = rows.any(axis=1)
+    m, w = rows.shape[1], cols.shape[1]
+    r0 = np.argmax(rows, axis=1)
+    r1 = m - np.argmax(rows[:, ::-1], axis=1)
+    c0 = np.argmax(cols, axis=1)
+    c1 = w - np.argmax(cols[:, ::-1], axis=1)
+    box = np.stack([r0, r1, c0, c1], axis=1)
+    box[~has] = 0
+    return box
+
+
+def _relax_sweep(dv, fv, boxes, ax: int, step: int, ver, seen) -> bool:
+    """Relax, slice after slice along the first axis in direction ``step`` (±1), every edge
+    whose step along it is ``step`` (9 per voxel). The first axis is the grid's axis ``ax``
+    (views or copies of the grid with that axis first; for the last grid axis a C-contiguous
+    copy, since its slices would otherwise be strided).
+    ``dv`` : (n+2, m+2, w+2) voxel-unit distances with an ``inf`` border; ``fv`` : (n, m, w)
+    bool free voxels; ``boxes`` : :func:`_slice_boxes` along ``ax`` (only free voxels are
+    updated, so only their rectangle is computed). ``ver[a][k]`` counts the changes of slice k
+    along grid axis a; ``seen[(ax, step)][k]`` is the count when slice k last relaxed its edges
+    in this direction (unchanged slices are skipped). Returns whether any distance decreased."""
+    n = fv.shape[0]
     o1, o2 = (a for a in range(3) if a != ax)
-    side = np.empty((m, w + 2))
-    cand = np.empty((m, w))
-    tmp = np.empty((m, w))
     vk, sk = ver[ax], seen[(ax, step)]
     changed = False
     for k in range(1, n) if step > 0 else range(n - 2, -1, -1):
         j = k - step  # the slice the edges come from
         if vk[j] == sk[j]:
             continue
-        prev = dv[j + 1]
-        np.minimum(prev[:-2, :], prev[2:, :], out=side)  # one step along o1
-        np.minimum(prev[1:-1, :-2], prev[1:-1, 2:], out=cand)  # one step along o2
+        sk[j] = vk[j]
+        r0, r1, c0, c1 = (int(v) for v in boxes[k])
+        if r1 == r0:
+            continue
+        # padded coordinates: core rows r0..r1-1 are d rows r0+1..r1; neighbours r0..r1+1
+        prev = dv[j + 1, r0 : r1 + 2, c0 : c1 + 2]
+        side = np.minimum(prev[:-2, :], prev[2:, :])  # one step along o1
+        cand = np.minimum(prev[1:-1, :-2], prev[1:-1, 2:])  # one step along o2
         np.minimum(side[:, 1:-1], cand, out=cand)
         cand += _R2
-        np.minimum(side[:, :-2], side[:, 2:], out=tmp)  # one step along o1 and o2
+        tmp = np.minimum(side[:, :-2], side[:, 2:])  # one step along o1 and o2
         tmp += _R3
         np.minimum(cand, tmp, out=cand)
-        np.add(prev[1:-1, 1:-1], 1.0, out=tmp)
+        np.add(prev[1:-1, 1:-1], _ONE, out=tmp)
         np.minimum(cand, tmp, out=cand)
-        cand += bv[k]
-        cur = dv[k + 1, 1:-1, 1:-1]
+        cur = dv[k + 1, r0 + 1 : r1 + 1, c0 + 1 : c1 + 1]
         better = cand < cur
+        better &= fv[k, r0:r1, c0:c1]
         if better.any():
             changed = True
             np.copyto(cur, cand, where=better)
             vk[k] += 1
-            ver[o1][better.any(axis=1)] += 1
-            ver[o2][better.any(axis=0)] += 1
-        sk[j] = vk[j]
+            ver[o1][r0:r1][better.any(axis=1)] += 1
+            ver[o2][c0:c1][better.any(axis=0)] += 1
     return changed
 
 
 def _path_lengths(sources: np.ndarray, free: np.ndarray) -> np.ndarray:
-    """(n, m, l) float: shortest 26-neighbour path length (voxel units) from ``sources`` through
-    ``free`` voxels (both (n, m, l) bool; sources outside ``free`` ignored); ``inf`` where no
-    path exists."""
+    """(n, m, w) float32: shortest 26-neighbour path length (voxel units) from ``sources``
+    through ``free`` voxels (both (n, m, w) bool; sources outside ``free`` ignored); ``inf``
+    where no path exists. Computed in float32: at the fixed point d[v] <= fl(d[u] + fl(w)) on
+    every edge, so d <= D (1 + 2^-24)^(k+1) for a voxel whose exact shortest path has length D
+    and k <= D steps (see :func:`geodesic_distance`)."""
     shape = free.shape
-    d = np.full(tuple(n + 2 for n in shape), np.inf)
-    core = d[1:-1, 1:-1, 1:-1]
+    d = np.full(tuple(n + 2 for n in shape), np.inf, dtype=np.float32)
     src = sources & free
-    core[src] = 0.0
-    block = np.where(free, 0.0, np.inf)
+    d[1:-1, 1:-1, 1:-1][src] = 0.0
+    boxes = [_slice_boxes(free, a) for a in range(3)]
+    free_t = [np.moveaxis(free, 0, 0), np.moveaxis(free, 1, 0)]
+    free_t.append(np.ascontiguousarray(np.moveaxis(free, 2, 0)))
     ver = [src.any(axis=tuple(b for b in range(3) if b != a)).astype(np.int64) for a in range(3)]
     seen = {(a, st): np.zeros(shape[a], np.int64) for a in range(3) for st in (1, -1)}
     # Bellman-Ford: after r rounds every voxel whose shortest path has at most r edges is exact
     for _ in range(int(free.sum()) + 1):
         changed = False
         for ax in (2, 0, 1):
+            # slices across the last axis are strided: sweep z in a z-first copy
+            dt = np.ascontiguousarray(np.moveaxis(d, 2, 0)) if ax == 2 else np.moveaxis(d, ax, 0)
             for st in (1, -1):
-                changed |= _relax_sweep(d, block, ax, st, ver, seen)
+                changed |= _relax_sweep(dt, free_t[ax], boxes[ax], ax, st, ver, seen)
+            if ax == 2:
+                d = np.ascontiguousarray(np.moveaxis(dt, 0, 2))
         if not changed:
-            return core.copy()
+            return np.array(d[1:-1, 1:-1, 1:-1])
     raise RuntimeError("geodesic sweeps did not converge")  # pragma: no cover (Bellman-Ford)
 
 
@@ -107,9 +139,13 @@ def geodesic_distance(
 
     sources, free : (nx, ny, nz) bool; sources outside ``free`` are ignored.
     limit : metres; the computation is cropped to the sources' bounds grown by ``limit``, and
-        voxels beyond the crop get ``inf``. Values up to ``limit`` are exact shortest 26-neighbour
-        path lengths (a path leaving the crop is longer than ``limit``).
-    Returns (nx, ny, nz) float, ``inf`` where unreachable.
+        voxels beyond the crop get ``inf`` (a path leaving the crop is longer than ``limit``).
+    Returns (nx, ny, nz) float, ``inf`` where unreachable. Where the exact shortest 26-neighbour
+    path length D is at most ``limit`` the value lies in [D (1 − 2ρ), D]: the float32 sweeps
+    give at most D (1 + 2^-24)^(k+1) (k <= D/s steps), which is divided by 1 + ρ,
+    ρ = exp((2 (limit/s + 1) + 3) 2^-23) − 1 (1.3e-5 at limit/s = 54). So a threshold test
+    ``value <= t`` keeps every voxel with D <= t: the same set as the exact distance, plus at
+    most the voxels with t < D <= t (1 + 2ρ) (within 30 µm of a 1 m budget).
     """
     out = np.full(free.shape, np.inf)
     src = sources & free
@@ -120,7 +156,8 @@ def geodesic_distance(
     lo = np.maximum(idx.min(axis=0) - pad, 0)
     hi = np.minimum(idx.max(axis=0) + pad + 1, free.shape)
     sl = tuple(slice(int(a), int(b)) for a, b in zip(lo, hi, strict=True))
-    out[sl] = _path_lengths(src[sl], free[sl]) * voxel_size
+    rho = float(np.expm1((2.0 * (limit / voxel_size + 1.0) + 3.0) * 2.0 * _U32))
+    out[sl] = _path_lengths(src[sl], free[sl]).astype(float) * (voxel_size / (1.0 + rho))
     out[src] = 0.0
     return out
 
