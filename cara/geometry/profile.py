@@ -27,6 +27,7 @@ __all__ = ["Profile", "perpendicular_basis", "rotate_bits", "interval_bits"]
 
 _TWO_PI = 2.0 * np.pi
 _ONES = np.uint64(0xFFFFFFFFFFFFFFFF)
+_GUARD = 1e-9  # metres added to every marking radius against floating-point rounding
 
 
 def perpendicular_basis(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -98,13 +99,14 @@ class Profile:
         (an upper bound of the point's ``asin(radius / rho)``)."""
         if len(x) == 0:
             return
+        radius = float(radius) + _GUARD
         if self.full:
             self._add_full(np.hypot(x, y), h, radius, 4)
             return
         c, K = self.cell, self.bins
         rho = np.hypot(x, y)
-        ir = np.floor(rho / c).astype(np.int64)
-        ih = np.floor((h - self.h0) / c).astype(np.int64)
+        ir = (rho / c).astype(np.int64)  # rho >= 0 and h - h0 >= 2 cell: truncation = floor
+        ih = ((h - self.h0) / c).astype(np.int64)
         fr = rho - ir * c  # position inside the cell, [0, c)
         fh = (h - self.h0) - ih * c
         psi = np.mod(np.arctan2(y, x), _TWO_PI)

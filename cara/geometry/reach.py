@@ -337,6 +337,7 @@ class _World:
     def mark_points(self, pts: np.ndarray, radius: float) -> None:
         if len(pts) == 0:
             return
+        radius = float(radius) + 1e-9  # guard against floating-point rounding
         s = self.spec.voxel_size
         idx = np.floor((pts - self.origin) / s).astype(np.int64)
         k = int(np.ceil(radius / s)) + 1
