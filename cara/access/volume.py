@@ -149,7 +149,7 @@ def _area_access(
     e = euclidean_distance(shoulders, s, limit=budget)  # exact up to the budget
     # a path through a voxel farther (straight) than the budget is longer than the budget
     g = geodesic_distance(shoulders, free & (e <= budget), s, budget)
-    below_up = (z0 < h_up - 1e-9)[None, None, :]
+    below_up = ((z0 < h_up - 1e-9) & (z0 + s > 1e-9))[None, None, :]  # above the floor
     limbs = within(g, e, r_arm, s) & below_up
     upper_arm = within(g, e, r_ua, s) & below_up
 
