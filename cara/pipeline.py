@@ -93,7 +93,6 @@ def assess(layout, *, resolution: float | None = None, progress=None) -> Assessm
     from cara.hazards import hazard_zones
     from cara.layout import load_layout
     from cara.measures import Options, evaluate
-    from cara.robots import load_robot
 
     progress = progress or _NoProgress()
     with progress.step("loading layout"):
@@ -107,10 +106,7 @@ def assess(layout, *, resolution: float | None = None, progress=None) -> Assessm
                 found=repr(res),
                 expected="a voxel edge in metres > 0",
             )
-        robots = {
-            r.id: load_robot(r, loaded.root, file=loaded.path, key_path=f"robots[{i}]")
-            for i, r in enumerate(lay.robots)
-        }
+        robots = {r.id: _load_robot(loaded, i, r) for i, r in enumerate(lay.robots)}
         spec = cell_grid_spec(np.asarray(lay.cell.floor, dtype=float), list(robots.values()), res)
     reaches = {}
     for rid, robot in robots.items():
@@ -143,6 +139,19 @@ def assess(layout, *, resolution: float | None = None, progress=None) -> Assessm
 
 
 # --------------------------------------------------------------------------- facts
+
+
+def _load_robot(loaded, i, spec_r):
+    """The layout's robot; without a layout ``payload`` the model's rated payload (its worst
+    case) is carried, so the effective mass and the PFL speeds are on the safe side."""
+    from cara.robots import load_robot
+
+    robot = load_robot(spec_r, loaded.root, file=loaded.path, key_path=f"robots[{i}]")
+    rated = _fig(robot, "payload")
+    if spec_r.payload is None and rated is not None and float(rated.value) > 0:
+        spec_r = spec_r.model_copy(update={"payload": float(rated.value)})
+        robot = load_robot(spec_r, loaded.root, file=loaded.path, key_path=f"robots[{i}]")
+    return robot
 
 
 def _fig(robot, name: str):
@@ -528,6 +537,10 @@ def _document(loaded, res, spec, robots, reaches, access, zones, risk, notes) ->
             f"Reach of {rid}: {rv.method}; proven dilation bound {rv.dilation_m * 1000:.1f} mm "
             "(over-approximates: every reachable point is inside, see docs/reach.md)."
         )
+    for rid, robot in robots.items():
+        assumptions.extend(f"Robot {rid}: {a}" for a in getattr(robot, "approximations", ()))
+        ds = getattr(robot, "datasheet", None)
+        assumptions.extend(f"Robot {rid} model: {n}" for n in (getattr(ds, "notes", ()) or ()))
     for rid, note in notes.items():
         assumptions.append(f"Effective mass of {rid} for PFL: {note['effective_mass']['source']}.")
     ha = lay.human_access
@@ -578,9 +591,21 @@ def _document(loaded, res, spec, robots, reaches, access, zones, risk, notes) ->
         "assumptions": assumptions,
         "standards": rd.get("standards", []),
         "unverified": rd.get("unverified", []),
-        "population": access.population.as_dict(),
+        "population": access.population.as_dict() | {"source": _population_source(lay)},
     }
     return _jsonable(doc)
+
+
+def _population_source(lay) -> str:
+    ha = lay.human_access
+    pop = getattr(ha, "population", None) if ha is not None else None
+    src = getattr(pop, "source", None)
+    if src:
+        return str(src)
+    return (
+        "cara default: P5 female to P95 male statures, British adults 19-65 (Pheasant, via "
+        "CityU online anthropometry), +25 mm shoes"
+    )
 
 
 def _jsonable(obj):

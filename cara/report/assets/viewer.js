@@ -1,5 +1,5 @@
 /* cara 3D cell viewer: vanilla WebGL 1, no dependencies, no network.
- * Reads the scene from <script type="application/json" id="cara-scene">.
+ * Reads the scene from the JSON script element with id "cara-scene".
  * Layers: voxel boundary quads (base64 uint16 [code, p, u0, v0, du, dv]), boxes, line loops.
  * Mouse: drag = orbit, shift/right drag = pan, wheel = zoom. Frame: cell frame, z up, metres.
  * Test hooks: window.__caraViewerStats, window.__caraViewerPixels(), window.caraHighlight(id).
