@@ -69,18 +69,29 @@ class AxisLimitCheck:
 
 
 def base_axis(robot):
-    """(joint index in q, joint name, point (3,), unit direction (3,)) of the first revolute
-    joint, cell frame; None if the first moving joint is not revolute."""
-    movers = [j for j in robot.chain if j.index >= 0]
-    if not movers:
-        return None
-    j = min(movers, key=lambda j: j.index)
-    if j.kind not in ("revolute", "continuous"):
-        return None
+    """(joint index in q, joint name, point (3,), unit direction (3,)) of the base joint: the
+    first revolute joint, provided every moving joint before it is prismatic along its axis
+    (e.g. a torso lift under a pan joint: those only slide the axis line along itself); cell
+    frame. None otherwise."""
+    movers = sorted((j for j in robot.chain if j.index >= 0), key=lambda j: j.index)
     poses = robot.link_poses(np.zeros(robot.nq))
-    T = poses[j.child]
-    d = T[:3, :3] @ np.asarray(j.axis, dtype=float)
-    return j.index, j.name, T[:3, 3].copy(), d / np.linalg.norm(d)
+
+    def direction(j):
+        d = poses[j.child][:3, :3] @ np.asarray(j.axis, dtype=float)
+        return d / np.linalg.norm(d)
+
+    for k, j in enumerate(movers):
+        if j.kind not in ("revolute", "continuous"):
+            continue
+        d = direction(j)
+        before = movers[:k]
+        if all(
+            b.kind == "prismatic" and np.linalg.norm(np.cross(direction(b), d)) < 1e-9
+            for b in before
+        ):
+            return j.index, j.name, poses[j.child][:3, 3].copy(), d
+        return None
+    return None
 
 
 def _frame(point, direction):

@@ -108,3 +108,14 @@ def test_zone_above_the_base_cannot_be_excluded_by_the_base_joint(tmp_path):
     ]
     assert checks and not any(c["confirmed"] for c in checks)
     assert all("base axis" in c["note"] or "every" in c["note"] for c in checks)
+
+
+def test_fetch_base_axis_is_the_pan_joint_above_the_torso_lift():
+    from cara.axis_limits import base_axis
+    from cara.robots import load_builtin
+
+    robot = load_builtin("fetch")
+    assert robot.joint_names[0] == "torso_lift_joint"
+    qi, name, _, direction = base_axis(robot)
+    assert name == "shoulder_pan_joint" and qi == 1
+    np.testing.assert_allclose(np.abs(direction), [0, 0, 1], atol=1e-9)
