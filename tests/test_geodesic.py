@@ -105,3 +105,49 @@ def test_cropped_hazard_distance_bounds_are_exact_below_the_limit():
         assert _nearest_approach(target, reach, s) == pytest.approx(float(full[reach].min()))
     assert _nearest_approach(target, target, s) == 0.0
     assert _nearest_approach(target, np.zeros_like(target), s) == float("inf")
+
+
+def test_lean_floor_equals_the_disc_maximum_filter():
+    from cara.access.volume import _lean_floor
+    from cara.geometry.grid import GridSpec
+
+    rng = np.random.default_rng(11)
+    spec = GridSpec((0.0, 0.0, 0.0), 0.02, (60, 45, 40))
+    for _ in range(12):
+        low = np.zeros(spec.shape, dtype=bool)
+        for _ in range(int(rng.integers(1, 6))):
+            lo = rng.integers(0, [55, 40, 30])
+            hi = lo + rng.integers(1, 12, 3)
+            low[lo[0] : hi[0], lo[1] : hi[1], lo[2] : hi[2]] = True
+        r = float(rng.uniform(1.0, 20.0))
+        k = int(np.floor(r))
+        y, x = np.mgrid[-k : k + 1, -k : k + 1]
+        disc = x * x + y * y <= r * r + 1e-9
+        z0 = 0.02 * np.arange(spec.shape[2])
+        has = low.any(axis=2)
+        top = np.where(has, z0[spec.shape[2] - 1 - np.argmax(low[:, :, ::-1], axis=2)], -np.inf)
+        near = ndimage.maximum_filter(top, footprint=disc, mode="constant", cval=-np.inf)
+        ref = np.where(has, top, near)
+        ref = np.where(np.isfinite(ref), ref, np.inf)
+        got = _lean_floor(low, spec, r)
+        np.testing.assert_array_equal(got, ref)
+        assert np.isfinite(got).any() and np.isinf(got).any()
+
+
+def test_components_on_the_bounding_box_match_full_grid_labelling():
+    from cara.hazards.zones import _components
+
+    mask = np.zeros((40, 30, 20), dtype=bool)
+    mask[5:8, 5:8, 5:8] = True  # 27 voxels
+    mask[20:23, 10:13, 2:5] = True  # 27 voxels: a tie, later in C order
+    mask[30:35, 20:25, 10:14] = True  # 100 voxels: the largest
+    mask[12, 25, 15] = True
+    comps = _components(mask)
+    labels, n = ndimage.label(mask, structure=np.ones((3, 3, 3), bool))
+    assert n == len(comps) == 4
+    assert [int(c.sum()) for c in comps] == [100, 27, 27, 1]
+    assert comps[1][5, 5, 5] and comps[2][20, 10, 2]  # tie broken by the lowest voxel index
+    np.testing.assert_array_equal(np.sum(comps, axis=0), mask.astype(int))
+    for c in comps:
+        assert len(np.unique(labels[c])) == 1 and c.shape == mask.shape
+    assert _components(np.zeros((4, 4, 4), dtype=bool)) == []

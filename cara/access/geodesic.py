@@ -24,6 +24,7 @@ from scipy import ndimage
 
 __all__ = [
     "CHAMFER_STRETCH",
+    "bounding_slices",
     "geodesic_budget",
     "geodesic_distance",
     "euclidean_distance",
@@ -39,6 +40,18 @@ _R2, _R3 = np.float32(np.sqrt(2.0)), np.float32(np.sqrt(3.0))
 _ONE = np.float32(1.0)
 #: unit roundoff of float32
 _U32 = 2.0**-24
+
+
+def bounding_slices(mask: np.ndarray, pad: int = 0) -> tuple[slice, ...] | None:
+    """Index slices of the bounding box of the True voxels of ``mask`` grown by ``pad`` voxels
+    on every side (clipped to the array); None if ``mask`` has no True voxel."""
+    out = []
+    for a in range(mask.ndim):
+        hit = np.flatnonzero(mask.any(axis=tuple(b for b in range(mask.ndim) if b != a)))
+        if not len(hit):
+            return None
+        out.append(slice(max(int(hit[0]) - pad, 0), min(int(hit[-1]) + pad + 1, mask.shape[a])))
+    return tuple(out)
 
 
 def _slice_boxes(free: np.ndarray, ax: int) -> np.ndarray:
@@ -151,11 +164,7 @@ def geodesic_distance(
     src = sources & free
     if not src.any():
         return out
-    idx = np.argwhere(src)
-    pad = int(np.ceil(limit / voxel_size)) + 1
-    lo = np.maximum(idx.min(axis=0) - pad, 0)
-    hi = np.minimum(idx.max(axis=0) + pad + 1, free.shape)
-    sl = tuple(slice(int(a), int(b)) for a, b in zip(lo, hi, strict=True))
+    sl = bounding_slices(src, int(np.ceil(limit / voxel_size)) + 1)
     rho = float(np.expm1((2.0 * (limit / voxel_size + 1.0) + 3.0) * 2.0 * _U32))
     out[sl] = _path_lengths(src[sl], free[sl]).astype(float) * (voxel_size / (1.0 + rho))
     out[src] = 0.0
@@ -195,11 +204,7 @@ def euclidean_distance(
         return np.full(sources.shape, np.inf)
     if limit is None:
         return _edt(sources, voxel_size)
-    idx = np.argwhere(sources)
-    pad = int(np.ceil(limit / voxel_size)) + 1
-    lo = np.maximum(idx.min(axis=0) - pad, 0)
-    hi = np.minimum(idx.max(axis=0) + pad + 1, sources.shape)
-    sl = tuple(slice(int(a), int(b)) for a, b in zip(lo, hi, strict=True))
+    sl = bounding_slices(sources, int(np.ceil(limit / voxel_size)) + 1)
     out = np.full(sources.shape, np.inf)
     out[sl] = _edt(np.ascontiguousarray(sources[sl]), voxel_size)
     return out

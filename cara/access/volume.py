@@ -75,12 +75,6 @@ def _z_band(spec: GridSpec, lo: float, hi: float) -> np.ndarray:
     return (z0 < hi - 1e-9) & (z0 + spec.voxel_size > lo + 1e-9)
 
 
-def _disc(radius_vox: float) -> np.ndarray:
-    r = int(np.floor(radius_vox))
-    y, x = np.mgrid[-r : r + 1, -r : r + 1]
-    return x * x + y * y <= radius_vox * radius_vox + 1e-9
-
-
 def _lean_floor(low: np.ndarray, spec: GridSpec, reach_vox: float) -> np.ndarray:
     """(nx, ny) float: lowest height a leaning torso can come down to over each column
     (the top of the low objects ``low`` there or, where there is none, the highest low object
@@ -90,7 +84,16 @@ def _lean_floor(low: np.ndarray, spec: GridSpec, reach_vox: float) -> np.ndarray
     has = low.any(axis=2)
     top_k = spec.shape[2] - 1 - np.argmax(low[:, :, ::-1], axis=2)
     top = np.where(has, z0[top_k], -np.inf)
-    near = ndimage.maximum_filter(top, footprint=_disc(reach_vox), mode="constant", cval=-np.inf)
+    # the maximum of ``top`` over the disc x² + y² <= reach_vox² (+1e-9) of column offsets
+    # around each column (a maximum filter with that footprint), one exact integer distance
+    # test per distinct object top: near >= t where a column with top >= t lies in the disc
+    near = np.full(top.shape, -np.inf)
+    lim = reach_vox * reach_vox + 1e-9
+    idx = np.indices(top.shape)
+    for t in np.unique(top[has]):
+        ft = ndimage.distance_transform_edt(top < t, return_distances=False, return_indices=True)
+        d2 = (ft[0] - idx[0]) ** 2 + (ft[1] - idx[1]) ** 2
+        near[d2 <= lim] = t
     out = np.where(has, top, near)
     return np.where(np.isfinite(out), out, np.inf)
 
@@ -160,7 +163,11 @@ def _area_access(
         access |= reach_over_mask(spec, cols, top, body_cols, c_ro, float(c_ro.c.max())) & below_up
     # hands and lower arms through the small openings of fences they can reach (ISO 13857 T.4)
     through = np.zeros(spec.shape, dtype=bool)
-    grown = ndimage.binary_dilation(access, structure=np.ones((3, 3, 3), dtype=bool))
+    grown = (
+        ndimage.binary_dilation(access, structure=np.ones((3, 3, 3), dtype=bool))
+        if meshed
+        else None
+    )
     for occ, s_r in meshed:
         touched = occ & grown
         if touched.any():

@@ -19,7 +19,7 @@ import numpy as np
 from scipy import ndimage
 
 from cara.access.anthropometry import Anthropometry, load_anthropometry
-from cara.access.geodesic import euclidean_distance
+from cara.access.geodesic import bounding_slices, euclidean_distance
 from cara.access.occupancy import fixed_objects_grid
 from cara.access.volume import AccessVolume
 from cara.body import BODY_REGIONS
@@ -82,7 +82,12 @@ class HazardZone:
 
 
 def _components(mask: np.ndarray) -> list[np.ndarray]:
-    labels, n = ndimage.label(mask, structure=_CONN26)
+    """26-connected components of ``mask``, largest first, ties by lowest voxel index. Labelled
+    on the mask's bounding box (a translation: same components, same C order of voxels)."""
+    sl = bounding_slices(mask)
+    if sl is None:
+        return []
+    labels, n = ndimage.label(mask[sl], structure=_CONN26)
     if n == 0:
         return []
     flat = labels.ravel()
@@ -93,7 +98,12 @@ def _components(mask: np.ndarray) -> list[np.ndarray]:
         lab, at = np.unique(flat[nz], return_index=True)
         first[lab - 1] = nz[at]
     order = sorted(range(n), key=lambda i: (-counts[i], first[i]))
-    return [labels == (i + 1) for i in order]
+    out = []
+    for i in order:
+        comp = np.zeros(mask.shape, dtype=bool)
+        comp[sl] = labels == (i + 1)
+        out.append(comp)
+    return out
 
 
 def _distance_lower_bound(target: np.ndarray, s: float, limit: float | None = None) -> np.ndarray:
@@ -118,9 +128,7 @@ def _nearest_approach(standing: np.ndarray, reach: np.ndarray, s: float) -> floa
         return float("inf")
     if (reach & standing).any():
         return 0.0
-    both = np.argwhere(reach | standing)
-    lo, hi = both.min(axis=0), both.max(axis=0) + 1
-    sl = tuple(slice(int(a), int(b)) for a, b in zip(lo, hi, strict=True))
+    sl = bounding_slices(reach | standing)
     d = euclidean_distance(np.ascontiguousarray(standing[sl]), s)[reach[sl]].min()
     return float(max(d - np.sqrt(3.0) * s, 0.0))
 
