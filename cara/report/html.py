@@ -86,6 +86,11 @@ def _num(v) -> str:
     return t(v)
 
 
+def _mm(v) -> str:
+    """A length in metres shown in millimetres, 1 decimal."""
+    return f"{float(v) * 1000:.1f} mm" if isinstance(v, (int, float)) else t(v)
+
+
 def _value(v) -> str:
     """Any JSON value as escaped HTML (nested objects as small tables)."""
     if isinstance(v, Mapping):
@@ -223,7 +228,7 @@ def _summary(document: Mapping, before: Mapping, after: Mapping) -> str:
         out.append(
             f"<p>base xyz {_value(base.get('xyz'))} m, rpy {_value(base.get('rpy', [0, 0, 0]))}°; "
             f"reach volume {_num(reach.get('volume_m3'))} m³, bounds {_value(reach.get('bounds'))} m"
-            f"{', dilation ' + _num(reach.get('dilation_m')) + ' m' if 'dilation_m' in reach else ''}</p>"
+            f"{', proven dilation bound ' + _mm(reach.get('dilation_m')) if 'dilation_m' in reach else ''}</p>"
         )
         sheet = (
             (model.get("datasheet") if isinstance(model, Mapping) else None)
@@ -340,9 +345,15 @@ def _viewer(scene) -> str:
 
 
 def _justification(params: Mapping | None, key: str) -> str:
+    """The justification of one risk parameter: ``justification[key]`` of a mapping, or the
+    entries of a list that start with the parameter's value (``"S2: ..."`` for severity S2)."""
     j = (params or {}).get("justification")
     if isinstance(j, Mapping):
         return t(j.get(key, ""))
+    value = (params or {}).get(key)
+    if isinstance(j, (list, tuple)) and isinstance(value, str) and value:
+        hits = [str(x)[len(value) + 1 :].strip() for x in j if str(x).startswith(f"{value}:")]
+        return "; ".join(t(h) for h in hits)
     return ""
 
 
