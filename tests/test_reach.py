@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import trimesh
+from scipy.spatial import cKDTree
 
 from cara.errors import GeometryError
 from cara.geometry import GridSpec
@@ -75,7 +76,7 @@ def test_every_fk_surface_point_is_inside(name, ur5, ur5_reach):
 
 def test_ur5_at_2cm_is_conservative_and_finer(ur5, ur5_reach):
     rv = _volume(ur5, 0.02)
-    miss, _ = _misses(ur5, rv, 300, seed=3)
+    miss, _ = _misses(ur5, rv, 1500, seed=3)
     assert miss == 0
     assert rv.grid.volume_m3 < ur5_reach.grid.volume_m3
 
@@ -101,6 +102,13 @@ def test_software_limits_shrink_the_volume(ur5, ur5_reach):
     assert _misses(limited, rv, 1000, seed=11)[0] == 0
     with pytest.raises(GeometryError, match="another grid"):
         reach_volume(limited, GridSpec.covering(*reach_bounds(ur5), 0.1), within=ur5_reach.grid)
+
+
+def test_panda_at_2cm_is_conservative():
+    panda = load_builtin("panda")
+    rv = _volume(panda, 0.02)
+    assert _misses(panda, rv, 600, seed=13)[0] == 0
+    assert "128 angle bins" in rv.method  # limited joints: bit-set profiles
 
 
 def test_base_pose_moves_the_volume(ur5, ur5_reach):
@@ -152,9 +160,13 @@ def test_planar_two_link_matches_the_analytic_annulus(tmp_path):
     inside = dist(p) <= r
     assert rv.grid.contains_points(p[inside]).all()
     c = rv.grid.spec.centers(rv.grid.occupancy)
-    assert dist(c).max() <= r + 2.5 * h  # within tolerance of the exact set
+    assert dist(c).max() <= r + 1.5 * h  # within tolerance of the exact set
     true_volume = inside.mean() * 1.2 * 1.2 * 0.12
-    assert true_volume < rv.grid.volume_m3 < 2.2 * true_volume
+    assert true_volume < rv.grid.volume_m3 < 1.5 * true_volume
+    # tight: barely more voxels than those whose centre is within half a diagonal of the set
+    # (a superset of the voxels that meet it, the best any conservative grid can do)
+    near = np.count_nonzero(dist(rv.grid.spec.centers()) <= r + h * np.sqrt(3) / 2)
+    assert rv.grid.count <= 1.06 * near
 
 
 def test_planar_limited_base_joint_is_a_sector(tmp_path):
@@ -174,8 +186,10 @@ def test_surface_samples_cover_the_surface():
     mesh = trimesh.creation.box(extents=[0.3, 0.1, 0.05])
     pts, radius = surface_samples(mesh, 0.01)
     probe = trimesh.sample.sample_surface(mesh, 20_000, seed=2)[0]
-    d = np.min(np.linalg.norm(probe[:, None] - pts[None], axis=2), axis=1)
+    probe = np.vstack([probe, mesh.triangles.mean(axis=1)])  # face centroids
+    d, _ = cKDTree(pts).query(probe)
     assert d.max() <= radius
+    assert d.max() > 0.3 * radius  # the bound is not loose by a large factor
     assert radius == pytest.approx(0.01 * 2 / 3)
 
 
@@ -244,8 +258,6 @@ def test_profile_marks_every_rotated_ball_point_and_emits_a_cover(lo, hi):
         aa = pf[:, 2] * 2 * np.pi / 128
         side = np.column_stack([rr * np.cos(aa), rr * np.sin(aa), hh])
         probe = np.vstack([probe, side])
-    from scipy.spatial import cKDTree
-
     dist, _ = cKDTree(emitted).query(probe)
     assert dist.max() <= radius + 1e-12
     assert dist.max() > 0.5 * radius  # the bound is not loose by a large factor

@@ -68,7 +68,7 @@ class ReachOptions:
 
     surface_edge: float = 0.15
     profile_cell: float = 0.1
-    arc_step: float = 0.05
+    arc_step: float = 0.07
     prismatic_step: float = 0.05
     angle_bins: int = 128
     max_points: int = 30_000_000
