@@ -98,6 +98,15 @@ def test_cropped_hazard_distance_bounds_are_exact_below_the_limit():
     near = full < limit
     np.testing.assert_array_equal(crop[near], full[near])
     assert (crop[~near] >= limit).all()
+    # cropped to where the values are needed as well: exact there
+    where = np.zeros_like(target)
+    where[36:50, 10:30, 5:25] = True
+    part = _distance_lower_bound(target, s, limit, where)
+    need = where & near
+    assert need.sum() > 100
+    np.testing.assert_array_equal(part[need], full[need])
+    assert (part[where & ~near] >= limit).all()
+    assert np.isinf(part).sum() > np.isinf(crop).sum()
     # nearest approach of a set to the target: the cropped transform gives the full minimum
     for k in (2, 10, 25):
         reach = np.zeros_like(target)

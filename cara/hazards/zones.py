@@ -106,17 +106,38 @@ def _components(mask: np.ndarray) -> list[np.ndarray]:
     return out
 
 
-def _distance_lower_bound(target: np.ndarray, s: float, limit: float | None = None) -> np.ndarray:
+def _distance_lower_bound(
+    target: np.ndarray, s: float, limit: float | None = None, where: np.ndarray | None = None
+) -> np.ndarray:
     """(nx, ny, nz) float: lower bound of the distance from any point of each voxel to any point
     of the ``target`` voxels (centre distance − voxel diagonal, at least 0); inf if no target.
 
     limit : metres; when given, the transform is cropped to the targets' bounds grown by
-        ``limit`` + one voxel diagonal: bounds below ``limit`` are exact, voxels outside the crop
-        (whose bound exceeds ``limit``) get ``inf``.
+        ``limit`` + one voxel diagonal (and to the bounds of ``where`` grown by as much, if
+        given): bounds below ``limit`` are exact (at the ``where`` voxels), voxels outside the
+        crop get ``inf``. A target within that distance of a ``where`` voxel lies in both grown
+        boxes, so the crop holds it.
     """
     diag = np.sqrt(3.0) * s
-    d = euclidean_distance(target, s, None if limit is None else limit + diag)
-    return np.maximum(d - diag, 0.0)
+    if limit is None:
+        return np.maximum(euclidean_distance(target, s) - diag, 0.0)
+    out = np.full(target.shape, np.inf)
+    pad = int(np.ceil((limit + diag) / s)) + 1
+    box = bounding_slices(target, pad)
+    if where is not None and box is not None:
+        other = bounding_slices(where, pad)
+        box = (
+            None
+            if other is None
+            else tuple(
+                slice(max(a.start, b.start), min(a.stop, b.stop))
+                for a, b in zip(box, other, strict=True)
+            )
+        )
+    if box is None or any(b.stop <= b.start for b in box) or not target[box].any():
+        return out
+    out[box] = np.maximum(euclidean_distance(np.ascontiguousarray(target[box]), s) - diag, 0.0)
+    return out
 
 
 def _nearest_approach(standing: np.ndarray, reach: np.ndarray, s: float) -> float:
@@ -175,7 +196,15 @@ def hazard_zones(
     # only bounds below the largest gap matter (crushing tests d < gap; min_gap_m is taken over
     # zones where some d < gap): the transforms are cropped to that distance
     g_max = max(gaps.values())
-    obj_dist = {oid: _distance_lower_bound(g.occupancy, s, g_max) for oid, g in fixed.items()}
+    # ... and only at voxels of reach ∩ access (crushing ⊂ impact): crop to their bounds too
+    where = np.zeros(spec.shape, dtype=bool)
+    for g in reaches.values():
+        if g.spec == spec:
+            where |= g.occupancy
+    where &= access.grid.occupancy
+    obj_dist = {
+        oid: _distance_lower_bound(g.occupancy, s, g_max, where) for oid, g in fixed.items()
+    }
     region_flat = {region: access.regions[region].occupancy.ravel() for region in BODY_REGIONS}
     z_lo = spec.origin[2] + s * np.arange(spec.shape[2])
 
