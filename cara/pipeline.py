@@ -531,6 +531,10 @@ def _document(loaded, res, spec, robots, reaches, access, zones, risk, notes) ->
     for rid, rv in reaches.items():
         if rv.stats.get("clipped"):
             warnings.append(f"robot {rid}: its reach extends beyond the assessment grid")
+    for m in rd.get("measures", []):
+        chk = (m.get("parameters") or {}).get("installed_field_check")
+        if chk and not chk.get("sufficient", True):
+            warnings.append(f"measure {m['id']}: {chk['text']}")
     assumptions = list(access.assumptions)
     for rid, rv in reaches.items():
         assumptions.append(

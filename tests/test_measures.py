@@ -360,3 +360,21 @@ def test_installed_light_curtain_gets_its_iso13855_distance():
     assert c_ro["name"] == "C_RO" and c_ro["value"] == 800  # a = 1150 -> rows 1000/1200, b = 1400
     assert lc["parameters"]["required_distance_mm"] == pytest.approx(1312.0)
     assert any("lb" in w and "response time" in w for w in res["warnings"])
+
+
+def test_installed_scanner_field_is_checked_against_the_required_field():
+    import dataclasses
+
+    small = ((-0.2, -0.2), (0.2, -0.2), (0.2, 0.2), (-0.2, 0.2))
+    cell = _cell()
+    zone = ZoneFacts("z", "ur5", "impact", ("chest",), ("op",), footprint=small)
+    for field, sufficient in ((small, False), (tuple(cell.floor), True)):
+        dev = DeviceFacts("s1", "laser_scanner", response_time=0.08, field=field)
+        res = evaluate(dataclasses.replace(cell, devices=(dev,)), (zone,)).to_dict()
+        ssm = next(m for m in res["measures"] if m["kind"] == "ssm")
+        chk = ssm["parameters"]["installed_field_check"]
+        assert chk["sufficient"] is sufficient and chk["device"] == "s1"
+        need = Polygon(ssm["parameters"]["protective_field"])
+        expected = need.intersection(Polygon(field)).area / need.area
+        assert chk["covered_share"] == pytest.approx(expected, abs=1e-4)
+        assert (chk["covered_share"] < 0.5) is (not sufficient)

@@ -249,6 +249,8 @@ def _measure(kind, mid, cell, zone, record, options) -> tuple[MeasureRecord, flo
         }
         if h_note is not None:
             params["noncompliant"] = h_note
+        if sc is not None and len(sc.field) >= 3:
+            params["installed_field_check"] = _installed_field_check(sc, poly)
         return MeasureRecord(
             mid,
             kind,
@@ -300,6 +302,27 @@ def _measure(kind, mid, cell, zone, record, options) -> tuple[MeasureRecord, flo
             mid, kind, zone.id, MappingProxyType(params), (), "ISO 10218-1:2011"
         ), None
     raise ValueError(f"unknown measure kind {kind!r}")
+
+
+def _installed_field_check(sc, required) -> dict:
+    """How much of the required protective field the installed scanner's field covers."""
+    from shapely.geometry import Polygon
+
+    need = Polygon(required).buffer(0)
+    have = Polygon(sc.field).buffer(0)
+    share = need.intersection(have).area / need.area if need.area > 0 else 1.0
+    ok = share >= 1.0 - 1e-6
+    return {
+        "device": sc.id,
+        "covered_share": round(share, 4),
+        "sufficient": ok,
+        "text": (
+            f"the installed field of {sc.id} covers the required protective field"
+            if ok
+            else f"the installed field of {sc.id} covers only {share:.0%} of the required "
+            "protective field: enlarge it to the required polygon"
+        ),
+    }
 
 
 def _reach_disc(robot):
