@@ -52,16 +52,39 @@ def box_corners(size, xyz, rpy) -> np.ndarray:
     return (signs * half) @ rpy_matrix(rpy).T + np.asarray(xyz, dtype=float)
 
 
+def _binary_stl_vertices(path: Path) -> np.ndarray | None:
+    """(3n, 3) float vertices of a binary STL file (the triangle corners, as trimesh reads them,
+    without merging: the same bounds), or None when the file is not a binary STL of exactly
+    84 + 50·n bytes with finite coordinates (then trimesh decides). Avoids importing trimesh
+    (most of ``cara check``'s start-up) for the common case."""
+    if path.suffix.lower() != ".stl":
+        return None
+    try:
+        data = path.read_bytes()
+    except OSError:
+        return None
+    if len(data) < 84:
+        return None
+    n = int(np.frombuffer(data, dtype="<u4", count=1, offset=80)[0])
+    if n == 0 or len(data) != 84 + 50 * n:
+        return None
+    rec = np.dtype([("normal", "<f4", 3), ("v", "<f4", (3, 3)), ("attr", "<u2")])
+    v = np.frombuffer(data, dtype=rec, count=n, offset=84)["v"].reshape(-1, 3).astype(float)
+    return v if np.isfinite(v).all() else None
+
+
 def object_bounds(obj: ObjectSpec) -> np.ndarray:
     """(2, 3) float axis-aligned bounds [[xmin, ymin, zmin], [xmax, ymax, zmax]] of an object,
     metres, cell frame. Mesh objects are read from disk (``mesh.file`` must be absolute)."""
     if obj.box is not None:
         pts = box_corners(obj.box.size, obj.box.xyz, obj.box.rpy)
     else:
-        import trimesh
+        pts = _binary_stl_vertices(Path(obj.mesh.file))
+        if pts is None:  # not a plain binary STL: trimesh reads every format
+            import trimesh
 
-        mesh = trimesh.load(obj.mesh.file, force="mesh")
-        pts = np.asarray(mesh.vertices, dtype=float) * obj.mesh.scale
+            pts = np.asarray(trimesh.load(obj.mesh.file, force="mesh").vertices, dtype=float)
+        pts = pts * obj.mesh.scale
         if len(pts) == 0:
             raise ValueError("mesh has no vertices")
         pts = pts @ rpy_matrix(obj.mesh.rpy).T + np.asarray(obj.mesh.xyz)
@@ -388,9 +411,11 @@ def _devices(layout: Layout) -> list[Finding]:
     """Warnings for laser scanners whose scan-plane height H is outside the ISO 13855
     parallel-approach range 15·(d − 50) <= H <= 1000 mm for their detection capability d: the
     installation does not comply (the assessment sizes the field for the nearest legal H)."""
+    out: list[Finding] = []
+    if not any(dev.kind == "laser_scanner" for dev in layout.safety_devices):
+        return out  # (cara.measures pulls in the rule engine: import it only when needed)
     from cara.measures.iso13855 import parallel_height_range
 
-    out: list[Finding] = []
     edition = layout.assessment.iso13855_edition
     for i, dev in enumerate(layout.safety_devices):
         if dev.kind != "laser_scanner":
