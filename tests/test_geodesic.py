@@ -160,3 +160,42 @@ def test_components_on_the_bounding_box_match_full_grid_labelling():
     for c in comps:
         assert len(np.unique(labels[c])) == 1 and c.shape == mask.shape
     assert _components(np.zeros((4, 4, 4), dtype=bool)) == []
+
+
+def test_access_volume_contains_the_one_computed_with_scikit_image_dijkstra(monkeypatch):
+    """End to end on a cell with a table, a low fence and a tall wall: every voxel that the
+    previous implementation (scikit-image's Dijkstra as the geodesic) made accessible, for
+    every body region, is accessible now; at most a rounding margin is added."""
+    from shapely.geometry import box as sbox
+
+    import cara.access.volume as volume
+    from cara.access import Scene, StandingArea, accessible_volume, box_obstacle
+    from cara.access import load_anthropometry as anthro
+    from cara.geometry.grid import GridSpec
+
+    spec = GridSpec.covering([-1.0, -1.5, 0.0], [3.0, 1.5, 2.8], 0.05)
+    obstacles = (
+        box_obstacle("bench", "table", [1.0, 0.8, 0.8], [0.5, 0.0, 0.4]),
+        box_obstacle("low", "fence", [0.05, 2.0, 1.2], [1.6, 0.0, 0.6]),
+        box_obstacle("wall", "wall", [2.0, 0.1, 2.8], [1.0, 1.0, 1.4]),
+    )
+    area = StandingArea("op", sbox(-0.6, -1.2, 1.2, -0.5))
+    sc = Scene(sbox(-1.0, -1.5, 3.0, 1.5), obstacles, (area,), anthro().default_population)
+    new = accessible_volume(sc, spec)
+
+    def mcp(sources, free, voxel_size, limit):
+        out = np.full(free.shape, np.inf)
+        src = sources & free
+        if src.any():
+            out = _mcp(src, free, voxel_size)
+            out[src] = 0.0
+        return out
+
+    monkeypatch.setattr(volume, "geodesic_distance", mcp)
+    old = accessible_volume(sc, spec)
+    assert old.grid.occupancy.sum() > 10_000
+    for name in old.regions:
+        o, n = old.regions[name].occupancy, new.regions[name].occupancy
+        assert not (o & ~n).any(), name
+        assert (n & ~o).sum() <= 1e-3 * o.sum() + 5, name
+    assert not (old.grid.occupancy & ~new.grid.occupancy).any()
