@@ -130,16 +130,19 @@ def _path_lengths(sources: np.ndarray, free: np.ndarray) -> np.ndarray:
     free_t.append(np.ascontiguousarray(np.moveaxis(free, 2, 0)))
     ver = [src.any(axis=tuple(b for b in range(3) if b != a)).astype(np.int64) for a in range(3)]
     seen = {(a, st): np.zeros(shape[a], np.int64) for a in range(3) for st in (1, -1)}
+    # slices across the last axis are strided: z is swept in a z-first copy (one buffer)
+    zfirst = np.empty((d.shape[2], d.shape[0], d.shape[1]), dtype=d.dtype)
     # Bellman-Ford: after r rounds every voxel whose shortest path has at most r edges is exact
     for _ in range(int(free.sum()) + 1):
         changed = False
         for ax in (2, 0, 1):
-            # slices across the last axis are strided: sweep z in a z-first copy
-            dt = np.ascontiguousarray(np.moveaxis(d, 2, 0)) if ax == 2 else np.moveaxis(d, ax, 0)
+            if ax == 2:
+                np.copyto(zfirst, np.moveaxis(d, 2, 0))
+            dt = zfirst if ax == 2 else np.moveaxis(d, ax, 0)
             for st in (1, -1):
                 changed |= _relax_sweep(dt, free_t[ax], boxes[ax], ax, st, ver, seen)
             if ax == 2:
-                d = np.ascontiguousarray(np.moveaxis(dt, 0, 2))
+                np.copyto(d, np.moveaxis(zfirst, 0, 2))
         if not changed:
             return np.array(d[1:-1, 1:-1, 1:-1])
     raise RuntimeError("geodesic sweeps did not converge")  # pragma: no cover (Bellman-Ford)
@@ -153,40 +156,47 @@ def geodesic_distance(
     sources, free : (nx, ny, nz) bool; sources outside ``free`` are ignored.
     limit : metres; the computation is cropped to the sources' bounds grown by ``limit``, and
         voxels beyond the crop get ``inf`` (a path leaving the crop is longer than ``limit``).
-    Returns (nx, ny, nz) float, ``inf`` where unreachable. Where the exact shortest 26-neighbour
-    path length D is at most ``limit`` the value lies in [D (1 − 2ρ), D]: the float32 sweeps
-    give at most D (1 + 2^-24)^(k+1) (k <= D/s steps), which is divided by 1 + ρ,
+    Returns (nx, ny, nz) float32, ``inf`` where unreachable. Where the exact shortest
+    26-neighbour path length D is at most ``limit`` the value lies in [D (1 − 2ρ), D]: the
+    float32 sweeps give at most D (1 + 2^-24)^(k+1) (k <= D/s steps), which is divided by 1 + ρ
+    (in float32: two more roundings, well inside the margin),
     ρ = exp((2 (limit/s + 1) + 3) 2^-23) − 1 (1.3e-5 at limit/s = 54). So a threshold test
     ``value <= t`` keeps every voxel with D <= t: the same set as the exact distance, plus at
     most the voxels with t < D <= t (1 + 2ρ) (within 30 µm of a 1 m budget).
     """
-    out = np.full(free.shape, np.inf)
+    out = np.full(free.shape, np.inf, dtype=np.float32)
     src = sources & free
     if not src.any():
         return out
     sl = bounding_slices(src, int(np.ceil(limit / voxel_size)) + 1)
     rho = float(np.expm1((2.0 * (limit / voxel_size + 1.0) + 3.0) * 2.0 * _U32))
-    out[sl] = _path_lengths(src[sl], free[sl]).astype(float) * (voxel_size / (1.0 + rho))
+    # float32 product: two more roundings (of the factor and of the product), inside ρ's margin
+    np.multiply(_path_lengths(src[sl], free[sl]), np.float32(voxel_size / (1.0 + rho)), out=out[sl])
     out[src] = 0.0
     return out
 
 
-def _edt(sources: np.ndarray, voxel_size: float) -> np.ndarray:
+def _edt(sources: np.ndarray, voxel_size: float, out: np.ndarray | None = None) -> np.ndarray:
     """Euclidean distance transform (metres) to the nearest ``sources`` voxel: the same values,
     bit for bit, as ``ndimage.distance_transform_edt(~sources, sampling=voxel_size)`` (same
-    feature transform, same float operations in the same order), without its full index grid.
+    feature transform, same float operations in the same order), without its full index grid
+    and its temporaries. ``out`` : optional float64 array (or view) of the same shape to fill.
     """
     ft = ndimage.distance_transform_edt(
         ~sources, sampling=voxel_size, return_distances=False, return_indices=True
     )
-    out = None
+    if out is None:
+        out = np.empty(sources.shape)
+    tmp = np.empty(sources.shape)
     for a in range(sources.ndim):
         shape = [1] * sources.ndim
         shape[a] = sources.shape[a]
-        t = (ft[a] - np.arange(sources.shape[a], dtype=ft.dtype).reshape(shape)).astype(float)
-        t *= voxel_size
-        np.multiply(t, t, out=t)
-        out = t if out is None else np.add(out, t, out=out)
+        np.subtract(ft[a], np.arange(sources.shape[a], dtype=ft.dtype).reshape(shape), out=ft[a])
+        dst = out if a == 0 else tmp
+        np.multiply(ft[a], voxel_size, out=dst)  # exact int -> float, one rounding (as scipy)
+        np.multiply(dst, dst, out=dst)
+        if a:
+            np.add(out, tmp, out=out)
     return np.sqrt(out, out=out)
 
 
@@ -206,7 +216,7 @@ def euclidean_distance(
         return _edt(sources, voxel_size)
     sl = bounding_slices(sources, int(np.ceil(limit / voxel_size)) + 1)
     out = np.full(sources.shape, np.inf)
-    out[sl] = _edt(np.ascontiguousarray(sources[sl]), voxel_size)
+    _edt(np.ascontiguousarray(sources[sl]), voxel_size, out=out[sl])
     return out
 
 
