@@ -11,7 +11,10 @@ check (surface points of every link at random joint vectors that fall outside th
 target 0). Then the time of the three-robot cell (layouts/three_robot_cell.yaml) at 2 cm.
 
 Monte Carlo baseline: plain FK sampling, q uniform in the effective limits, fixed surface
-points of every collision mesh marked into the voxels (no hole filling).
+points of every collision mesh marked into the voxels (no hole filling). A sparse baseline
+misses boundary voxels, so the tightness printed is an upper bound that falls as
+--mc-configs / --mc-points grow. Times: wall clock and the process CPU time (the machine may
+be shared).
 Targets (issue "Reach, human access and hazard zones"): UR5 at 2 cm < 2 s on one core, cell
 < 10 s, memory < 2 GiB, tightness <= 1.15, zero misses.
 """
@@ -107,19 +110,26 @@ def peak_gib(fn) -> float:
 def bench_robot(name, h, a) -> None:
     robot = load_builtin(name)
     spec = GridSpec.covering(*reach_bounds(robot), h)
+    c0 = time.process_time()
     rv, dt = timed(lambda: reach_volume(robot, spec))
+    cpu = time.process_time() - c0
     peak = peak_gib(lambda: reach_volume(robot, spec))
-    mc, dmc = timed(lambda: monte_carlo(robot, spec, a.mc_configs, 0, a.mc_points))
-    outside = np.count_nonzero(mc & ~rv.grid.occupancy)
-    dil = ndimage.binary_dilation(mc, np.ones((3, 3, 3), bool))
-    ratio = rv.grid.count / max(1, np.count_nonzero(dil))
+    mc_text = "MC skipped"
+    if a.mc_configs > 0:
+        pts = a.mc_points or max(200, round(200 * 0.05 / h))
+        mc, dmc = timed(lambda: monte_carlo(robot, spec, a.mc_configs, 0, pts))
+        outside = np.count_nonzero(mc & ~rv.grid.occupancy)
+        dil = np.count_nonzero(ndimage.binary_dilation(mc, np.ones((3, 3, 3), bool)))
+        mc_text = (
+            f"MC {a.mc_configs} configs x {pts} points/link {dmc:.1f} s (reach/MC time "
+            f"{dt / dmc:.3f}); tightness {rv.grid.count / max(1, dil):.3f} (reach "
+            f"{rv.grid.count} / dilated MC {dil} voxels); MC voxels outside {outside}"
+        )
     (miss, total), dchk = timed(lambda: misses(robot, rv.grid, a.check_configs, 1))
     print(
-        f"{name} h={h}: reach {dt:.2f} s, peak {peak:.2f} GiB; MC {a.mc_configs} configs "
-        f"{dmc:.1f} s (reach/MC time {dt / dmc:.3f}); tightness {ratio:.3f} "
-        f"(reach {rv.grid.count} / dilated MC {np.count_nonzero(dil)} voxels); MC voxels "
-        f"outside {outside}; check {a.check_configs} configs: {miss} misses of {total} points "
-        f"({dchk:.0f} s); dilation {rv.dilation_m:.4f} m",
+        f"{name} h={h}: reach {dt:.2f} s (cpu {cpu:.2f} s), peak {peak:.2f} GiB; {mc_text}; "
+        f"check {a.check_configs} configs: {miss} misses of {total} points ({dchk:.0f} s); "
+        f"dilation {rv.dilation_m:.4f} m",
         flush=True,
     )
 
@@ -139,10 +149,13 @@ def bench_cell(path: Path, h: float) -> None:
     def run():
         return [reach_volume(r, spec) for r in robots]
 
+    c0 = time.process_time()
     _, dt = timed(run)
+    cpu = time.process_time() - c0
     peak = peak_gib(run)
     print(
-        f"cell {path.name} h={h}: {len(robots)} robots reach {dt:.2f} s (target < 10 s), "
+        f"cell {path.name} h={h}: {len(robots)} robots reach {dt:.2f} s (cpu {cpu:.2f} s; "
+        "target < 10 s), "
         f"peak {peak:.2f} GiB, grid {spec.shape}",
         flush=True,
     )
@@ -150,11 +163,13 @@ def bench_cell(path: Path, h: float) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
-    ap.add_argument("--mc-configs", type=int, default=20_000, help="Monte Carlo baseline configs")
-    ap.add_argument("--mc-points", type=int, default=200, help="MC surface points per link")
+    ap.add_argument("--mc-configs", type=int, default=20_000, help="MC baseline configs (0: skip)")
+    ap.add_argument(
+        "--mc-points", type=int, default=0, help="MC surface points per link (0: 200 * 5 cm / h)"
+    )
     ap.add_argument("--check-configs", type=int, default=20_000, help="conservativeness check")
     ap.add_argument("--sizes", type=float, nargs="+", default=[0.05, 0.02])
-    ap.add_argument("--robots", nargs="+", default=["ur5", "panda"])
+    ap.add_argument("--robots", nargs="*", default=["ur5", "panda"], help="none: cell only")
     ap.add_argument("--cell", default=str(ROOT / "layouts" / "three_robot_cell.yaml"))
     ap.add_argument("--no-cell", action="store_true")
     a = ap.parse_args()

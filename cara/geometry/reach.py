@@ -8,12 +8,13 @@ theorem it rests on are in ``docs/reach.md``; in short, working from the flange 
 1. every link's collision surface is sampled with a proven covering radius
    (:mod:`cara.geometry.surface`);
 2. each revolute joint's sweep of everything distal to it is computed *exactly in angle* on a
-   cylindrical profile (:class:`cara.geometry.profile.Profile`), keeping only the boundary cells
-   and re-emitting them as points with a new proven covering radius; prismatic joints are
+   cylindrical profile (:class:`cara.geometry.profile.Profile`: (rho, h) cells with a bit set
+   of angle bins each), cavities enclosed by full rings are filled, and only the boundary
+   faces are re-emitted as points with a new proven covering radius; prismatic joints are
    sampled with a step bound;
 3. the first revolute joint from the fixed base is rasterised straight from its profile into
-   the cell-frame voxels (a voxel is marked when its (radius, height, angle) ranges meet a
-   marked profile cell); fixed geometry is marked with a distance stencil;
+   the cell-frame voxels (a voxel is marked when its exact (radius, height, angle) ranges meet
+   a marked profile cell); fixed geometry is marked with a distance stencil;
 4. the enclosed cavities are filled (6-connected background), which is conservative because
    the marks contain the boundary of every link solid at every configuration.
 """
