@@ -199,3 +199,19 @@ def test_access_volume_contains_the_one_computed_with_scikit_image_dijkstra(monk
         assert not (o & ~n).any(), name
         assert (n & ~o).sum() <= 1e-3 * o.sum() + 5, name
     assert not (old.grid.occupancy & ~new.grid.occupancy).any()
+
+
+@pytest.mark.parametrize("seed", [0, 4])
+def test_restricting_the_domain_to_the_path_radius_keeps_the_accepted_set(seed):
+    from cara.access.geodesic import geodesic_budget, path_domain_radius, within
+
+    src, free = _scene(seed, shape=(60, 44, 36))
+    s, reach = 0.02, 0.3
+    budget = geodesic_budget(reach, s)
+    e = euclidean_distance(src & free, s)
+    full = within(geodesic_distance(src, free, s, budget), e, reach, s)
+    dom = free & (e <= path_domain_radius(reach, s))
+    assert (free & ~dom).sum() > 1000  # the restriction removes voxels ...
+    cut = within(geodesic_distance(src, dom, s, budget), e, reach, s)
+    assert full.sum() > 1000
+    np.testing.assert_array_equal(cut, full)  # ... but no accepted one

@@ -26,6 +26,7 @@ __all__ = [
     "CHAMFER_STRETCH",
     "bounding_slices",
     "geodesic_budget",
+    "path_domain_radius",
     "geodesic_distance",
     "euclidean_distance",
     "within",
@@ -223,6 +224,16 @@ def euclidean_distance(
 def geodesic_budget(reach: float, voxel_size: float) -> float:
     """Largest discrete path length (metres) that :func:`within` accepts for ``reach``."""
     return CHAMFER_STRETCH * (reach + 3.0 * np.sqrt(3.0) * voxel_size) + 1e-9
+
+
+def path_domain_radius(reach: float, voxel_size: float) -> float:
+    """Straight distance (metres) from the sources beyond which no voxel lies on a path that
+    :func:`within` can accept for ``reach`` or less: a path of length ℓ <= B (the budget) from
+    a source a through w to v with straight distance e(v) <= R = reach + √3·s has
+    ℓ >= |w − a| + |w − v| >= e(w) + (e(w) − e(v)), so e(w) <= (B + R) / 2. The geodesic may
+    be computed on the free voxels within this distance only: its values at every voxel that
+    :func:`within` accepts are unchanged."""
+    return 0.5 * (geodesic_budget(reach, voxel_size) + reach + np.sqrt(3.0) * voxel_size) + 1e-9
 
 
 def within(geodesic: np.ndarray, euclid: np.ndarray, reach: float, voxel_size: float) -> np.ndarray:

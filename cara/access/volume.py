@@ -32,7 +32,13 @@ from scipy import ndimage
 
 from cara.access.anthropometry import Anthropometry, Population, load_anthropometry
 from cara.access.floor import derived_floor, polygon_columns
-from cara.access.geodesic import euclidean_distance, geodesic_budget, geodesic_distance, within
+from cara.access.geodesic import (
+    euclidean_distance,
+    geodesic_budget,
+    geodesic_distance,
+    path_domain_radius,
+    within,
+)
 from cara.access.occupancy import obstacles_grid
 from cara.access.reach_over import CRoTable, load_c_ro, reach_over_mask
 from cara.access.scene import BARRIER_KINDS, Scene, StandingArea, scene_from_layout
@@ -135,8 +141,9 @@ def _area_access(
     )
     # obstacle-avoiding distance from the standing volume (for leaning and the body overhang)
     budget = geodesic_budget(max(lean, overhang), s)
-    e = euclidean_distance(standing & free_body, s, limit=budget)  # exact up to the budget
-    g = geodesic_distance(standing, free_body & (e <= budget), s, budget)
+    domain = path_domain_radius(max(lean, overhang), s)  # no accepted path leaves it
+    e = euclidean_distance(standing & free_body, s, limit=domain)  # exact up to there
+    g = geodesic_distance(standing, free_body & (e <= domain), s, budget)
     leaning &= within(g, e, lean, s)
     # the body of a person at the area's edge protrudes past it by up to `overhang`
     body = (
@@ -149,9 +156,9 @@ def _area_access(
     low_enough = _z_band(spec, -1.0, shoulder_top)[None, None, :]
     shoulders = (standing | leaning) & low_enough & free
     budget = geodesic_budget(r_arm, s)
-    e = euclidean_distance(shoulders, s, limit=budget)  # exact up to the budget
-    # a path through a voxel farther (straight) than the budget is longer than the budget
-    g = geodesic_distance(shoulders, free & (e <= budget), s, budget)
+    domain = path_domain_radius(r_arm, s)  # no path accepted for r_arm (or r_ua) leaves it
+    e = euclidean_distance(shoulders, s, limit=domain)  # exact up to there
+    g = geodesic_distance(shoulders, free & (e <= domain), s, budget)
     below_up = ((z0 < h_up - 1e-9) & (z0 + s > 1e-9))[None, None, :]  # above the floor
     limbs = within(g, e, r_arm, s) & below_up
     upper_arm = within(g, e, r_ua, s) & below_up
