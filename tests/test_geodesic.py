@@ -215,3 +215,30 @@ def test_restricting_the_domain_to_the_path_radius_keeps_the_accepted_set(seed):
     cut = within(geodesic_distance(src, dom, s, budget), e, reach, s)
     assert full.sum() > 1000
     np.testing.assert_array_equal(cut, full)  # ... but no accepted one
+
+
+def test_column_interval_transform_is_a_tight_lower_bound_of_scipys():
+    from cara.access.geodesic import LOWER_BOUND_SLACK, _column_interval_edt
+
+    rng = np.random.default_rng(3)
+    shape, s = (50, 40, 30), 0.02
+    src = np.zeros(shape, dtype=bool)
+    src[5:20, 5:15, 0:18] = True  # standing prism
+    src[20:30, 5:15, 9:18] = True  # leaning over a table: a higher start ...
+    src[30:34, 30:38, 12:18] = True  # ... another one
+    src[rng.integers(0, 50, 30), rng.integers(0, 40, 30), 10] = True  # single voxels
+    ref = ndimage.distance_transform_edt(~src, sampling=s)
+    got = euclidean_distance(src, s, lower_bound=True)
+    assert (got <= ref).all()
+    assert (got >= ref * (1.0 - 2.0 * LOWER_BOUND_SLACK)).all()
+    # a column with two intervals, or too many distinct intervals: scipy's values, exactly
+    two = src.copy()
+    two[7, 7, 25:28] = True
+    out = np.full(shape, np.inf)
+    assert not _column_interval_edt(two, s, out) and np.isinf(out).all()
+    got2 = euclidean_distance(two, s, lower_bound=True)
+    np.testing.assert_array_equal(got2, ndimage.distance_transform_edt(~two, sampling=s))
+    many = np.zeros(shape, dtype=bool)
+    for i in range(12):
+        many[2 * i, 3, i : i + 5] = True
+    assert not _column_interval_edt(many, s, out)

@@ -24,6 +24,7 @@ from scipy import ndimage
 
 __all__ = [
     "CHAMFER_STRETCH",
+    "LOWER_BOUND_SLACK",
     "bounding_slices",
     "geodesic_budget",
     "path_domain_radius",
@@ -201,8 +202,54 @@ def _edt(sources: np.ndarray, voxel_size: float, out: np.ndarray | None = None) 
     return np.sqrt(out, out=out)
 
 
+#: Relative amount by which ``euclidean_distance(..., lower_bound=True)`` may lie below the
+#: exact value (far above the few-ulp differences between ways of summing the squares).
+LOWER_BOUND_SLACK = 1e-12
+_MAX_COLUMN_GROUPS = 8
+
+
+def _column_interval_edt(sources: np.ndarray, voxel_size: float, out: np.ndarray) -> bool:
+    """Fill ``out`` with a lower bound (within :data:`LOWER_BOUND_SLACK`) of the distance
+    transform of ``sources`` when every voxel column of ``sources`` is one z-interval and the
+    columns take at most a few distinct intervals; return False (``out`` untouched) otherwise.
+
+    For a group of columns C sharing the interval [lo, hi] (a prism C × [lo, hi]) the squared
+    distance between voxel centres separates: |p − c|² (2-D, exact integers from scipy's
+    feature transform of C) + dist(k, [lo, hi])²; the transform is the minimum over groups.
+    """
+    nz = sources.shape[2]
+    has = sources.any(axis=2)
+    lo = np.argmax(sources, axis=2)
+    hi = nz - 1 - np.argmax(sources[:, :, ::-1], axis=2)
+    count = sources.sum(axis=2)
+    if not np.array_equal(count[has], (hi - lo + 1)[has]):
+        return False  # some column is not one interval
+    pairs = np.unique(np.stack([lo[has], hi[has]], axis=1), axis=0)
+    if len(pairs) > _MAX_COLUMN_GROUPS:
+        return False
+    k = np.arange(nz, dtype=np.int32)
+    ij = np.indices(has.shape, dtype=np.int32)
+    d2 = np.empty(sources.shape, dtype=np.int32)  # squared distances in voxels² (exact)
+    g2 = np.empty(sources.shape, dtype=np.int32)
+    for n, (a, b) in enumerate(pairs):
+        cols = has & (lo == a) & (hi == b)
+        ft = ndimage.distance_transform_edt(~cols, return_distances=False, return_indices=True)
+        h2 = (ft[0] - ij[0]) ** 2 + (ft[1] - ij[1]) ** 2
+        dz = np.maximum(np.maximum(a - k, k - b), 0).astype(np.int32)
+        np.add(h2[:, :, None], (dz * dz)[None, None, :], out=d2 if n == 0 else g2)
+        if n:
+            np.minimum(d2, g2, out=d2)
+    np.sqrt(d2, out=out)
+    out *= voxel_size * (1.0 - LOWER_BOUND_SLACK)
+    return True
+
+
 def euclidean_distance(
-    sources: np.ndarray, voxel_size: float, limit: float | None = None
+    sources: np.ndarray,
+    voxel_size: float,
+    limit: float | None = None,
+    *,
+    lower_bound: bool = False,
 ) -> np.ndarray:
     """Straight distance (metres) between voxel centres to the nearest source voxel; (nx, ny, nz)
     float, ``inf`` everywhere if there is no source.
@@ -210,14 +257,24 @@ def euclidean_distance(
     limit : metres; when given, the transform is cropped to the sources' bounds grown by
         ``limit``: values up to ``limit`` are exact, voxels beyond the crop (farther than
         ``limit`` from every source) get ``inf``.
+    lower_bound : allow values up to :data:`LOWER_BOUND_SLACK` (relative) below the exact ones,
+        so that sources made of vertical intervals (standing and leaning volumes) are
+        transformed by 2-D transforms (:func:`_column_interval_edt`); a test ``value <= t``
+        then keeps every voxel the exact value keeps. Otherwise the values are scipy's, bit
+        for bit.
     """
     if not sources.any():
         return np.full(sources.shape, np.inf)
-    if limit is None:
-        return _edt(sources, voxel_size)
-    sl = bounding_slices(sources, int(np.ceil(limit / voxel_size)) + 1)
+    sl = (
+        tuple(slice(0, n) for n in sources.shape)
+        if limit is None
+        else bounding_slices(sources, int(np.ceil(limit / voxel_size)) + 1)
+    )
     out = np.full(sources.shape, np.inf)
-    _edt(np.ascontiguousarray(sources[sl]), voxel_size, out=out[sl])
+    crop = np.ascontiguousarray(sources[sl])
+    if lower_bound and crop.ndim == 3 and _column_interval_edt(crop, voxel_size, out[sl]):
+        return out
+    _edt(crop, voxel_size, out=out[sl])
     return out
 
 

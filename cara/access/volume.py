@@ -142,7 +142,8 @@ def _area_access(
     # obstacle-avoiding distance from the standing volume (for leaning and the body overhang)
     budget = geodesic_budget(max(lean, overhang), s)
     domain = path_domain_radius(max(lean, overhang), s)  # no accepted path leaves it
-    e = euclidean_distance(standing & free_body, s, limit=domain)  # exact up to there
+    # exact up to there (less 1e-12 relative: threshold tests only gain voxels)
+    e = euclidean_distance(standing & free_body, s, limit=domain, lower_bound=True)
     g = geodesic_distance(standing, free_body & (e <= domain), s, budget)
     leaning &= within(g, e, lean, s)
     # the body of a person at the area's edge protrudes past it by up to `overhang`
@@ -157,7 +158,7 @@ def _area_access(
     shoulders = (standing | leaning) & low_enough & free
     budget = geodesic_budget(r_arm, s)
     domain = path_domain_radius(r_arm, s)  # no path accepted for r_arm (or r_ua) leaves it
-    e = euclidean_distance(shoulders, s, limit=domain)  # exact up to there
+    e = euclidean_distance(shoulders, s, limit=domain, lower_bound=True)  # (as above)
     g = geodesic_distance(shoulders, free & (e <= domain), s, budget)
     below_up = ((z0 < h_up - 1e-9) & (z0 + s > 1e-9))[None, None, :]  # above the floor
     limbs = within(g, e, r_arm, s) & below_up
