@@ -107,7 +107,9 @@ def assess(layout, *, resolution: float | None = None, progress=None) -> Assessm
                 expected="a voxel edge in metres > 0",
             )
         robots = {r.id: _load_robot(loaded, i, r) for i, r in enumerate(lay.robots)}
-        spec = cell_grid_spec(np.asarray(lay.cell.floor, dtype=float), list(robots.values()), res)
+        spec = _above_floor(
+            cell_grid_spec(np.asarray(lay.cell.floor, dtype=float), list(robots.values()), res)
+        )
     reaches = {}
     for rid, robot in robots.items():
         with progress.step(f"reach volume of {rid}"):
@@ -136,6 +138,35 @@ def assess(layout, *, resolution: float | None = None, progress=None) -> Assessm
     document = _document(loaded, res, spec, robots, reaches, access, zones, risk, robot_notes)
     _apply_axis_checks(document, axis_checks)
     return Assessment(loaded, spec, robots, reaches, access, tuple(zones), risk, document)
+
+
+# --------------------------------------------------------------------------- grid
+
+
+def _above_floor(spec):
+    """The grid cut at the floor (z = 0): nothing is below it, neither people nor the robot
+    (the floor is solid), so voxels below it would only cost time."""
+    from cara.geometry.grid import GridSpec
+
+    k0 = int(round(-spec.origin[2] / spec.voxel_size))
+    if k0 <= 0:
+        return spec
+    nz = max(spec.shape[2] - k0, 1)
+    return GridSpec(
+        (spec.origin[0], spec.origin[1], spec.origin[2] + k0 * spec.voxel_size),
+        spec.voxel_size,
+        (spec.shape[0], spec.shape[1], nz),
+    )
+
+
+def _clipped_above_floor(robot, spec) -> bool:
+    """Whether the robot's conservative reach box leaves the grid anywhere but below the floor."""
+    from cara.geometry.reach import reach_bounds
+
+    lo, hi = reach_bounds(robot)
+    up = spec.upper
+    org = spec.origin_array
+    return bool(np.any(lo[:2] < org[:2] - 1e-9) or np.any(hi > up + 1e-9))
 
 
 # --------------------------------------------------------------------------- facts
@@ -528,14 +559,18 @@ def _document(loaded, res, spec, robots, reaches, access, zones, risk, notes) ->
     warnings = [str(w) for w in loaded.warnings] + [str(w) for w in rd.get("warnings", [])]
     for r in robots.values():
         warnings.extend(f"robot {r.name}: {w}" for w in getattr(r, "warnings", ()))
-    for rid, rv in reaches.items():
-        if rv.stats.get("clipped"):
+    for rid in reaches:
+        if _clipped_above_floor(robots[rid], spec):
             warnings.append(f"robot {rid}: its reach extends beyond the assessment grid")
     for m in rd.get("measures", []):
         chk = (m.get("parameters") or {}).get("installed_field_check")
         if chk and not chk.get("sufficient", True):
             warnings.append(f"measure {m['id']}: {chk['text']}")
     assumptions = list(access.assumptions)
+    assumptions.append(
+        "The voxel grid starts at the floor (z = 0): the floor is solid, so neither the robot "
+        "nor a person can be below it; reach below the floor is not represented."
+    )
     for rid, rv in reaches.items():
         assumptions.append(
             f"Reach of {rid}: {rv.method}; proven dilation bound {rv.dilation_m * 1000:.1f} mm "

@@ -80,7 +80,7 @@ def test_zones_npz_grids_are_consistent(report):
 
 
 def test_fk_points_lie_in_the_written_reach_grid(report):
-    """The conservative property, end to end through zones.npz."""
+    """The conservative property, end to end through zones.npz (above the floor)."""
     from cara.layout import load_layout
     from cara.robots import load_robot
 
@@ -101,6 +101,7 @@ def test_fk_points_lie_in_the_written_reach_grid(report):
         for link, pts in samples.items():
             T = poses[link]
             p = pts @ T[:3, :3].T + T[:3, 3]
+            p = p[p[:, 2] >= 0.0]  # the grid starts at the (solid) floor
             idx = np.floor((p - origin) / size).astype(int)
             assert np.all(idx >= 0) and np.all(idx < reach.shape)
             assert reach[idx[:, 0], idx[:, 1], idx[:, 2]].all(), f"{link} point outside reach"
@@ -158,3 +159,10 @@ def test_assess_never_imports_torch(tmp_path):
         "assert not bad, bad\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)
+
+
+def test_grid_starts_at_the_floor(report):
+    _, doc, grids = report
+    assert grids["origin"][2] == pytest.approx(0.0)
+    assert doc["assessment"]["grid"]["origin"][2] == pytest.approx(0.0)
+    assert any("starts at the floor" in a for a in doc["assumptions"])
