@@ -111,6 +111,18 @@ def test_panda_at_2cm_is_conservative():
     assert "128 angle bins" in rv.method  # limited joints: bit-set profiles
 
 
+def test_fetch_prismatic_torso_is_swept():
+    fetch = load_builtin("fetch")
+    rv = _volume(fetch)
+    assert "prismatic torso_lift_joint swept along grid axis z" in rv.method
+    assert _misses(fetch, rv, 800, seed=17)[0] == 0
+    # the torso travel lifts the top of the reach by the travel (within a voxel)
+    j = next(j for j in fetch.chain if j.kind == "prismatic")
+    travel = float(fetch.upper[j.index] - fetch.lower[j.index])
+    z = rv.grid.spec.centers(rv.grid.occupancy)[:, 2]
+    assert z.max() - z.min() > travel
+
+
 def test_base_pose_moves_the_volume(ur5, ur5_reach):
     T = np.eye(4)
     T[:3, :3] = [[0, -1, 0], [1, 0, 0], [0, 0, 1]]  # yaw 90 degrees

@@ -335,7 +335,10 @@ class _World:
         s = self.spec.voxel_size
         return [self.origin[a] + s * (np.arange(self.shape[a]) + 0.5) for a in range(3)]
 
-    def mark_points(self, pts: np.ndarray, radius: float) -> None:
+    def mark_points(self, pts: np.ndarray, radius: float, out: np.ndarray | None = None) -> None:
+        """Mark (in ``out``, default the occupancy) every voxel within ``radius`` (m) of one
+        of ``pts`` (n, 3), cell frame."""
+        target = self.occ if out is None else out
         if len(pts) == 0:
             return
         radius = float(radius) + 1e-9  # guard against floating-point rounding
@@ -351,7 +354,32 @@ class _World:
         o = np.arange(-k, k + 1)
         g = np.maximum(np.abs(o) - 1, 0) * s
         st = (g[:, None, None] ** 2 + g[None, :, None] ** 2 + g[None, None, :] ** 2) <= radius**2
-        self.occ[box] |= ndimage.binary_dilation(raw, structure=st)
+        target[box] |= ndimage.binary_dilation(raw, structure=st)
+
+    def sweep(self, occ: np.ndarray, axis: int, sign: int, n: int) -> None:
+        """OR into the occupancy the voxel set ``occ`` shifted by 0..n voxels along grid
+        ``axis`` in direction ``sign`` (+1 / -1) (shifts past the local grid are dropped: the
+        grid covers the reach bounds)."""
+
+        def shift(x: np.ndarray, d: int) -> np.ndarray:
+            y = np.zeros_like(x)
+            m = x.shape[axis]
+            if d >= m:
+                return y
+            src, dst = [slice(None)] * 3, [slice(None)] * 3
+            src[axis], dst[axis] = (
+                (slice(0, m - d), slice(d, m)) if sign > 0 else (slice(d, m), slice(0, m - d))
+            )
+            y[tuple(dst)] = x[tuple(src)]
+            return y
+
+        acc, cur, width = occ, 1, int(n) + 1
+        while cur * 2 <= width:
+            acc = acc | shift(acc, cur)
+            cur *= 2
+        if cur < width:
+            acc = acc | shift(acc, width - cur)
+        self.occ |= acc
 
     def rasterise(self, prof: Profile, T: np.ndarray) -> None:
         """Mark voxels whose exact (rho, h, psi) ranges about the joint (frame T (4, 4), cell
@@ -527,10 +555,7 @@ def reach_volume(
             if j.kind == "fixed":
                 static(j.child, Tj)
             elif j.kind == "prismatic":
-                for p, r, Tp in ctx._prismatic(ctx.cover(j.child), j):
-                    world.mark_points(_tf(Tj @ Tp, p), r)
-                    ctx.max_rho = max(ctx.max_rho, r)
-                parts.append("prismatic sampled")
+                prismatic(j, Tj)
             else:
                 prof = ctx.profile(ctx.cover(j.child), j)
                 prof.fill()
@@ -539,6 +564,37 @@ def reach_volume(
                     f"revolution about {j.name}"
                     + ("" if prof.full else f" ({prof.bins} angle bins)")
                 )
+
+    def prismatic(j, Tj: np.ndarray) -> None:
+        """A prismatic joint on the fixed part: sweep the subtree's marks along the axis."""
+        lo, hi = _limits(robot, j)
+        ax = np.asarray(j.axis, dtype=float) / np.linalg.norm(j.axis)
+        a_w = Tj[:3, :3] @ ax
+        d = int(np.argmax(np.abs(a_w)))
+        # off-axis drift over the travel, added to the radius (0 for a grid-aligned axis)
+        drift = (hi - lo) * float(np.sqrt(max(0.0, 1.0 - a_w[d] ** 2)))
+        sub = ctx.cover(j.child)
+        if drift <= 0.05 * h:
+            T0 = Tj.copy()
+            T0[:3, 3] += lo * a_w  # the joint at q = lo
+            tmp = np.zeros(world.shape, dtype=bool)
+            for p, r, Tp in sub:
+                world.mark_points(_tf(T0 @ Tp, p), r + drift, out=tmp)
+                ctx.max_rho = max(ctx.max_rho, r + drift)
+            n = int(np.ceil((hi - lo) / h - 1e-12))
+            world.sweep(tmp, d, 1 if a_w[d] > 0 else -1, n)
+            parts.append(f"prismatic {j.name} swept along grid axis {'xyz'[d]}")
+            return
+        half = options.prismatic_step * h
+        n = max(1, int(np.ceil((hi - lo) / (2 * half))))
+        step = (hi - lo) / n
+        for q in lo + (np.arange(n) + 0.5) * step:
+            Tq = Tj.copy()
+            Tq[:3, 3] += q * a_w
+            for p, r, Tp in sub:
+                world.mark_points(_tf(Tq @ Tp, p), r + step / 2)
+                ctx.max_rho = max(ctx.max_rho, r + step / 2)
+        parts.append(f"prismatic {j.name} sampled")
 
     static(_root(robot), base)
     world.fill()
