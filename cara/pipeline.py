@@ -336,16 +336,23 @@ def _cell_facts(lay, robots, reaches):
 
 def footprint_polygon(grid) -> list[list[float]]:
     """Floor footprint of a voxel grid as one polygon exterior (the convex hull of the occupied
-    columns, a superset), (n, 2) metres, cell frame."""
+    columns, a superset), (n, 2) metres, cell frame. Only each x row's first and last occupied
+    column can be a hull vertex, so the hull is taken over their cell corners."""
     from shapely.geometry import MultiPoint
 
-    cols = np.argwhere(grid.occupancy.any(axis=2))
-    if len(cols) == 0:
+    cols = grid.occupancy.any(axis=2)
+    rows = np.flatnonzero(cols.any(axis=1))
+    if len(rows) == 0:
         return []
+    first = cols[rows].argmax(axis=1)
+    last = cols.shape[1] - 1 - cols[rows, ::-1].argmax(axis=1)
+    ends = np.concatenate([np.stack([rows, first], 1), np.stack([rows, last], 1)])
     s = grid.spec.voxel_size
     o = grid.spec.origin_array[:2]
-    corners = np.concatenate([cols, cols + [1, 0], cols + [0, 1], cols + [1, 1]]) * s + o
-    hull = MultiPoint([tuple(p) for p in np.unique(corners, axis=0)]).convex_hull
+    corners = np.concatenate([ends, ends + [1, 0], ends + [0, 1], ends + [1, 1]]) * s + o
+    hull = MultiPoint([tuple(p) for p in corners]).convex_hull
+    if hull.geom_type != "Polygon":
+        hull = hull.buffer(s / 2)
     return [[float(x), float(y)] for x, y in list(hull.exterior.coords)[:-1]]
 
 

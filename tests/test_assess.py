@@ -166,3 +166,22 @@ def test_grid_starts_at_the_floor(report):
     assert grids["origin"][2] == pytest.approx(0.0)
     assert doc["assessment"]["grid"]["origin"][2] == pytest.approx(0.0)
     assert any("starts at the floor" in a for a in doc["assumptions"])
+
+
+def test_footprint_is_the_convex_hull_of_the_occupied_columns():
+    from shapely.geometry import MultiPoint, Polygon
+
+    from cara.geometry.grid import GridSpec, VoxelGrid
+    from cara.pipeline import footprint_polygon
+
+    spec = GridSpec((-1.0, 0.5, 0.0), 0.1, (12, 9, 4))
+    occ = np.zeros(spec.shape, dtype=bool)
+    occ[2, 3, 1] = occ[9, 1, 0] = occ[5, 7, 3] = occ[4:7, 2:5, 2] = True
+    cols = np.argwhere(occ.any(axis=2))
+    corners = [
+        (-1.0 + 0.1 * (i + a), 0.5 + 0.1 * (j + b)) for i, j in cols for a in (0, 1) for b in (0, 1)
+    ]
+    expected = MultiPoint(corners).convex_hull
+    got = Polygon(footprint_polygon(VoxelGrid(spec, occ)))
+    assert got.symmetric_difference(expected).area < 1e-12
+    assert footprint_polygon(VoxelGrid(spec, np.zeros(spec.shape, dtype=bool))) == []
