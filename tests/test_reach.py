@@ -11,6 +11,7 @@ from cara.errors import GeometryError
 from cara.geometry import GridSpec
 from cara.geometry.profile import Profile
 from cara.geometry.reach import (
+    ReachCache,
     ReachOptions,
     ReachVolume,
     cell_grid_spec,
@@ -121,6 +122,27 @@ def test_fetch_prismatic_torso_is_swept():
     travel = float(fetch.upper[j.index] - fetch.lower[j.index])
     z = rv.grid.spec.centers(rv.grid.occupancy)[:, 2]
     assert z.max() - z.min() > travel
+
+
+def test_cache_reuses_distal_sweeps_and_changes_nothing(ur5, ur5_reach):
+    cache = ReachCache()
+    spec = ur5_reach.grid.spec
+    first = reach_volume(ur5, spec, cache=cache)
+    assert np.array_equal(first.grid.occupancy, ur5_reach.grid.occupancy)
+    assert cache.hits == 0
+    limited = load_builtin("ur5", joint_limits={"shoulder_pan_joint": np.deg2rad([-60, 90])})
+    cached = reach_volume(limited, spec, cache=cache)
+    assert cache.hits == 1  # everything below the base joint came from the cache
+    assert any(lv.get("cached") for lv in cached.stats["levels"])
+    fresh = reach_volume(limited, spec)
+    assert np.array_equal(cached.grid.occupancy, fresh.grid.occupancy)
+    assert cached.dilation_m == fresh.dilation_m
+    # another limit further out invalidates the sweeps that contain it
+    elbow = load_builtin("ur5", joint_limits={"elbow_joint": np.deg2rad([-90, 90])})
+    hits = cache.hits
+    got = reach_volume(elbow, spec, cache=cache)
+    assert cache.hits == hits + 1  # only the wrist sweep below the elbow is reused
+    assert np.array_equal(got.grid.occupancy, reach_volume(elbow, spec).grid.occupancy)
 
 
 def test_base_pose_moves_the_volume(ur5, ur5_reach):

@@ -9,6 +9,7 @@ from cara.geometry.grid import GridSpec, VoxelGrid
 __all__ = [
     "GridSpec",
     "VoxelGrid",
+    "ReachCache",
     "ReachOptions",
     "ReachVolume",
     "reach_volume",
@@ -16,7 +17,14 @@ __all__ = [
     "cell_grid_spec",
 ]
 
-_REACH = ("ReachOptions", "ReachVolume", "reach_volume", "reach_bounds", "cell_grid_spec")
+_REACH = (
+    "ReachCache",
+    "ReachOptions",
+    "ReachVolume",
+    "reach_volume",
+    "reach_bounds",
+    "cell_grid_spec",
+)
 
 
 def __getattr__(name: str):

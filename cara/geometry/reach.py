@@ -21,8 +21,9 @@ theorem it rests on are in ``docs/reach.md``; in short, working from the flange 
 
 from __future__ import annotations
 
+import hashlib
 import time
-from collections import defaultdict
+from collections import OrderedDict, defaultdict
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -33,7 +34,14 @@ from cara.geometry.grid import GridSpec, VoxelGrid
 from cara.geometry.profile import Profile, interval_bits, perpendicular_basis
 from cara.geometry.surface import solid_mesh, surface_samples
 
-__all__ = ["ReachOptions", "ReachVolume", "reach_volume", "reach_bounds", "cell_grid_spec"]
+__all__ = [
+    "ReachCache",
+    "ReachOptions",
+    "ReachVolume",
+    "reach_volume",
+    "reach_bounds",
+    "cell_grid_spec",
+]
 
 _TWO_PI = 2.0 * np.pi
 _EYE = np.eye(4)
@@ -108,6 +116,35 @@ class ReachVolume:
     dilation_m: float
     method: str
     stats: dict = field(default_factory=dict)
+
+
+class ReachCache:
+    """Explicit memo of joint sweeps between :func:`reach_volume` calls.
+
+    Pass the same object to several calls (e.g. the axis-limit re-runs that narrow only the
+    base joint): the sweep of a joint and everything distal to it is reused when the joint,
+    its subtree (joint kinds, origins, axes, effective limits, collision meshes), the voxel
+    size and the options are all equal (keyed by a SHA-1 of them). Holds at most
+    ``max_entries`` sweeps (least recently used dropped); the cached arrays are read-only.
+    """
+
+    def __init__(self, max_entries: int = 64):
+        self.max_entries = int(max_entries)
+        self._d: OrderedDict = OrderedDict()
+        self.hits = 0
+
+    def get(self, key):
+        if key in self._d:
+            self._d.move_to_end(key)
+            self.hits += 1
+            return self._d[key]
+        return None
+
+    def put(self, key, value) -> None:
+        self._d[key] = value
+        self._d.move_to_end(key)
+        while len(self._d) > self.max_entries:
+            self._d.popitem(last=False)
 
 
 # --------------------------------------------------------------------------- robot access
@@ -205,8 +242,9 @@ class _Ctx:
     own frame and ``T`` maps them into the frame of the link being processed (so point sets
     are never copied just to change frames)."""
 
-    def __init__(self, robot, h: float, opt: ReachOptions):
-        self.robot, self.h, self.opt = robot, h, opt
+    def __init__(self, robot, h: float, opt: ReachOptions, cache: ReachCache | None = None):
+        self.robot, self.h, self.opt, self.cache = robot, h, opt, cache
+        self._sig: dict[str, bytes] = {}
         self.children = _children(robot)
         self.meshes = robot.collision_meshes()
         self.replaced: list[str] = []
@@ -236,18 +274,56 @@ class _Ctx:
         self.samples += len(pts)
         return [(pts, r, _EYE)]
 
+    def signature(self, link: str) -> bytes:
+        """SHA-1 of the subtree below ``link``: meshes, joints (kind, origin, axis, limits)."""
+        if link not in self._sig:
+            d = hashlib.sha1(link.encode())
+            if link in self.meshes:
+                m = self.meshes[link]
+                d.update(np.ascontiguousarray(m.vertices, dtype=float).tobytes())
+                d.update(np.ascontiguousarray(m.faces, dtype=np.int64).tobytes())
+            for j in self.children.get(link, ()):
+                d.update(self._joint_key(j))
+            self._sig[link] = d.digest()
+        return self._sig[link]
+
+    def _joint_key(self, j) -> bytes:
+        d = hashlib.sha1(f"{j.name}|{j.kind}".encode())
+        d.update(np.asarray(j.origin, dtype=float).tobytes())
+        d.update(np.asarray(j.axis, dtype=float).tobytes())
+        if j.kind != "fixed":
+            d.update(np.asarray(_limits(self.robot, j), dtype=float).tobytes())
+        d.update(self.signature(j.child))
+        return d.digest()
+
+    def swept(self, j):
+        """The sweep of joint ``j`` (revolute or prismatic) and its subtree: pieces in the
+        child frame (from the cache when an equal sweep was computed before)."""
+        key = None
+        if self.cache is not None:
+            key = (self._joint_key(j), self.h, self.opt)
+            hit = self.cache.get(key)
+            if hit is not None:
+                pieces, r_max = hit
+                self.max_rho = max(self.max_rho, r_max)
+                self.levels.append({"joint": j.name, "cached": True})
+                return pieces
+        before, self.max_rho = self.max_rho, 0.0
+        sub = self.cover(j.child)
+        pieces = self._prismatic(sub, j) if j.kind == "prismatic" else self._revolve(sub, j)
+        inner, self.max_rho = self.max_rho, max(before, self.max_rho)
+        if key is not None:
+            for p, _, _ in pieces:
+                p.setflags(write=False)
+            self.cache.put(key, (pieces, inner))
+        return pieces
+
     def cover(self, link: str) -> list[tuple[np.ndarray, float, np.ndarray]]:
         """Pieces whose radius-balls contain the boundary of a set containing the subtree's
         solids at every configuration, mapped into ``link``'s frame."""
         pieces = self.own(link)
         for j in self.children.get(link, ()):
-            sub = self.cover(j.child)
-            if j.kind == "fixed":
-                swept = sub
-            elif j.kind == "prismatic":
-                swept = self._prismatic(sub, j)
-            else:
-                swept = self._revolve(sub, j)
+            swept = self.cover(j.child) if j.kind == "fixed" else self.swept(j)
             pieces += [(p, r, j.origin @ T) for p, r, T in swept]
         self._check(pieces)
         return pieces
@@ -521,6 +597,7 @@ def reach_volume(
     *,
     options: ReachOptions = ReachOptions(),
     within: VoxelGrid | None = None,
+    cache: ReachCache | None = None,
 ) -> ReachVolume:
     """Conservative full reachable volume of ``robot`` (a :class:`cara.robots.RobotModel`)
     on ``spec`` (cell frame): every point of every link's collision geometry (tool and payload
@@ -530,7 +607,8 @@ def reach_volume(
     within : optional VoxelGrid on ``spec``, the reach volume of the same robot with wider
         limits (e.g. without its software limits); the result is intersected with it, so that
         narrowing limits never adds a voxel. Both are conservative, hence so is the
-        intersection."""
+        intersection.
+    cache : optional :class:`ReachCache` shared between calls (same results, less work)."""
     if within is not None and within.spec != spec:
         raise GeometryError(
             "within grid is on another grid",
@@ -540,7 +618,7 @@ def reach_volume(
         )
     t0 = time.perf_counter()
     h = spec.voxel_size
-    ctx = _Ctx(robot, h, options)
+    ctx = _Ctx(robot, h, options, cache)
     lo, hi = reach_bounds(robot)
     world = _World(spec, lo, hi)
     base = np.asarray(robot.base, dtype=float)
