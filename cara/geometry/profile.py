@@ -116,9 +116,10 @@ class Profile:
         cls = np.minimum((fr / q).astype(np.int64), sub - 1) * sub
         cls += np.minimum((fh / q).astype(np.int64), sub - 1)
         # one bit set per point, one array per sub-square class, in source cells
-        raws = np.zeros((sub * sub, self.nr * self.nh * W), dtype=np.uint64)
-        lin = (ir * self.nh + ih) * W + b // 64
-        np.bitwise_or.at(raws, (cls, lin), np.left_shift(np.uint64(1), (b % 64).astype(np.uint64)))
+        size = self.nr * self.nh * W
+        raws = np.zeros(sub * sub * size, dtype=np.uint64)
+        lin = cls * size + (ir * self.nh + ih) * W + (b >> 6)
+        np.bitwise_or.at(raws, lin, np.left_shift(np.uint64(1), (b & 63).astype(np.uint64)))
         raws = raws.reshape(sub * sub, self.nr, self.nh, W)
         k = int(np.floor(radius / c)) + 1
         nr, nh = self.nr, self.nh
