@@ -89,7 +89,7 @@ def assess(layout, *, resolution: float | None = None, progress=None) -> Assessm
     Raises a :class:`cara.errors.CaraError` for bad input.
     """
     from cara.access import accessible_volume, fixed_objects_grid
-    from cara.geometry.reach import cell_grid_spec, reach_volume
+    from cara.geometry.reach import ReachCache, cell_grid_spec, reach_volume
     from cara.hazards import hazard_zones
     from cara.layout import load_layout
     from cara.measures import Options, evaluate
@@ -111,9 +111,10 @@ def assess(layout, *, resolution: float | None = None, progress=None) -> Assessm
             cell_grid_spec(np.asarray(lay.cell.floor, dtype=float), list(robots.values()), res)
         )
     reaches = {}
+    reach_cache = ReachCache()  # joint sweeps reused by the axis-limit re-runs
     for rid, robot in robots.items():
         with progress.step(f"reach volume of {rid}"):
-            reaches[rid] = reach_volume(robot, spec)
+            reaches[rid] = reach_volume(robot, spec, cache=reach_cache)
     with progress.step("human-accessible volume"):
         access = accessible_volume(loaded, spec)
     with progress.step("hazard zones"):
@@ -134,7 +135,9 @@ def assess(layout, *, resolution: float | None = None, progress=None) -> Assessm
     axis_checks = {}
     if any(m.kind == "axis_limits" for m in risk.measures):
         with progress.step("axis limits: re-running the reach geometry"):
-            axis_checks = _check_axis_limits(loaded, spec, robots, reaches, zones, risk)
+            axis_checks = _check_axis_limits(
+                loaded, spec, robots, reaches, zones, risk, reach_cache
+            )
     document = _document(loaded, res, spec, robots, reaches, access, zones, risk, robot_notes)
     _apply_axis_checks(document, axis_checks)
     return Assessment(loaded, spec, robots, reaches, access, tuple(zones), risk, document)
@@ -380,11 +383,10 @@ def _zone_facts(zone, robot):
 # --------------------------------------------------------------------------- axis limits
 
 
-def _check_axis_limits(loaded, spec, robots, reaches, zones, risk) -> dict:
+def _check_axis_limits(loaded, spec, robots, reaches, zones, risk, reach_cache=None) -> dict:
     """{measure id: AxisLimitCheck | None} for every proposed axis-limit measure."""
     from cara.axis_limits import find_base_axis_limits
     from cara.geometry.reach import reach_volume
-    from cara.robots import load_robot
 
     lay = loaded.layout
     specs = {r.id: (i, r) for i, r in enumerate(lay.robots)}
@@ -404,22 +406,23 @@ def _check_axis_limits(loaded, spec, robots, reaches, zones, risk) -> dict:
                 jl.update(
                     {k: (math.degrees(a), math.degrees(b)) for k, (a, b) in limits_rad.items()}
                 )
-                cache[key] = load_robot(
-                    spec_r.model_copy(update={"joint_limits": jl}),
-                    loaded.root,
-                    file=loaded.path,
-                    key_path=f"robots[{i}]",
-                )
+                cache[key] = _load_robot(loaded, i, spec_r.model_copy(update={"joint_limits": jl}))
             return cache[key]
 
         return reload
 
     grids: dict = {}
 
-    def reach_fn(robot):
-        if id(robot) not in grids:
-            grids[id(robot)] = reach_volume(robot, spec).grid
-        return grids[id(robot)]
+    def reach_fn_for(rid):
+        def reach_fn(robot):
+            # narrowed limits: a subset of the full reach (within=), sweeps shared (cache=)
+            if id(robot) not in grids:
+                grids[id(robot)] = reach_volume(
+                    robot, spec, within=reaches[rid].grid, cache=reach_cache
+                ).grid
+            return grids[id(robot)]
+
+        return reach_fn
 
     out = {}
     for m in risk.measures:
@@ -436,7 +439,7 @@ def _check_axis_limits(loaded, spec, robots, reaches, zones, risk) -> dict:
             zone.grid,
             reaches[zone.robot].grid,
             reload_for(zone.robot),
-            reach_fn,
+            reach_fn_for(zone.robot),
             tasks,
             zone_id=zone.id,
         )
