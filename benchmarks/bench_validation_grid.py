@@ -1,0 +1,65 @@
+"""Safe success of a trained run on the WHOLE 5 cm validation grid, against Table I of the seed
+paper (which validates on the whole grid; training-time epochs use an evenly spread subset).
+
+Run: ``python benchmarks/bench_validation_grid.py RUN_DIR [--model model.zip] [--batch 25]``
+where RUN_DIR is a ``cara train`` output folder. Prints success, safe success and collision
+rate over every goal of the grid, the subset figure the run logged last, and the paper's.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+#: Table I of the seed paper: best safe success rate on the validation grid (three static
+#: obstacles, 1.5 M steps).
+PAPER = {"ur5": {"HER": 0.625, "HRA-n (best)": 0.672}, "fetch": {"HER": 0.635}}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("run", type=Path)
+    ap.add_argument(
+        "--model", default=None, help="model file (default: model.zip, else checkpoint)"
+    )
+    ap.add_argument("--batch", type=int, default=25, help="envs stepped in lockstep")
+    a = ap.parse_args()
+
+    from cara.training.config import TrainConfig
+    from cara.training.run import _model_class, make_env
+    from cara.training.validation import validation_scenarios
+    from cara.verify import evaluate
+
+    state = json.loads((a.run / "checkpoint" / "state.json").read_text())
+    cfg = TrainConfig.model_validate(state["config"])
+    model_path = Path(a.model) if a.model else a.run / "model.zip"
+    if not model_path.exists():
+        model_path = a.run / "checkpoint" / "model.zip"
+    envs = [make_env(cfg) for _ in range(a.batch)]
+    strategy = cfg.validation.strategy or ("static3" if cfg.env.n_obstacles else "default")
+    scenarios = validation_scenarios(envs[0], strategy, None, seed=cfg.validation.seed)
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    venv = DummyVecEnv([lambda: make_env(cfg)])  # HER models need an env to load
+    model = _model_class(cfg).load(model_path, env=venv, device="cpu")
+    t0 = time.perf_counter()
+    st = evaluate(model, envs, scenarios=scenarios)
+    dt = time.perf_counter() - t0
+    last = state["records"][-1] if state["records"] else {}
+    print(f"run {cfg.name}: {model_path} after {state['steps']} steps")
+    print(
+        f"  whole 5 cm grid ({st.episodes} goals, strategy {strategy}): success {st.success:.3f}  "
+        f"safe success {st.safe_success:.3f}  collision {st.collision:.3f}  ({dt:.0f} s)"
+    )
+    if last:
+        print(
+            f"  last epoch on the {cfg.validation.episodes}-goal subset: safe success "
+            f"{last['val_safe_success']:.3f}"
+        )
+    print(f"  paper Table I ({cfg.env.robot}, 1.5 M steps): {PAPER.get(cfg.env.robot, {})}")
+
+
+if __name__ == "__main__":
+    main()
