@@ -13,7 +13,13 @@ from dataclasses import dataclass, field
 
 from cara.errors import ConfigError
 
-__all__ = ["FORCE_INDICATOR_CAP_N", "REWARD_MODES", "RewardConfig", "EnvConfig"]
+__all__ = [
+    "FORCE_INDICATOR_CAP_N",
+    "OBSERVATION_FRAMES",
+    "REWARD_MODES",
+    "RewardConfig",
+    "EnvConfig",
+]
 
 #: Upper bound (N) of the contact-force indicators in ``info`` (``obstacle_forces``,
 #: ``max_contact_force``, ``fixture_contact_force``). The arm is kinematic (set joint
@@ -27,6 +33,12 @@ FORCE_INDICATOR_CAP_N = 1.0e4
 #: ``sparse``: eq. (5) of the paper, one component (the sum); ``hra2``: eq. (6), goal and
 #: collision components; ``hran``: eq. (7), goal plus one component per obstacle slot.
 REWARD_MODES: tuple[str, ...] = ("sparse", "hra2", "hran")
+
+#: Frame of the positions in the observation and of the action (see :class:`EnvConfig`):
+#: ``cell`` (the cell frame), ``base`` (origin at the robot's first arm joint, yawed so x points
+#: horizontally from there to the goal box centre, z up) and ``tcp`` (the same axes, origin at
+#: the TCP's home position).
+OBSERVATION_FRAMES: tuple[str, ...] = ("cell", "base", "tcp")
 
 
 def _positive(owner: str, name: str, value: float, allow_zero: bool = False) -> None:
@@ -100,6 +112,13 @@ class EnvConfig:
     orientation_weight : metres per radian weighting the fixed-orientation error against the
         position error (0: position only).
     reward : :class:`RewardConfig`.
+    observation_frame : one of :data:`OBSERVATION_FRAMES` (default ``cell``: positions in the
+        cell frame, as before). ``base`` and ``tcp`` express every position, velocity and the
+        action in a robot-independent frame -- z up, x horizontal from the first arm joint
+        towards the goal box centre -- with its origin at that joint (``base``) or at the home
+        TCP (``tcp``), so a reach policy learned on one arm reads the same numbers on another.
+        ``achieved_goal`` and ``desired_goal`` are transformed alike (a rigid motion keeps the
+        goal distance, hence the reward and HER relabelling).
     """
 
     n_obstacles: int = 3
@@ -112,8 +131,16 @@ class EnvConfig:
     ik_damping: float = 0.02
     orientation_weight: float = 0.2
     reward: RewardConfig = field(default_factory=RewardConfig)
+    observation_frame: str = "cell"
 
     def __post_init__(self) -> None:
+        if self.observation_frame not in OBSERVATION_FRAMES:
+            raise ConfigError(
+                "unknown observation frame",
+                key_path="env.observation_frame",
+                found=repr(self.observation_frame),
+                expected=" | ".join(OBSERVATION_FRAMES),
+            )
         for name in ("n_obstacles", "max_steps", "ik_iterations"):
             value = getattr(self, name)
             if not isinstance(value, int) or isinstance(value, bool) or value < 0:

@@ -1,6 +1,6 @@
 """SafeReachEnv: reach a goal with the TCP while avoiding box obstacles and a person (MuJoCo).
 
-Action: (3,) in [-1, 1], the TCP displacement in the cell frame scaled by
+Action: (3,) in [-1, 1], the TCP displacement in the observation frame (below) scaled by
 ``EnvConfig.step_size`` metres; the commanded target is clipped to the cell's motion box and
 reached by damped-least-squares IK with the home orientation held (:mod:`cara.envs.ik`).
 Simulation is kinematic (see :mod:`cara.envs.scene`): joint positions are set and ``mj_forward``
@@ -12,6 +12,18 @@ Observation (Dict, float64, metres / m/s, cell frame):
   centre minus TCP (3), velocity minus TCP velocity (3), half size (3), active flag (1); with a
   person, per capsule: midpoint minus TCP (3), half axis (3), radius (1), midpoint velocity
   minus TCP velocity (3), present flag (1). Empty slots are zeros.
+
+Observation frame (``EnvConfig.observation_frame``): ``cell`` (default) -- every position,
+velocity and the action in the cell frame. ``base`` / ``tcp`` -- in a frame the same for every
+robot: z up, x the horizontal direction from the first arm joint (the shoulder) to the goal box
+centre, origin at that joint (``base``) or at the TCP's home position (``tcp``); see
+:meth:`SafeReachEnv.frame_pose`. Positions there are relative to that origin (the TCP and both
+goals) or to the TCP (obstacles, person); both goals are transformed by the same rigid motion,
+so distances, rewards and HER relabelling are unchanged. Box half sizes become the half sizes of
+the box's axis-aligned bound in the yawed frame (exact for a yaw that is a multiple of 90 deg,
+larger otherwise: the safe side). The observation holds no goal-relative entry (HER relabels
+``desired_goal`` without touching ``observation``); the policy sees ``desired_goal -
+achieved_goal`` through its goal inputs.
 
 ``info``: ``obstacle_forces`` (K [+1],) N (sum of the solver's normal forces per box, then the
 person; a collision indicator, capped at :data:`FORCE_INDICATOR_CAP_N`), ``max_contact_force``
@@ -144,6 +156,7 @@ class SafeReachEnv(gym.Env):
         self.action_space = spaces.Box(-1.0, 1.0, (3,), dtype=np.float32)
         self.n_components = self.config.reward.n_components(self.config.n_collision_objects)
         self._sim: _Sim | None = None
+        self._frame: tuple[np.ndarray, np.ndarray] | None = None
         self._renderer = None
         self._state: dict | None = None
 
@@ -190,6 +203,42 @@ class SafeReachEnv(gym.Env):
         mujoco.mj_kinematics(sim.model, sim.data)
         site = sim.scene.ee_site
         return sim.data.site_xpos[site].copy(), sim.data.site_xmat[site].reshape(3, 3).copy()
+
+    def frame_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """The observation frame in the cell frame: ``(origin (3,) m, rotation (3, 3))``.
+
+        A point ``p_obs`` of the observation is ``origin + rotation @ p_obs`` in the cell frame;
+        columns of ``rotation`` are the frame's axes. ``cell``: zeros and the identity.
+        """
+        if self._frame is None:
+            self._frame = self._compute_frame()
+        return self._frame
+
+    def _compute_frame(self) -> tuple[np.ndarray, np.ndarray]:
+        kind = self.config.observation_frame
+        if kind == "cell":
+            return np.zeros(3), np.eye(3)
+        tcp, _ = self._home_tcp()  # also runs mj_kinematics at the home qpos
+        sim = self.sim
+        m = sim.model
+        adr = int(sim.scene.arm_qpos[0])
+        jid = int(np.flatnonzero(np.asarray(m.jnt_qposadr) == adr)[0])
+        shoulder = sim.data.xanchor[jid].copy()
+        goal_mid = 0.5 * (np.asarray(self.cell.goal_lower) + np.asarray(self.cell.goal_upper))
+        dx, dy = goal_mid[:2] - shoulder[:2]
+        if np.hypot(dx, dy) < 1e-6:
+            raise ScenarioError(
+                "the goal box centre is straight above or below the first arm joint: the "
+                "observation frame's x axis is undefined",
+                key_path="env.observation_frame",
+                found=f"horizontal distance {np.hypot(dx, dy):.2e} m",
+                expected="'cell', or a goal box off the robot's vertical axis",
+            )
+        yaw = float(np.arctan2(dy, dx))
+        c, s = np.cos(yaw), np.sin(yaw)
+        rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        origin = shoulder if kind == "base" else tcp
+        return origin, rot
 
     def _draw_scenario(self):
         src = self._scenarios
@@ -339,8 +388,9 @@ class SafeReachEnv(gym.Env):
         cfg = self.config
         sim = self.sim
         a = np.clip(np.asarray(action, dtype=float).reshape(3), -1.0, 1.0)
+        _, rot = self.frame_pose()
         target = np.clip(
-            st["tcp"] + a * cfg.step_size, self.cell.motion_lower, self.cell.motion_upper
+            st["tcp"] + rot @ a * cfg.step_size, self.cell.motion_lower, self.cell.motion_upper
         )
         d = sim.data
         d.qpos[:] = st["qpos"]
@@ -391,10 +441,37 @@ class SafeReachEnv(gym.Env):
                 feat[:n, 7:10] = (mid - prev[:n]) / dt - v_tcp
                 feat[:n, 10] = 1.0
             parts.append(feat.reshape(-1))
+        if self.config.observation_frame == "cell":
+            return {
+                "observation": np.concatenate(parts).astype(np.float64),
+                "achieved_goal": tcp.astype(np.float64).copy(),
+                "desired_goal": st["goal"].astype(np.float64).copy(),
+            }
+        return self._to_frame(parts, tcp, st["goal"])
+
+    def _to_frame(self, parts: list, tcp: np.ndarray, goal: np.ndarray) -> dict:
+        """The cell-frame observation ``parts`` expressed in :meth:`frame_pose`'s frame."""
+        origin, rot = self.frame_pose()
+        rt = rot.T
+        absrt = np.abs(rt)
+
+        def vec(a):  # (..., 3) free vectors (differences, velocities)
+            return np.asarray(a, dtype=float) @ rt.T
+
+        boxes = parts[2].reshape(self._k, _BOX_FEATURES).copy()
+        boxes[:, 0:3] = vec(boxes[:, 0:3])
+        boxes[:, 3:6] = vec(boxes[:, 3:6])
+        boxes[:, 6:9] = boxes[:, 6:9] @ absrt.T  # AABB of the yawed box: contains it
+        out = [vec(tcp - origin), vec(parts[1]), boxes.reshape(-1)]
+        if self._c:
+            caps = parts[3].reshape(self._c, _CAPSULE_FEATURES).copy()
+            for sl in (slice(0, 3), slice(3, 6), slice(7, 10)):
+                caps[:, sl] = vec(caps[:, sl])
+            out.append(caps.reshape(-1))
         return {
-            "observation": np.concatenate(parts).astype(np.float64),
-            "achieved_goal": tcp.astype(np.float64).copy(),
-            "desired_goal": st["goal"].astype(np.float64).copy(),
+            "observation": np.concatenate(out).astype(np.float64),
+            "achieved_goal": vec(tcp - origin).astype(np.float64),
+            "desired_goal": vec(goal - origin).astype(np.float64),
         }
 
     def _contacts(self) -> dict:

@@ -50,6 +50,9 @@ class EnvSection(_Model):
     human: bool = False
     step_size: float = Field(0.05, gt=0, description="metres per unit action")
     reward: RewardSection = RewardSection()
+    observation_frame: Literal["cell", "base", "tcp"] = Field(
+        "cell", description="cara.envs.config.OBSERVATION_FRAMES"
+    )
 
 
 class AgentSection(_Model):
@@ -166,11 +169,10 @@ def _merge(base: dict, extra: dict) -> dict:
     return out
 
 
-def load_config(path: str | Path, overrides: dict | None = None) -> TrainConfig:
-    """Read and validate a training config YAML file."""
-    path = Path(path)
+def read_yaml(path: Path):
+    """The YAML document of ``path`` (safe loader); ConfigError naming the file and line."""
     try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+        return yaml.safe_load(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise ConfigError("no such file", file=path) from None
     except yaml.YAMLError as exc:
@@ -180,7 +182,12 @@ def load_config(path: str | Path, overrides: dict | None = None) -> TrainConfig:
             file=path,
             line=mark.line + 1 if mark else None,
         ) from None
-    cfg = parse_config(data, path, overrides)
+
+
+def load_config(path: str | Path, overrides: dict | None = None) -> TrainConfig:
+    """Read and validate a training config YAML file."""
+    path = Path(path)
+    cfg = parse_config(read_yaml(path), path, overrides)
     scen = cfg.validation.scenarios
     if scen is not None and not Path(scen).is_absolute():
         val = cfg.validation.model_copy(update={"scenarios": str(path.parent / scen)})

@@ -81,6 +81,7 @@ def make_env(cfg: TrainConfig, seed: int | None = None):
             human=e.human,
             step_size=e.step_size,
             reward=RewardConfig(**e.reward.model_dump()),
+            observation_frame=e.observation_frame,
         ),
     )
     if seed is not None:
