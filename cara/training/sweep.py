@@ -30,12 +30,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from cara.errors import ConfigError, Issue
 from cara.io import atomic_write_bytes, atomic_write_text
-from cara.training.config import TrainConfig, _loc, _merge, parse_config
+from cara.training.config import TrainConfig, _loc, _merge, parse_config, read_yaml
 
 __all__ = ["SweepConfig", "SweepTrial", "load_sweep", "expand_trials", "run_sweep"]
 
@@ -68,24 +67,10 @@ class SweepTrial:
     config: TrainConfig
 
 
-def _read_yaml(path: Path) -> Any:
-    try:
-        return yaml.safe_load(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ConfigError("no such file", file=path) from None
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        raise ConfigError(
-            f"not valid YAML: {getattr(exc, 'problem', exc)}",
-            file=path,
-            line=mark.line + 1 if mark else None,
-        ) from None
-
-
 def load_sweep(path: str | Path) -> tuple[SweepConfig, dict]:
     """Read a sweep file; returns it and the base training config mapping it names."""
     path = Path(path)
-    data = _read_yaml(path)
+    data = read_yaml(path)
     if not isinstance(data, dict):
         raise ConfigError(
             "a sweep file must be a mapping",
@@ -103,7 +88,7 @@ def load_sweep(path: str | Path) -> tuple[SweepConfig, dict]:
     base_path = Path(sweep.base)
     if not base_path.is_absolute():
         base_path = path.parent / base_path
-    base = _read_yaml(base_path)
+    base = read_yaml(base_path)
     if not isinstance(base, dict):
         raise ConfigError(
             "the base training config must be a mapping",
