@@ -10,7 +10,11 @@ python benchmarks/bench_training.py table1 RUN_DIR [RUN_DIR ...]
     final and best validation safe success of finished 300k-step runs against Table I.
 python benchmarks/bench_training.py transfer MODEL.zip ROBOT [--episodes 100]
     a policy trained on one robot evaluated on another (same observation space: same
-    n_obstacles and no person; the observation is in the cell frame, TCP-relative).
+    n_obstacles and no person; the observation in the run's env.observation_frame).
+python benchmarks/bench_training.py transfer-matrix RUN_DIR [RUN_DIR ...] [--episodes 100]
+    every run's policy on every run's robot, same run: the diagonal is the source robot,
+    the rest transfer; pass cell-frame runs too as the baseline (e.g. the *_free_her_td3
+    runs next to the *_free_her_td3_tcpframe runs).
 """
 
 from __future__ import annotations
@@ -138,6 +142,44 @@ def table1(runs: list[Path]) -> None:
     print("paper Table I:", {f"{r}/{a}": v for (r, a), v in PAPER_TABLE1.items()})
 
 
+def _run_config(run: Path):
+    from cara.training.config import TrainConfig
+
+    state = json.loads((run / "checkpoint" / "state.json").read_text())
+    return TrainConfig.model_validate(state["config"])
+
+
+def _success_on(run: Path, robot: str, episodes: int) -> tuple[float, float]:
+    """(success, safe success) of ``run``'s final policy on ``robot``'s built-in cell."""
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from cara.training.run import _model_class, make_env
+    from cara.verify import evaluate
+
+    cfg = _run_config(run)
+    target = cfg.model_copy(update={"env": cfg.env.model_copy(update={"robot": robot})})
+    venv = DummyVecEnv([lambda: make_env(target)])
+    model = _model_class(cfg).load(run / "model.zip", env=venv, device="cpu")
+    seeds = [cfg.validation.seed + i for i in range(episodes)]
+    st = evaluate(model, [make_env(target) for _ in range(25)], seeds=seeds)
+    return st.success, st.safe_success
+
+
+def transfer_matrix(runs: list[Path], episodes: int) -> None:
+    robots = list(dict.fromkeys(_run_config(r).env.robot for r in runs))
+    print(f"success over {episodes} episodes (seeds validation.seed ..), rows: policy")
+    print(f"{'run':34s} {'frame':6s} " + " ".join(f"{r:>8s}" for r in robots))
+    for run in runs:
+        cfg = _run_config(run)
+        cells = []
+        for robot in robots:
+            ok, _ = _success_on(run, robot, episodes)
+            mark = "*" if robot == cfg.env.robot else " "
+            cells.append(f"{ok:7.2f}{mark}")
+        print(f"{cfg.name:34s} {cfg.env.observation_frame:6s} " + " ".join(cells))
+    print("(* the source robot; the paper reports no transfer figure)")
+
+
 def transfer(model_path: Path, robot: str, episodes: int) -> None:
     from stable_baselines3.common.vec_env import DummyVecEnv
 
@@ -172,6 +214,9 @@ def main() -> None:
     p.add_argument("model", type=Path)
     p.add_argument("robot")
     p.add_argument("--episodes", type=int, default=100)
+    p = sub.add_parser("transfer-matrix")
+    p.add_argument("runs", type=Path, nargs="+")
+    p.add_argument("--episodes", type=int, default=100)
     a = ap.parse_args()
     if a.cmd == "throughput":
         throughput(a.steps)
@@ -179,6 +224,8 @@ def main() -> None:
         reach(a.run)
     elif a.cmd == "table1":
         table1(a.runs)
+    elif a.cmd == "transfer-matrix":
+        transfer_matrix(a.runs, a.episodes)
     else:
         transfer(a.model, a.robot, a.episodes)
 
