@@ -73,9 +73,7 @@ class CaraError(Exception):
 
     def __post_init__(self) -> None:
         if not self.issues:
-            self.issues = [
-                Issue(self.key_path, self.message, self.found, self.expected, self.line)
-            ]
+            self.issues = [Issue(self.key_path, self.message, self.found, self.expected, self.line)]
         super().__init__(str(self))
 
     def __str__(self) -> str:
