@@ -8,6 +8,7 @@ import warnings
 import gymnasium as gym
 import numpy as np
 import pytest
+from envs_support import cell_scenario
 from gymnasium.utils.env_checker import check_env as gym_check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
@@ -15,30 +16,12 @@ import cara.envs  # noqa: F401  (registers the ids)
 from cara.envs import ENV_IDS, EnvConfig, RewardConfig
 from cara.envs.safe_reach import SafeReachEnv
 from cara.errors import ConfigError, ScenarioError
-from cara.scenarios.types import BoxObstacle, DynamicsParams, Scenario
+from cara.scenarios.types import Scenario
 
 
 def make_scenario(env: SafeReachEnv, goal, boxes=(), velocities=None) -> Scenario:
     """A scenario in ``env``'s cell; ``boxes``: ((center, half_size), ...)."""
-    cell = env.cell
-    obstacles = []
-    for i, (c, h) in enumerate(boxes):
-        v = np.zeros(3) if velocities is None else np.asarray(velocities[i], float)
-        obstacles.append(BoxObstacle(c, h, v, dynamic=bool(np.any(v)), band="near"))
-    return Scenario(
-        goal=np.asarray(goal, float),
-        obstacles=tuple(obstacles),
-        human=None,
-        workspace_lower=cell.workspace_lower,
-        workspace_upper=cell.workspace_upper,
-        table_center=cell.table.center,
-        table_half_size=cell.table.half_size,
-        process_seed=7,
-        dynamics=DynamicsParams(),
-        index=0,
-        seed=0,
-        split="validation",
-    )
+    return cell_scenario(env.cell, goal, boxes, velocities)
 
 
 def go_to_goal(obs) -> np.ndarray:

@@ -12,13 +12,14 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import pytest
+from envs_support import cell_scenario
 
 from cara.envs.cells import BoxSpec, builtin_cell
 from cara.envs.layout_cell import LayoutSafeReachEnv, cell_from_layout
 from cara.envs.safe_reach import FORCE_INDICATOR_CAP_N, SafeReachEnv
 from cara.envs.scene import TOOL_GEOM, build_scene
 from cara.errors import ConfigError
-from cara.scenarios.types import BoxObstacle, DynamicsParams, Scenario
+from cara.scenarios.types import Scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 UR5 = ROOT / "layouts" / "ur5_workbench.yaml"
@@ -34,24 +35,7 @@ def ur5_cell():
 
 def scenario(cell, goal, boxes=()) -> Scenario:
     """A static scenario in ``cell``; ``boxes``: ((center, half_size), ...)."""
-    obstacles = tuple(
-        BoxObstacle(np.asarray(c, float), np.asarray(h, float), np.zeros(3), False, "near")
-        for c, h in boxes
-    )
-    return Scenario(
-        goal=np.asarray(goal, float),
-        obstacles=obstacles,
-        human=None,
-        workspace_lower=cell.workspace_lower,
-        workspace_upper=cell.workspace_upper,
-        table_center=cell.table.center,
-        table_half_size=cell.table.half_size,
-        process_seed=7,
-        dynamics=DynamicsParams(),
-        index=0,
-        seed=0,
-        split="validation",
-    )
+    return cell_scenario(cell, goal, boxes)
 
 
 def _toward(obs, target, step):

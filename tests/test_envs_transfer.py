@@ -6,6 +6,7 @@ import warnings
 
 import numpy as np
 import pytest
+from envs_support import cell_scenario
 from gymnasium.utils.env_checker import check_env as gym_check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
@@ -13,32 +14,14 @@ from cara.envs import EnvConfig, RewardConfig
 from cara.envs.safe_reach import SafeReachEnv
 from cara.errors import ConfigError
 from cara.scenarios.human import CAPSULE_NAMES
-from cara.scenarios.types import BoxObstacle, DynamicsParams, HumanMotion, Scenario
+from cara.scenarios.types import HumanMotion, Scenario
 from cara.training.config import parse_config
 from cara.training.run import make_env
 
 
 def scenario(env: SafeReachEnv, goal, boxes=(), human=None) -> Scenario:
     """A scenario in ``env``'s cell; ``boxes``: ((center, half_size), ...), cell frame."""
-    cell = env.cell
-    obstacles = tuple(
-        BoxObstacle(np.asarray(c, float), np.asarray(h, float), np.zeros(3), False, "near")
-        for c, h in boxes
-    )
-    return Scenario(
-        goal=np.asarray(goal, float),
-        obstacles=obstacles,
-        human=human,
-        workspace_lower=cell.workspace_lower,
-        workspace_upper=cell.workspace_upper,
-        table_center=cell.table.center,
-        table_half_size=cell.table.half_size,
-        process_seed=3,
-        dynamics=DynamicsParams(),
-        index=0,
-        seed=0,
-        split="validation",
-    )
+    return cell_scenario(env.cell, goal, boxes, human=human, process_seed=3)
 
 
 def env_for(robot: str, frame: str, **kw) -> SafeReachEnv:
