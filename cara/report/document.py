@@ -57,6 +57,15 @@ def _require(obj: Mapping, key: str, kind: type | tuple[type, ...], path: str, f
     return value
 
 
+def _check_type(value, kind, key_path: str, file, what: str):
+    """``value`` if it is a ``kind``; else AssessmentError("wrong type") naming ``key_path``."""
+    if not isinstance(value, kind):
+        raise AssessmentError(
+            "wrong type", file=file, key_path=key_path, found=_short(value), expected=what
+        )
+    return value
+
+
 def _tuple(kind) -> tuple:
     return kind if isinstance(kind, tuple) else (kind,)
 
@@ -90,37 +99,20 @@ def check_document(document: object, file: str | Path | None = None) -> None:
     robots = _require(document, "robots", list, "", file, "a list of robots")
     for i, r in enumerate(robots):
         p = f"robots[{i}]"
-        if not isinstance(r, Mapping):
-            raise AssessmentError(
-                "wrong type", file=file, key_path=p, found=_short(r), expected="an object with 'id'"
-            )
+        _check_type(r, Mapping, p, file, "an object with 'id'")
         _require(r, "id", str, p + ".", file, "the robot id (string)")
     zones = _require(document, "hazard_zones", list, "", file, "a list of hazard zones")
     zone_ids: set[str] = set()
     for i, z in enumerate(zones):
         p = f"hazard_zones[{i}]"
-        if not isinstance(z, Mapping):
-            raise AssessmentError(
-                "wrong type",
-                file=file,
-                key_path=p,
-                found=_short(z),
-                expected="an object with 'id', 'robot', 'type'",
-            )
+        _check_type(z, Mapping, p, file, "an object with 'id', 'robot', 'type'")
         zone_ids.add(_require(z, "id", str, p + ".", file, "the zone id (string)"))
         _require(z, "robot", str, p + ".", file, "the id of a robot")
         _require(z, "type", str, p + ".", file, "an ISO 12100 hazard type, e.g. 'impact'")
     risks = _require(document, "risks", list, "", file, "a list of risk estimates")
     for i, rk in enumerate(risks):
         p = f"risks[{i}]"
-        if not isinstance(rk, Mapping):
-            raise AssessmentError(
-                "wrong type",
-                file=file,
-                key_path=p,
-                found=_short(rk),
-                expected="an object with 'hazard_zone' and 'before'",
-            )
+        _check_type(rk, Mapping, p, file, "an object with 'hazard_zone' and 'before'")
         hz = _require(rk, "hazard_zone", str, p + ".", file, "the id of a hazard zone")
         if hz not in zone_ids:
             raise AssessmentError(
@@ -142,25 +134,11 @@ def check_document(document: object, file: str | Path | None = None) -> None:
     measures = _require(document, "measures", list, "", file, "a list of measures")
     for i, m in enumerate(measures):
         p = f"measures[{i}]"
-        if not isinstance(m, Mapping):
-            raise AssessmentError(
-                "wrong type",
-                file=file,
-                key_path=p,
-                found=_short(m),
-                expected="an object with 'id' and 'kind'",
-            )
+        _check_type(m, Mapping, p, file, "an object with 'id' and 'kind'")
         _require(m, "id", str, p + ".", file, "the measure id (string)")
         _require(m, "kind", str, p + ".", file, "the kind of measure, e.g. 'ssm'")
         q = m.get("quantities", [])
-        if not isinstance(q, list):
-            raise AssessmentError(
-                "wrong type",
-                file=file,
-                key_path=p + ".quantities",
-                found=_short(q),
-                expected="a list of computed-quantity records",
-            )
+        _check_type(q, list, p + ".quantities", file, "a list of computed-quantity records")
 
 
 def resolve_assessment_path(path: str | Path) -> Path:
