@@ -49,13 +49,17 @@ from cara.envs.ik import IKSolver
 from cara.envs.rewards import goal_distance, obstacle_forces_from_info, reward_components
 from cara.envs.sampling import sample_scenario
 from cara.errors import ScenarioError
+from cara.scenarios.placement import capsules_enclosing_boxes
 
-__all__ = ["FORCE_INDICATOR_CAP_N", "SafeReachEnv"]
+__all__ = ["FORCE_INDICATOR_CAP_N", "KEEPOUT_MARGIN_M", "SafeReachEnv"]
 
 _BOX_FEATURES = 10
 _CAPSULE_FEATURES = 11
 #: |value| bound of every observation entry (metres or m/s; a cell is far smaller).
 _OBS_BOUND = 100.0
+#: Clearance (metres) between an obstacle's bounding sphere and the capsules around the robot's
+#: home-pose collision geometry (:meth:`SafeReachEnv.home_keepout`), cara default.
+KEEPOUT_MARGIN_M = 0.02
 
 
 def _n_capsules() -> int:
@@ -159,6 +163,7 @@ class SafeReachEnv(gym.Env):
         self._frame: tuple[np.ndarray, np.ndarray] | None = None
         self._renderer = None
         self._state: dict | None = None
+        self._keepout: dict[float, tuple[np.ndarray, np.ndarray]] = {}
 
     @classmethod
     def from_layout(
@@ -203,6 +208,27 @@ class SafeReachEnv(gym.Env):
         mujoco.mj_kinematics(sim.model, sim.data)
         site = sim.scene.ee_site
         return sim.data.site_xpos[site].copy(), sim.data.site_xmat[site].reshape(3, 3).copy()
+
+    def home_keepout(self, margin: float = KEEPOUT_MARGIN_M) -> tuple[np.ndarray, np.ndarray]:
+        """Capsules around the robot's collision geometry in the home pose (cell frame, m).
+
+        One capsule per robot (and tool) collision geom, enclosing the geom's bounding box
+        (MuJoCo ``geom_aabb``) grown by ``margin``: obstacles that start outside all of them
+        cannot touch the robot at the start of an episode. Returns
+        ``(segments (J, 2, 3), radii (J,))``; cached per margin.
+        """
+        key = float(margin)
+        cache = self._keepout
+        if key not in cache:
+            self._home_tcp()  # runs mj_kinematics at the home qpos
+            sim = self.sim
+            m, d = sim.model, sim.data
+            g = np.flatnonzero(sim.scene.robot_geom)
+            rot = d.geom_xmat[g].reshape(-1, 3, 3)
+            aabb = np.asarray(m.geom_aabb[g])
+            centers = d.geom_xpos[g] + np.einsum("jab,jb->ja", rot, aabb[:, :3])
+            cache[key] = capsules_enclosing_boxes(centers, rot, aabb[:, 3:], key)
+        return cache[key]
 
     def frame_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """The observation frame in the cell frame: ``(origin (3,) m, rotation (3, 3))``.
@@ -251,6 +277,7 @@ class SafeReachEnv(gym.Env):
                 tcp,
                 self.np_random,
                 self.config.reward.distance_threshold,
+                keepout=self.home_keepout(),
             )
         n = len(src)
         if n == 0:

@@ -13,6 +13,7 @@ import numpy as np
 
 from cara.envs.cells import CellSpec
 from cara.scenarios.dynamics import directions_to, sample_border
+from cara.scenarios.placement import segment_point_distance
 from cara.scenarios.types import BoxObstacle, DynamicsParams, Scenario
 
 __all__ = ["sample_scenario", "BANDS"]
@@ -39,13 +40,17 @@ def sample_scenario(
     rng: np.random.Generator,
     distance_threshold: float = 0.05,
     index: int = 0,
+    keepout: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> Scenario:
     """One training scenario for ``cell`` drawn with ``rng``.
 
     start_tcp : (3,) metres, the TCP at the episode start; obstacles keep at least 0.12 m from
     it and ``distance_threshold`` + 0.02 m from the goal (so the goal stays reachable without
-    contact at the start). Rejection sampling, at most 50 tries per obstacle (the last try is
-    kept).
+    contact at the start). keepout : ``(segments (J, 2, 3), radii (J,))`` capsules around the
+    robot's start pose (``SafeReachEnv.home_keepout``); an obstacle's bounding sphere stays
+    outside every one, so no episode starts in contact. Rejection sampling, at most 50 tries
+    per obstacle; an obstacle with no valid try is left out (fewer obstacles, never one that
+    breaks these rules).
     """
     params = DynamicsParams()
     goal = rng.uniform(cell.goal_lower, cell.goal_upper)
@@ -75,9 +80,15 @@ def sample_scenario(
                 band = BANDS[b][0]
             ok_goal = _box_distance(goal, center, half) > distance_threshold + 0.02
             ok_start = _box_distance(start_tcp, center, half) > _START_CLEARANCE
+            if ok_start and keepout is not None:
+                radius = float(np.linalg.norm(half))
+                ok_start = all(
+                    float(segment_point_distance(a, b, center)) > r + radius
+                    for (a, b), r in zip(keepout[0], keepout[1], strict=True)
+                )
             if ok_goal and ok_start:
+                obstacles.append(BoxObstacle(center, half, velocity, dynamic=dynamic, band=band))
                 break
-        obstacles.append(BoxObstacle(center, half, velocity, dynamic=dynamic, band=band))
     return Scenario(
         goal=goal,
         obstacles=tuple(obstacles),

@@ -21,6 +21,7 @@ __all__ = [
     "uniform_sphere",
     "box_point_distance",
     "segment_point_distance",
+    "capsules_enclosing_boxes",
     "AreaSampler",
 ]
 
@@ -113,6 +114,29 @@ def segment_point_distance(a: np.ndarray, b: np.ndarray, p: np.ndarray) -> np.nd
         return np.linalg.norm(p - a, axis=-1)
     t = np.clip(((p - a) @ ab) / denom, 0.0, 1.0)
     return np.linalg.norm(p - (a + t[..., None] * ab), axis=-1)
+
+
+def capsules_enclosing_boxes(
+    centers: np.ndarray, rotations: np.ndarray, halves: np.ndarray, margin: float = 0.0
+) -> tuple[np.ndarray, np.ndarray]:
+    """Capsules that each enclose one oriented box, grown by ``margin`` (metres).
+
+    centers : (J, 3) box centres; rotations : (J, 3, 3) box axes as columns; halves : (J, 3)
+    half sizes along those axes. The capsule's segment runs along the box's longest axis
+    through its centre (length 2 x that half size) and its radius is the half diagonal of the
+    cross-section, so every point of the box lies within the capsule (a conservative keep-out).
+    Returns ``(segments (J, 2, 3), radii (J,))``.
+    """
+    c = np.asarray(centers, dtype=float).reshape(-1, 3)
+    r = np.asarray(rotations, dtype=float).reshape(-1, 3, 3)
+    h = np.abs(np.asarray(halves, dtype=float).reshape(-1, 3))
+    j = np.arange(len(c))
+    axis = np.argmax(h, axis=1)
+    along = r[j, :, axis] * h[j, axis][:, None]
+    hh = h.copy()
+    hh[j, axis] = 0.0
+    radii = np.linalg.norm(hh, axis=1) + float(margin)
+    return np.stack([c - along, c + along], axis=1), radii
 
 
 class AreaSampler:

@@ -8,19 +8,16 @@ built from a layout and a reach grid). For the bundled training configs there is
   sampler draws goals from): the validation goals are the 5 cm grid points of that box;
 - task box := the goal box; table := the cell's table; no access areas, no hazard zones (so
   strategies with a person are refused: use a layout-based scenario file for those);
-- keep-out := one capsule of radius 0.10 m from the robot base to the home TCP (obstacles do
-  not start on the arm's home pose; an approximation of the arm's real shape, which the
-  layout-based context replaces with the start configuration's capsules).
+- keep-out := the env's :meth:`~cara.envs.SafeReachEnv.home_keepout` capsules (one around
+  each robot collision geom in the home pose, grown by ``KEEPOUT_MARGIN_M``), so no validation
+  episode starts with an obstacle on the arm.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["KEEPOUT_RADIUS_M", "cell_context", "validation_scenarios"]
-
-#: Radius of the base-to-home-TCP keep-out capsule, metres.
-KEEPOUT_RADIUS_M = 0.10
+__all__ = ["cell_context", "validation_scenarios"]
 
 
 def cell_context(env, robot_id: str = "robot"):
@@ -31,7 +28,7 @@ def cell_context(env, robot_id: str = "robot"):
     cell = env.cell
     spec = GridSpec.covering(np.asarray(cell.goal_lower), np.asarray(cell.goal_upper), 0.05)
     reach = VoxelGrid(spec, np.ones(tuple(spec.shape), dtype=bool))
-    tcp, _ = env._home_tcp()
+    segments, radii = env.home_keepout()
     base = np.asarray(cell.base, dtype=float)[:3, 3]
     return ScenarioContext(
         robot_id=robot_id,
@@ -46,8 +43,8 @@ def cell_context(env, robot_id: str = "robot"):
         areas=(),
         area_ids=(),
         zones=(),
-        keepout_segments=np.array([[base, tcp]]),
-        keepout_radii=np.array([KEEPOUT_RADIUS_M]),
+        keepout_segments=segments,
+        keepout_radii=radii,
     )
 
 
