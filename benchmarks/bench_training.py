@@ -8,10 +8,11 @@ python benchmarks/bench_training.py reach RUN_DIR
     step at which validation success >= 95 % (paper / issue target: within 20,000 steps).
 python benchmarks/bench_training.py table1 RUN_DIR [RUN_DIR ...]
     final and best validation safe success of finished 300k-step runs against Table I.
-python benchmarks/bench_training.py transfer MODEL.zip ROBOT [--episodes 100]
+python benchmarks/bench_training.py transfer MODEL.zip ROBOT [--episodes 100] [--grid]
     a policy trained on one robot evaluated on another (same observation space: same
-    n_obstacles and no person; the observation in the run's env.observation_frame).
-python benchmarks/bench_training.py transfer-matrix RUN_DIR [RUN_DIR ...] [--episodes 100]
+    n_obstacles and no person; the observation in the run's env.observation_frame);
+    --grid: on the target robot's whole 5 cm validation grid (the paper's figure).
+python benchmarks/bench_training.py transfer-matrix RUN_DIR [RUN_DIR ...] [--episodes 100] [--grid]
     every run's policy on every run's robot, same run: the diagonal is the source robot,
     the rest transfer; pass cell-frame runs too as the baseline (e.g. the *_free_her_td3
     runs next to the *_free_her_td3_tcpframe runs).
@@ -149,56 +150,78 @@ def _run_config(run: Path):
     return TrainConfig.model_validate(state["config"])
 
 
-def _success_on(run: Path, robot: str, episodes: int) -> tuple[float, float]:
-    """(success, safe success) of ``run``'s final policy on ``robot``'s built-in cell."""
+#: Transfer figures of the seed paper (section IV.B.3, three dynamic obstacles): safe success
+#: of the best agent on its own robot and run on the other one.
+PAPER_TRANSFER = {
+    ("ur5", "ur5"): 0.850,
+    ("ur5", "fetch"): 0.520,
+    ("fetch", "fetch"): 0.717,
+    ("fetch", "ur5"): 0.641,
+}
+
+
+def _target_config(cfg, robot: str):
+    return cfg.model_copy(update={"env": cfg.env.model_copy(update={"robot": robot})})
+
+
+def _evaluate_on(run: Path, robot: str, episodes: int, grid: bool, model_path: Path | None = None):
+    """RolloutStats of ``run``'s final policy on ``robot``'s built-in cell.
+
+    grid : the target robot's whole 5 cm validation grid of the run's validation strategy
+    (as the paper's figures); else ``episodes`` internal-sampler episodes, seeds
+    validation.seed + i.
+    """
     from stable_baselines3.common.vec_env import DummyVecEnv
 
     from cara.training.run import _model_class, make_env
+    from cara.training.validation import validation_scenarios
     from cara.verify import evaluate
 
     cfg = _run_config(run)
-    target = cfg.model_copy(update={"env": cfg.env.model_copy(update={"robot": robot})})
+    target = _target_config(cfg, robot)
     venv = DummyVecEnv([lambda: make_env(target)])
-    model = _model_class(cfg).load(run / "model.zip", env=venv, device="cpu")
+    model = _model_class(cfg).load(model_path or run / "model.zip", env=venv, device="cpu")
+    envs = [make_env(target) for _ in range(25)]
+    if grid:
+        strategy = cfg.validation.strategy or ("static3" if cfg.env.n_obstacles else "default")
+        scenarios = validation_scenarios(envs[0], strategy, None, seed=cfg.validation.seed)
+        return evaluate(model, envs, scenarios=scenarios)
     seeds = [cfg.validation.seed + i for i in range(episodes)]
-    st = evaluate(model, [make_env(target) for _ in range(25)], seeds=seeds)
-    return st.success, st.safe_success
+    return evaluate(model, envs, seeds=seeds)
 
 
-def transfer_matrix(runs: list[Path], episodes: int) -> None:
+def transfer_matrix(runs: list[Path], episodes: int, grid: bool = False) -> None:
     robots = list(dict.fromkeys(_run_config(r).env.robot for r in runs))
-    print(f"success over {episodes} episodes (seeds validation.seed ..), rows: policy")
-    print(f"{'run':34s} {'frame':6s} " + " ".join(f"{r:>8s}" for r in robots))
+    where = (
+        "the whole validation grid" if grid else f"{episodes} episodes (seeds validation.seed ..)"
+    )
+    print(f"safe success (success, collision) on {where}; rows: policy")
+    print(f"{'run':34s} {'frame':6s} " + " ".join(f"{r:>22s}" for r in robots))
     for run in runs:
         cfg = _run_config(run)
         cells = []
         for robot in robots:
-            ok, _ = _success_on(run, robot, episodes)
+            st = _evaluate_on(run, robot, episodes, grid)
             mark = "*" if robot == cfg.env.robot else " "
-            cells.append(f"{ok:7.2f}{mark}")
+            cells.append(f"{st.safe_success:6.3f} ({st.success:.2f}, {st.collision:.2f}){mark}")
         print(f"{cfg.name:34s} {cfg.env.observation_frame:6s} " + " ".join(cells))
-    print("(* the source robot; the paper reports no transfer figure)")
+    print("(* the source robot)")
+    print(
+        "paper (best agents, three dynamic obstacles): "
+        + ", ".join(f"{a} policy on {b}: {v:.3f}" for (a, b), v in PAPER_TRANSFER.items())
+    )
 
 
-def transfer(model_path: Path, robot: str, episodes: int) -> None:
-    from stable_baselines3.common.vec_env import DummyVecEnv
-
-    from cara.training.config import TrainConfig
-    from cara.training.run import _model_class, make_env
-    from cara.verify import evaluate
-
-    state = json.loads((model_path.parent / "summary.json").read_text())
-    cfg_path = model_path.parent / "checkpoint" / "state.json"
-    cfg = TrainConfig.model_validate(json.loads(cfg_path.read_text())["config"])
-    target = cfg.model_copy(update={"env": cfg.env.model_copy(update={"robot": robot})})
-    venv = DummyVecEnv([lambda: make_env(target)])
-    model = _model_class(cfg).load(model_path, env=venv, device="cpu")
-    seeds = [cfg.validation.seed + i for i in range(episodes)]
-    for name, c in (("source " + cfg.env.robot, cfg), ("target " + robot, target)):
-        envs = [make_env(c) for _ in range(25)]
-        st = evaluate(model, envs, seeds=seeds)
-        print(f"{name:14s} success {st.success:.2f}  safe success {st.safe_success:.2f}")
-    print(f"(trained by {state['name']}; the paper reports no transfer figure)")
+def transfer(model_path: Path, robot: str, episodes: int, grid: bool = False) -> None:
+    run = model_path.parent
+    cfg = _run_config(run)
+    for name, r in (("source " + cfg.env.robot, cfg.env.robot), ("target " + robot, robot)):
+        st = _evaluate_on(run, r, episodes, grid, model_path)
+        print(
+            f"{name:14s} success {st.success:.3f}  safe success {st.safe_success:.3f}  "
+            f"collision {st.collision:.3f}  ({st.episodes} episodes)"
+        )
+    print(f"(trained by {cfg.name}); paper: {PAPER_TRANSFER}")
 
 
 def main() -> None:
@@ -214,9 +237,11 @@ def main() -> None:
     p.add_argument("model", type=Path)
     p.add_argument("robot")
     p.add_argument("--episodes", type=int, default=100)
+    p.add_argument("--grid", action="store_true", help="the target's whole validation grid")
     p = sub.add_parser("transfer-matrix")
     p.add_argument("runs", type=Path, nargs="+")
     p.add_argument("--episodes", type=int, default=100)
+    p.add_argument("--grid", action="store_true", help="the target's whole validation grid")
     a = ap.parse_args()
     if a.cmd == "throughput":
         throughput(a.steps)
@@ -225,9 +250,9 @@ def main() -> None:
     elif a.cmd == "table1":
         table1(a.runs)
     elif a.cmd == "transfer-matrix":
-        transfer_matrix(a.runs, a.episodes)
+        transfer_matrix(a.runs, a.episodes, a.grid)
     else:
-        transfer(a.model, a.robot, a.episodes)
+        transfer(a.model, a.robot, a.episodes, a.grid)
 
 
 if __name__ == "__main__":
