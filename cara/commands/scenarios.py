@@ -5,6 +5,12 @@ The robot's reach and the hazard zones come from ``--zones ZONES.npz`` (the ``zo
 body regions). Without ``--zones`` the reach is computed with
 ``cara.geometry.reach.reach_volume`` (no hazard zones then: human erroneous motions fall back to
 normal motion, with a warning).
+
+Obstacles never start on the robot: the start keep-out is the home-pose keep-out of the layout
+environment that consumes the file (``SafeReachEnv.from_layout(LAYOUT, robot=, task=)
+.home_keepout()``: one capsule around each robot and tool collision geom, grown by
+``cara.envs.safe_reach.KEEPOUT_MARGIN_M``). A layout that cannot give that environment is an
+error (exit 2, the environment's message).
 """
 
 from __future__ import annotations
@@ -57,7 +63,13 @@ def run(args: argparse.Namespace) -> int:
         reach, zones = read_zones_file(args.zones, robot_id)
     else:
         reach, zones = _compute_reach(loaded, robot_id), ()
+    # First without the keep-out: resolves the robot and task ids (and checks the task box and
+    # table) with the usual messages; then with the layout env's home-pose keep-out.
     ctx = context_from_layout(loaded, reach, zones, robot=args.robot, task=args.task)
+    keepout = _home_keepout(loaded, ctx.robot_id, ctx.task_id)
+    ctx = context_from_layout(
+        loaded, reach, zones, robot=ctx.robot_id, task=ctx.task_id, keepout=keepout
+    )
     result = generate(ctx, strategy, args.split, args.n, args.seed)
     out = save_scenarios(result, Path(args.output))
     print(
@@ -67,6 +79,21 @@ def run(args: argparse.Namespace) -> int:
     for w in result.warnings:
         print(f"warning: {w}")
     return 0
+
+
+def _home_keepout(loaded, robot_id: str, task_id: str):
+    """``(segments (J, 2, 3), radii (J,))``, cell frame, metres: the home-pose keep-out capsules
+    of the layout env (``SafeReachEnv.from_layout``) of this robot and task.
+
+    Layout problems raise the env's LayoutError / ModelLoadError (exit 2); anything else (a
+    missing simulator, a bug) is not caught."""
+    from cara.envs import SafeReachEnv
+
+    env = SafeReachEnv.from_layout(loaded, robot=robot_id, task=task_id)
+    try:
+        return env.home_keepout()
+    finally:
+        env.close()
 
 
 def _compute_reach(loaded, robot_id):

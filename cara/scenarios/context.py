@@ -25,8 +25,11 @@ __all__ = [
     "DEFAULT_STATURE_RANGE",
 ]
 
-#: Radius (metres) of the default start keep-out sphere around the robot base (cara default):
-#: obstacles never start within it. Give ``keepout=`` for the real start configuration.
+#: Radius (metres) of the fallback start keep-out sphere around the robot base (cara default),
+#: used by :func:`context_from_layout` only when no ``keepout=`` is given. It does not cover the
+#: arm (about 10 % of static3 validation starts of the bundled UR5 and Fetch layouts touch the
+#: arm with it alone), so ``cara scenarios`` passes the home-pose capsules of the layout env
+#: instead (``SafeReachEnv.from_layout(...).home_keepout()``); do the same for files an env uses.
 DEFAULT_BASE_KEEPOUT_M = 0.30
 
 #: Statures (metres, shoes included) when the layout gives no population: P5 female 1.505 m
@@ -180,8 +183,12 @@ def context_from_layout(
         ``bounds``, ``grid``) of this robot.
     robot, task : ids; ``task`` defaults to the layout's only task (error if several), ``robot``
         to the task's robot.
-    keepout : ``(segments (J, 2, 3), radii (J,))`` around the start configuration; default a
-        sphere of :data:`DEFAULT_BASE_KEEPOUT_M` at the robot base.
+    keepout : ``(segments (J, 2, 3), radii (J,))``, cell frame, metres -- capsules around the
+        robot's start configuration that no obstacle may touch. ``cara scenarios`` passes the
+        layout env's :meth:`cara.envs.SafeReachEnv.home_keepout` (one capsule per robot and
+        tool collision geom in the home pose, grown by ``KEEPOUT_MARGIN_M``). Default (None): a
+        sphere of :data:`DEFAULT_BASE_KEEPOUT_M` at the robot base only -- obstacles may then
+        start on the arm.
     """
     layout = getattr(loaded_layout, "layout", loaded_layout)
     file = getattr(loaded_layout, "path", None)
