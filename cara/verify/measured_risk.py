@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from cara.errors import ConfigError
-from cara.verify.rollout import RolloutStats
+from cara.verify.rollout import RolloutStats, rollout_episodes
 
 __all__ = [
     "FORCE_NOTE",
@@ -103,57 +103,46 @@ def _object_names(env) -> list[str]:
 
 def verification_rollouts(policy, env, scenarios: Iterable) -> VerificationStats:
     """Roll ``policy`` out once per scenario (``env.reset(options={"scenario": s})``),
-    deterministically (``policy.predict(obs, deterministic=True)``).
+    deterministically (``policy.predict(obs, deterministic=True)``), with
+    :func:`cara.verify.rollout.rollout_episodes`, and count per obstacle slot and hazard zone.
 
-    env : a single safe-reach env (:mod:`cara.envs`); scenarios : ``Scenario`` objects (a
-    ``ScenarioSet``, a batch or a list). A scenario's zone is its person's ``zone`` ('' none).
+    env : a safe-reach env (:mod:`cara.envs`), or a sequence of identically configured ones
+    (episodes then run in lockstep, as in :func:`cara.verify.evaluate`; a network policy's
+    batched evaluation may then change forces in their last digits); scenarios :
+    ``Scenario`` objects (a ``ScenarioSet``, a batch or a list). A scenario's zone is its
+    person's ``zone`` ('' none). Raises ConfigError when there are no scenarios.
     """
-    names = _object_names(env)
-    person = len(names) - 1 if env.config.human else -1
+    scenarios = list(scenarios)
+    if not scenarios:
+        raise ConfigError(
+            "no verification scenarios", key_path="scenarios", found="0", expected=">= 1"
+        )
+    records = rollout_episodes(policy, env, scenarios=scenarios)
+    first = env[0] if isinstance(env, (list, tuple)) else env
+    names = _object_names(first)
+    person = len(names) - 1 if first.config.human else -1
     fmax = np.zeros(len(names))
     zones: dict[str, list] = {}
-    n = succ = safe = coll = 0
-    returns = []
-    for scenario in scenarios:
-        obs, info = env.reset(options={"scenario": scenario})
-        collided = touched_person = False
-        ep_max, ret, done = 0.0, 0.0, False
-        while not done:
-            action, _ = policy.predict(obs, deterministic=True)
-            obs, reward, terminated, truncated, info = env.step(action)
-            forces = np.asarray(info["obstacle_forces"], dtype=float)
-            fmax = np.maximum(fmax, forces)
-            ep_max = max(ep_max, float(info["max_contact_force"]))
-            collided |= bool(info["collided"])
-            touched_person |= person >= 0 and bool(forces[person] > 0)
-            ret += float(reward)
-            done = bool(terminated or truncated)
-        ok = bool(info["is_success"])
-        n, succ, coll = n + 1, succ + ok, coll + collided
-        safe += ok and not collided
-        returns.append(ret)
+    for scenario, rec in zip(scenarios, records, strict=True):
+        fmax = np.maximum(fmax, rec.object_forces)
         zone = getattr(getattr(scenario, "human", None), "zone", "") or ""
         if zone:
             z = zones.setdefault(zone, [0, 0, 0, 0.0])
             z[0] += 1
-            z[1] += collided
-            z[2] += touched_person
-            z[3] = max(z[3], ep_max)
-    if n == 0:
-        raise ConfigError(
-            "no verification scenarios", key_path="scenarios", found="0", expected=">= 1"
-        )
+            z[1] += rec.collided
+            z[2] += person >= 0 and rec.object_forces[person] > 0
+            z[3] = max(z[3], rec.max_contact_force)
     return VerificationStats(
-        episodes=n,
-        successes=succ,
-        safe_successes=safe,
-        collisions=coll,
+        episodes=len(records),
+        successes=sum(r.success for r in records),
+        safe_successes=sum(r.safe_success for r in records),
+        collisions=sum(r.collided for r in records),
         max_contact_force_n=tuple((name, float(f)) for name, f in zip(names, fmax, strict=True)),
         zones=tuple(
             (zid, ZoneCounts(int(a), int(b), int(c), float(d)))
             for zid, (a, b, c, d) in sorted(zones.items())
         ),
-        mean_return=float(np.mean(returns)),
+        mean_return=float(np.mean([r.episode_return for r in records])),
     )
 
 

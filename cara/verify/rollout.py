@@ -1,4 +1,10 @@
-"""Deterministic rollouts of a policy on validation episodes (batched over several envs)."""
+"""Deterministic rollouts of a policy on validation episodes (batched over several envs).
+
+:func:`rollout_episodes` is the one rollout loop of :mod:`cara.verify`: it returns an
+:class:`EpisodeRecord` per episode, from which :func:`evaluate` (:class:`RolloutStats`) and
+:func:`cara.verify.measured_risk.verification_rollouts` (per-slot and per-zone counts) make
+their totals.
+"""
 
 from __future__ import annotations
 
@@ -7,7 +13,34 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-__all__ = ["RolloutStats", "evaluate"]
+__all__ = ["EpisodeRecord", "RolloutStats", "evaluate", "rollout_episodes"]
+
+
+@dataclass(frozen=True)
+class EpisodeRecord:
+    """One deterministic rollout of :func:`rollout_episodes`.
+
+    success : the goal reached at the last step (``info["is_success"]``).
+    collided : any contact in the episode (``info["collided"]`` at any step).
+    max_contact_force : highest ``info["max_contact_force"]`` over the steps, N (a simulation
+        indicator, see :mod:`cara.envs.safe_reach`); 0.0 without contact.
+    object_forces : (K [+1],) highest ``info["obstacle_forces"]`` per obstacle slot (then the
+        person, when the env has one) over the steps, N.
+    episode_return : undiscounted return.
+    steps : env steps taken (>= 1).
+    """
+
+    success: bool
+    collided: bool
+    max_contact_force: float
+    object_forces: tuple[float, ...]
+    episode_return: float
+    steps: int
+
+    @property
+    def safe_success(self) -> bool:
+        """The goal reached with no contact in the whole episode."""
+        return self.success and not self.collided
 
 
 @dataclass(frozen=True)
@@ -31,25 +64,41 @@ class RolloutStats:
     def to_dict(self) -> dict:
         return asdict(self)
 
+    @classmethod
+    def from_episodes(cls, records: Sequence[EpisodeRecord]) -> RolloutStats:
+        """Totals of :func:`rollout_episodes` records; ValueError if there are none."""
+        n = len(records)
+        if n == 0:
+            raise ValueError("evaluate() needs at least one episode; got 0 seeds / scenarios")
+        return cls(
+            episodes=n,
+            safe_success=sum(r.safe_success for r in records) / n,
+            success=sum(r.success for r in records) / n,
+            collision=sum(r.collided for r in records) / n,
+            max_contact_force=max([0.0, *(r.max_contact_force for r in records)]),
+            mean_return=float(np.mean([r.episode_return for r in records])),
+        )
+
 
 def _stack(obs_list: list[dict]) -> dict:
     return {k: np.stack([o[k] for o in obs_list]) for k in obs_list[0]}
 
 
-def evaluate(
+def rollout_episodes(
     policy,
     env,
     *,
     seeds: Sequence[int] | None = None,
     scenarios: Sequence | None = None,
-) -> RolloutStats:
+) -> tuple[EpisodeRecord, ...]:
     """Roll ``policy`` out once per seed (``env.reset(seed=s)``) or per scenario
-    (``env.reset(options={"scenario": s})``), deterministically.
+    (``env.reset(options={"scenario": s})``), deterministically; one record per episode, in
+    the order of ``seeds`` / ``scenarios`` (any iterable).
 
     env : one (non-vectorised) safe-reach env, or a sequence of B such envs (identically
         configured): episodes then run B at a time in lockstep and the policy is queried once
         per step on the (B, ...) stacked observations, which is what makes per-epoch validation
-        cheap. The result does not depend on B except through float rounding of the batched
+        cheap. The records do not depend on B except through float rounding of the batched
         network evaluation.
     policy : has ``predict(obs, deterministic=True)`` accepting a batch of Dict observations.
     """
@@ -62,9 +111,8 @@ def evaluate(
     )
     envs = list(env) if isinstance(env, (list, tuple)) else [env]
     if not envs:
-        raise ValueError("evaluate() needs at least one env")
-    safe = succ = coll = 0
-    fmax, returns = 0.0, []
+        raise ValueError("evaluate() needs at least one env; got an empty sequence")
+    records: list[EpisodeRecord] = []
     for start in range(0, len(runs), len(envs)):
         chunk = runs[start : start + len(envs)]
         group = envs[: len(chunk)]
@@ -73,6 +121,9 @@ def evaluate(
         collided = np.zeros(b, dtype=bool)
         success = np.zeros(b, dtype=bool)
         ret = np.zeros(b)
+        fmax = np.zeros(b)
+        steps = np.zeros(b, dtype=int)
+        forces: list[np.ndarray | None] = [None] * b
         active = np.ones(b, dtype=bool)
         while active.any():
             idx = np.flatnonzero(active)
@@ -81,14 +132,39 @@ def evaluate(
                 o, reward, terminated, truncated, info = group[i].step(actions[j])
                 obs[i] = o
                 ret[i] += float(reward)
+                steps[i] += 1
                 collided[i] |= bool(info["collided"])
-                fmax = max(fmax, float(info["max_contact_force"]))
+                fmax[i] = max(fmax[i], float(info["max_contact_force"]))
+                f = np.array(info["obstacle_forces"], dtype=float)
+                forces[i] = f if forces[i] is None else np.maximum(forces[i], f)
                 if terminated or truncated:
                     active[i] = False
                     success[i] = bool(info["is_success"])
-        succ += int(success.sum())
-        coll += int(collided.sum())
-        safe += int((success & ~collided).sum())
-        returns.extend(ret.tolist())
-    n = len(runs)
-    return RolloutStats(n, safe / n, succ / n, coll / n, fmax, float(np.mean(returns)))
+        records.extend(
+            EpisodeRecord(
+                success=bool(success[i]),
+                collided=bool(collided[i]),
+                max_contact_force=float(fmax[i]),
+                object_forces=tuple(float(x) for x in forces[i]),
+                episode_return=float(ret[i]),
+                steps=int(steps[i]),
+            )
+            for i in range(b)
+        )
+    return tuple(records)
+
+
+def evaluate(
+    policy,
+    env,
+    *,
+    seeds: Sequence[int] | None = None,
+    scenarios: Sequence | None = None,
+) -> RolloutStats:
+    """Totals (:class:`RolloutStats`) of :func:`rollout_episodes` (same arguments): roll
+    ``policy`` out once per seed or scenario, deterministically, on one env or B envs in
+    lockstep.
+    """
+    return RolloutStats.from_episodes(
+        rollout_episodes(policy, env, seeds=seeds, scenarios=scenarios)
+    )

@@ -1,0 +1,164 @@
+"""cara.verify: one rollout loop behind ``evaluate`` and ``verification_rollouts``.
+
+The expected numbers were recorded from the two separate loops the module had before they were
+merged (UR5 workbench layout, three obstacle slots and the person, the straight-line policy):
+the merged loop must reproduce them exactly, batched or not.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from test_envs_layout_scenarios import SHOULDER, ball_reach, zone_in
+from test_verify_measured_risk import StraightToGoal
+
+from cara.envs import EnvConfig, SafeReachEnv
+from cara.envs.layout_cell import make_env_from_layout
+from cara.errors import ConfigError
+from cara.layout import load_layout
+from cara.scenarios import context_from_layout, generate
+from cara.verify import (
+    EpisodeRecord,
+    RolloutStats,
+    evaluate,
+    rollout_episodes,
+    verification_rollouts,
+)
+from cara.verify.measured_risk import VerificationStats, ZoneCounts
+
+UR5 = Path(__file__).resolve().parents[1] / "layouts" / "ur5_workbench.yaml"
+NAMES = ("obstacle0", "obstacle1", "obstacle2", "person")
+
+#: Per episode, recorded from the old loops one scenario at a time: (success, collided, max
+#: contact force N, return, highest force per slot N (obstacle0..2, person), the person's zone).
+EPISODES = (
+    (True, False, 0.0, -6.0, (0.0, 0.0, 0.0, 0.0), ""),
+    (True, True, 449.40972150313627, -15.0, (0.0, 449.40972150313627, 0.0, 0.0), ""),
+    (True, False, 0.0, -4.0, (0.0, 0.0, 0.0, 0.0), ""),
+    (True, False, 0.0, -2.0, (0.0, 0.0, 0.0, 0.0), ""),
+    (True, True, 314.76662288053797, -11.0, (314.76662288053797, 0.0, 0.0, 0.0), "ur5-impact-2"),
+    (True, False, 0.0, 0.0, (0.0, 0.0, 0.0, 0.0), ""),
+    (True, True, 10000.0, -73.0, (0.0, 3370.0651862417785, 0.0, 10000.0), "ur5-impact-1"),
+    (True, False, 0.0, 0.0, (0.0, 0.0, 0.0, 0.0), ""),
+    (True, False, 0.0, -6.0, (0.0, 0.0, 0.0, 0.0), "ur5-impact-1"),
+    (True, True, 35.73474597260986, -10.0, (35.73474597260986, 0.0, 0.0, 0.0), ""),
+)
+#: The old ``verification_rollouts`` and ``evaluate`` on the ten scenarios together.
+VERIFICATION = VerificationStats(
+    episodes=10,
+    successes=10,
+    safe_successes=6,
+    collisions=4,
+    max_contact_force_n=(
+        ("obstacle0", 314.76662288053797),
+        ("obstacle1", 3370.0651862417785),
+        ("obstacle2", 0.0),
+        ("person", 10000.0),
+    ),
+    zones=(
+        ("ur5-impact-1", ZoneCounts(2, 1, 1, 10000.0)),
+        ("ur5-impact-2", ZoneCounts(1, 1, 0, 314.76662288053797)),
+    ),
+    mean_return=-12.7,
+)
+ROLLOUT = RolloutStats(10, 0.6, 1.0, 0.4, 10000.0, -12.7)
+#: The old ``evaluate`` on the built-in UR5 cell, three obstacles, seeds 50..55.
+SEEDED = RolloutStats(6, 0.5, 1.0, 0.5, 10000.0, -20.333333333333332)
+
+
+@pytest.fixture(scope="module")
+def case():
+    loaded = load_layout(UR5)
+    reach = ball_reach(SHOULDER, 1.0)
+    zones = (
+        zone_in(reach, "ur5-impact-1", [0.0, -0.8, 0.8], [1.2, -0.3, 1.4]),
+        zone_in(reach, "ur5-impact-2", [0.0, 0.3, 0.8], [1.2, 0.8, 1.4]),
+    )
+    ctx = context_from_layout(loaded, reach, zones, robot="ur5")
+    val = generate(ctx, "human", "validation", None, seed=3)
+    picked = [val[i] for i in range(0, 10 * 97, 97)]
+    envs = [
+        make_env_from_layout(loaded, scenarios=val, n_obstacles=3, human=True) for _ in range(3)
+    ]
+    return envs, StraightToGoal(envs[0].config.step_size), picked
+
+
+@pytest.fixture(scope="module")
+def single(case):
+    """The records of the ten scenarios on one env."""
+    envs, policy, picked = case
+    return rollout_episodes(policy, envs[0], scenarios=picked)
+
+
+def test_case_is_the_recorded_one(case):
+    _, _, picked = case
+    assert [s.index for s in picked] == list(range(0, 970, 97))
+    assert [(s.human.zone if s.human else "") for s in picked] == [e[5] for e in EPISODES]
+
+
+def test_records_reproduce_the_old_per_episode_numbers(case, single):
+    envs, _, _ = case
+    records = single
+    assert all(isinstance(r, EpisodeRecord) for r in records)
+    got = [
+        (r.success, r.collided, r.max_contact_force, r.episode_return, r.object_forces)
+        for r in records
+    ]
+    assert got == [e[:5] for e in EPISODES]
+    assert [r.steps for r in records] == [envs[0].config.max_steps] * len(EPISODES)
+    assert [r.safe_success for r in records] == [e[0] and not e[1] for e in EPISODES]
+    # The episode's force is its highest slot force (info["max_contact_force"] is their max).
+    assert [r.max_contact_force for r in records] == [max(r.object_forces) for r in records]
+
+
+def test_evaluate_and_verification_reproduce_the_old_totals(case):
+    envs, policy, picked = case
+    assert verification_rollouts(policy, envs[0], picked) == VERIFICATION
+    assert evaluate(policy, envs[0], scenarios=picked) == ROLLOUT
+
+
+def test_evaluate_and_verification_agree_per_episode(case):
+    envs, policy, picked = case
+    for scenario, (ok, collided, fmax, ret, forces, zone) in zip(picked, EPISODES, strict=True):
+        e = evaluate(policy, envs[0], scenarios=[scenario])
+        v = verification_rollouts(policy, envs[0], [scenario])
+        got = (e.success, e.collision, e.max_contact_force, e.mean_return)
+        assert got == (ok, collided, fmax, ret)
+        assert (v.successes, v.collisions, v.mean_return) == (ok, collided, ret)
+        assert v.max_contact_force_n == tuple(zip(NAMES, forces, strict=True))
+        assert max(f for _, f in v.max_contact_force_n) == e.max_contact_force
+        assert dict(v.zones) == (
+            {zone: ZoneCounts(1, int(collided), int(forces[3] > 0), fmax)} if zone else {}
+        )
+
+
+def test_batched_equals_single_env(case, single):
+    envs, policy, picked = case
+    # Three envs over ten scenarios: chunks of 3, 3, 3 and a last one of 1.
+    assert rollout_episodes(policy, envs, scenarios=picked) == single
+    assert verification_rollouts(policy, envs, picked) == VERIFICATION
+    assert evaluate(policy, tuple(envs[:2]), scenarios=picked) == ROLLOUT
+
+
+def test_seeded_evaluate_reproduces_the_old_numbers():
+    cfg = EnvConfig(n_obstacles=3)
+    env = SafeReachEnv(robot="ur5", config=cfg)
+    policy = StraightToGoal(env.config.step_size)
+    seeds = list(range(50, 56))
+    assert evaluate(policy, env, seeds=seeds) == SEEDED
+    assert evaluate(policy, [env, SafeReachEnv(robot="ur5", config=cfg)], seeds=seeds) == SEEDED
+
+
+def test_bad_calls_name_what_is_wrong(case):
+    envs, policy, picked = case
+    with pytest.raises(ConfigError, match="no verification scenarios"):
+        verification_rollouts(policy, envs[0], iter(()))
+    with pytest.raises(ValueError, match="exactly one of seeds or scenarios"):
+        evaluate(policy, envs[0], seeds=[1], scenarios=picked[:1])
+    with pytest.raises(ValueError, match="at least one env"):
+        rollout_episodes(policy, [], scenarios=picked[:1])
+    with pytest.raises(ValueError, match="at least one env"):
+        verification_rollouts(policy, [], picked[:1])
+    with pytest.raises(ValueError, match="at least one episode"):
+        evaluate(policy, envs[0], seeds=[])
