@@ -7,6 +7,7 @@ the merged loop must reproduce them exactly, batched or not.
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import pytest
@@ -67,6 +68,30 @@ ROLLOUT = RolloutStats(10, 0.6, 1.0, 0.4, 10000.0, -12.7)
 SEEDED = RolloutStats(6, 0.5, 1.0, 0.5, 10000.0, -20.333333333333332)
 
 
+def _flat(x) -> list:
+    """Leaves of nested dataclasses / tuples / lists / dicts, in order."""
+    if dataclasses.is_dataclass(x):
+        x = dataclasses.astuple(x)
+    if isinstance(x, dict):
+        x = sorted(x.items())
+    if isinstance(x, (tuple, list)):
+        return [leaf for item in x for leaf in _flat(item)]
+    return [x]
+
+
+def close(got, recorded) -> bool:
+    """``got`` equals the recorded golden value: exact for ints, bools and strings; floats to
+    1e-9 relative (MuJoCo contact forces may differ in the last digits on another CPU).
+    Comparisons between two code paths in this run stay exact (``==``)."""
+    a, b = _flat(got), _flat(recorded)
+    return len(a) == len(b) and all(
+        (x == pytest.approx(y, rel=1e-9, abs=1e-9))
+        if isinstance(y, float) and not isinstance(y, bool)
+        else x == y
+        for x, y in zip(a, b, strict=True)
+    )
+
+
 @pytest.fixture(scope="module")
 def case():
     loaded = load_layout(UR5)
@@ -105,7 +130,7 @@ def test_records_reproduce_the_old_per_episode_numbers(case, single):
         (r.success, r.collided, r.max_contact_force, r.episode_return, r.object_forces)
         for r in records
     ]
-    assert got == [e[:5] for e in EPISODES]
+    assert close(got, [e[:5] for e in EPISODES])
     assert [r.steps for r in records] == [envs[0].config.max_steps] * len(EPISODES)
     assert [r.safe_success for r in records] == [e[0] and not e[1] for e in EPISODES]
     # The episode's force is its highest slot force (info["max_contact_force"] is their max).
@@ -114,8 +139,8 @@ def test_records_reproduce_the_old_per_episode_numbers(case, single):
 
 def test_evaluate_and_verification_reproduce_the_old_totals(case):
     envs, policy, picked = case
-    assert verification_rollouts(policy, envs[0], picked) == VERIFICATION
-    assert evaluate(policy, envs[0], scenarios=picked) == ROLLOUT
+    assert close(verification_rollouts(policy, envs[0], picked), VERIFICATION)
+    assert close(evaluate(policy, envs[0], scenarios=picked), ROLLOUT)
 
 
 def test_evaluate_and_verification_agree_per_episode(case):
@@ -124,12 +149,13 @@ def test_evaluate_and_verification_agree_per_episode(case):
         e = evaluate(policy, envs[0], scenarios=[scenario])
         v = verification_rollouts(policy, envs[0], [scenario])
         got = (e.success, e.collision, e.max_contact_force, e.mean_return)
-        assert got == (ok, collided, fmax, ret)
-        assert (v.successes, v.collisions, v.mean_return) == (ok, collided, ret)
-        assert v.max_contact_force_n == tuple(zip(NAMES, forces, strict=True))
+        assert close(got, (float(ok), float(collided), fmax, ret))
+        assert close((v.successes, v.collisions, v.mean_return), (int(ok), int(collided), ret))
+        assert close(v.max_contact_force_n, tuple(zip(NAMES, forces, strict=True)))
         assert max(f for _, f in v.max_contact_force_n) == e.max_contact_force
-        assert dict(v.zones) == (
-            {zone: ZoneCounts(1, int(collided), int(forces[3] > 0), fmax)} if zone else {}
+        assert close(
+            dict(v.zones),
+            {zone: ZoneCounts(1, int(collided), int(forces[3] > 0), fmax)} if zone else {},
         )
 
 
@@ -137,8 +163,13 @@ def test_batched_equals_single_env(case, single):
     envs, policy, picked = case
     # Three envs over ten scenarios: chunks of 3, 3, 3 and a last one of 1.
     assert rollout_episodes(policy, envs, scenarios=picked) == single
-    assert verification_rollouts(policy, envs, picked) == VERIFICATION
-    assert evaluate(policy, tuple(envs[:2]), scenarios=picked) == ROLLOUT
+    assert verification_rollouts(policy, envs, picked) == verification_rollouts(
+        policy, envs[0], picked
+    )
+    assert close(verification_rollouts(policy, envs, picked), VERIFICATION)
+    assert evaluate(policy, tuple(envs[:2]), scenarios=picked) == evaluate(
+        policy, envs[0], scenarios=picked
+    )
 
 
 def test_seeded_evaluate_reproduces_the_old_numbers():
@@ -146,8 +177,9 @@ def test_seeded_evaluate_reproduces_the_old_numbers():
     env = SafeReachEnv(robot="ur5", config=cfg)
     policy = StraightToGoal(env.config.step_size)
     seeds = list(range(50, 56))
-    assert evaluate(policy, env, seeds=seeds) == SEEDED
-    assert evaluate(policy, [env, SafeReachEnv(robot="ur5", config=cfg)], seeds=seeds) == SEEDED
+    one = evaluate(policy, env, seeds=seeds)
+    assert close(one, SEEDED)
+    assert evaluate(policy, [env, SafeReachEnv(robot="ur5", config=cfg)], seeds=seeds) == one
 
 
 def test_bad_calls_name_what_is_wrong(case):
