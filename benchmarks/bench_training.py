@@ -8,6 +8,9 @@ python benchmarks/bench_training.py reach RUN_DIR
     step at which validation success >= 95 % (paper / issue target: within 20,000 steps).
 python benchmarks/bench_training.py table1 RUN_DIR [RUN_DIR ...]
     final and best validation safe success of finished 300k-step runs against Table I.
+python benchmarks/bench_training.py equal-success RUN_DIR [RUN_DIR ...] [--episodes 1000]
+    the final policies of runs with different update schedules (e.g. ur5_static1_her and
+    ur5_static1_her_fast, same env steps) on the same episodes, with 95 % intervals.
 python benchmarks/bench_training.py transfer MODEL.zip ROBOT [--episodes 100] [--grid]
     a policy trained on one robot evaluated on another (same observation space: same
     n_obstacles and no person; the observation in the run's env.observation_frame);
@@ -27,9 +30,39 @@ import sys
 import time
 from pathlib import Path
 
-#: Table I of the seed paper: safe success rate on the 5 cm validation grid, 3 static
-#: obstacles, after 300,000 steps.
-PAPER_TABLE1 = {("ur5", "her"): 0.625, ("fetch", "her"): 0.635, ("ur5", "hran_best"): 0.672}
+#: Table I of the seed paper: best safe success rate (over punish weights) on the 5 cm
+#: validation grid after 1.5 M steps, keyed (robot, obstacles "static1".."dynamic3", agent).
+PAPER_TABLE1 = {
+    (robot, f"{kind}{n}", agent): v
+    for agent, row in {
+        "her": (0.816, 0.635, 0.855, 0.625, 0.811, 0.717, 0.734, 0.835),
+        "hra2": (0.755, 0.601, 0.849, 0.637, 0.783, 0.692, 0.710, 0.850),
+        "hran": (0.794, 0.619, 0.863, 0.672, 0.823, 0.671, 0.671, 0.844),
+    }.items()
+    for (kind, robot, n), v in zip(
+        [(k, r, n) for k in ("static", "dynamic") for r in ("fetch", "ur5") for n in (1, 3)],
+        row,
+        strict=True,
+    )
+}
+PAPER_TABLE1.update(
+    {
+        ("fetch", "static1", "ppo"): 0.067,
+        ("fetch", "static3", "ppo"): 0.040,
+        ("ur5", "static1", "ppo"): 0.020,
+        ("ur5", "static3", "ppo"): 0.007,
+    }
+)
+
+
+def _paper_key(cfg) -> tuple[str, str, str]:
+    """(robot, "static3"-like, agent) of a training config, as in PAPER_TABLE1."""
+    e, a = cfg.env, cfg.agent
+    agent = {"sparse": "her", "hra2": "hra2", "hran": "hran"}.get(e.reward.mode, e.reward.mode)
+    if a.algo == "ppo":
+        agent = "ppo"
+    return e.robot, f"{'dynamic' if e.dynamic else 'static'}{e.n_obstacles}", agent
+
 
 ARMS = ("sb3_defaults", "cara")
 _WARMUP = 400  # >= n_envs (4) x 100-step episodes: a complete episode before sampling
@@ -136,11 +169,34 @@ def reach(run: Path) -> None:
 def table1(runs: list[Path]) -> None:
     for run in runs:
         s = json.loads((run / "summary.json").read_text())
+        key = _paper_key(_run_config(run))
+        paper = PAPER_TABLE1.get(key)
         print(
-            f"{s['name']:28s} steps {s['steps']:7d}  final {s['final_val_safe_success']}  "
-            f"best {s['best_val_safe_success']}"
+            f"{s['name']:34s} steps {s['steps']:7d}  final {s['final_val_safe_success']}  "
+            f"best {s['best_val_safe_success']}   paper {'/'.join(key)}: {paper}"
         )
-    print("paper Table I:", {f"{r}/{a}": v for (r, a), v in PAPER_TABLE1.items()})
+    print("(the runs' figures are on the per-epoch validation subset; use")
+    print(" benchmarks/bench_validation_grid.py RUN for the whole grid, as the paper)")
+
+
+def equal_success(runs: list[Path], episodes: int) -> None:
+    """Final policies of runs with different update schedules on the same episodes."""
+    from cara.verify.measured_risk import wilson_interval
+
+    print(f"final policies on {episodes} internal-sampler episodes (seeds validation.seed + i)")
+    for run in runs:
+        s = json.loads((run / "summary.json").read_text())
+        cfg = _run_config(run)
+        st = _evaluate_on(run, cfg.env.robot, episodes, grid=False)
+        k = round(st.safe_success * st.episodes)
+        lo, hi = wilson_interval(k, st.episodes)
+        hp = cfg.agent.hyperparameters
+        print(
+            f"{s['name']:26s} n_envs {cfg.n_envs} batch {hp.get('batch_size', 256)}: "
+            f"steps {s['steps']}  safe success {st.safe_success:.3f} [{lo:.3f}, {hi:.3f}]  "
+            f"success {st.success:.3f}  collision {st.collision:.3f}  "
+            f"{s['steps_per_s']:.1f} env steps/s (wall, incl. validation)"
+        )
 
 
 def _run_config(run: Path):
@@ -233,6 +289,9 @@ def main() -> None:
     p.add_argument("run", type=Path)
     p = sub.add_parser("table1")
     p.add_argument("runs", type=Path, nargs="+")
+    p = sub.add_parser("equal-success")
+    p.add_argument("runs", type=Path, nargs="+")
+    p.add_argument("--episodes", type=int, default=1000)
     p = sub.add_parser("transfer")
     p.add_argument("model", type=Path)
     p.add_argument("robot")
@@ -249,6 +308,8 @@ def main() -> None:
         reach(a.run)
     elif a.cmd == "table1":
         table1(a.runs)
+    elif a.cmd == "equal-success":
+        equal_success(a.runs, a.episodes)
     elif a.cmd == "transfer-matrix":
         transfer_matrix(a.runs, a.episodes, a.grid)
     else:

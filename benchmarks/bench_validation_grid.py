@@ -13,10 +13,6 @@ import json
 import time
 from pathlib import Path
 
-#: Table I of the seed paper: best safe success rate on the validation grid (three static
-#: obstacles, 1.5 M steps).
-PAPER = {"ur5": {"HER": 0.625, "HRA-n (best)": 0.672}, "fetch": {"HER": 0.635}}
-
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -58,7 +54,17 @@ def main() -> None:
             f"  last epoch on the {cfg.validation.episodes}-goal subset: safe success "
             f"{last['val_safe_success']:.3f}"
         )
-    print(f"  paper Table I ({cfg.env.robot}, 1.5 M steps): {PAPER.get(cfg.env.robot, {})}")
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from bench_training import PAPER_TABLE1, _paper_key
+
+    robot, obst, agent = _paper_key(cfg)
+    same = {a: v for (r, o, a), v in PAPER_TABLE1.items() if (r, o) == (robot, obst)}
+    print(
+        f"  paper Table I ({robot}, {obst}, 1.5 M steps): {agent} {same.get(agent)}; "
+        f"best {max(same.values()) if same else None} (all: {same})"
+    )
 
 
 if __name__ == "__main__":
