@@ -14,7 +14,8 @@ python benchmarks/bench_training.py equal-success RUN_DIR [RUN_DIR ...] [--episo
 python benchmarks/bench_training.py transfer MODEL.zip ROBOT [--episodes 100] [--grid]
     a policy trained on one robot evaluated on another (same observation space: same
     n_obstacles and no person; the observation in the run's env.observation_frame);
-    --grid: on the target robot's whole 5 cm validation grid (the paper's figure).
+    --grid: on the target robot's 5 cm validation grid (the paper's figure): the whole grid
+    with --episodes 0, else that many scenarios spread evenly over it.
 python benchmarks/bench_training.py transfer-matrix RUN_DIR [RUN_DIR ...] [--episodes 100] [--grid]
     every run's policy on every run's robot, same run: the diagonal is the source robot,
     the rest transfer; pass cell-frame runs too as the baseline (e.g. the *_free_her_td3
@@ -223,9 +224,9 @@ def _target_config(cfg, robot: str):
 def _evaluate_on(run: Path, robot: str, episodes: int, grid: bool, model_path: Path | None = None):
     """RolloutStats of ``run``'s final policy on ``robot``'s built-in cell.
 
-    grid : the target robot's whole 5 cm validation grid of the run's validation strategy
-    (as the paper's figures); else ``episodes`` internal-sampler episodes, seeds
-    validation.seed + i.
+    grid : the target robot's 5 cm validation grid of the run's validation strategy (as the
+    paper's figures): the whole grid with ``episodes`` 0, else that many scenarios evenly spread
+    over it; not grid: ``episodes`` internal-sampler episodes, seeds validation.seed + i.
     """
     from stable_baselines3.common.vec_env import DummyVecEnv
 
@@ -240,7 +241,9 @@ def _evaluate_on(run: Path, robot: str, episodes: int, grid: bool, model_path: P
     envs = [make_env(target) for _ in range(25)]
     if grid:
         strategy = cfg.validation.strategy or ("static3" if cfg.env.n_obstacles else "default")
-        scenarios = validation_scenarios(envs[0], strategy, None, seed=cfg.validation.seed)
+        scenarios = validation_scenarios(
+            envs[0], strategy, episodes or None, seed=cfg.validation.seed
+        )
         return evaluate(model, envs, scenarios=scenarios)
     seeds = [cfg.validation.seed + i for i in range(episodes)]
     return evaluate(model, envs, seeds=seeds)
@@ -296,11 +299,19 @@ def main() -> None:
     p.add_argument("model", type=Path)
     p.add_argument("robot")
     p.add_argument("--episodes", type=int, default=100)
-    p.add_argument("--grid", action="store_true", help="the target's whole validation grid")
+    p.add_argument(
+        "--grid",
+        action="store_true",
+        help="the target's validation grid (whole with --episodes 0, else a spread subset)",
+    )
     p = sub.add_parser("transfer-matrix")
     p.add_argument("runs", type=Path, nargs="+")
     p.add_argument("--episodes", type=int, default=100)
-    p.add_argument("--grid", action="store_true", help="the target's whole validation grid")
+    p.add_argument(
+        "--grid",
+        action="store_true",
+        help="the target's validation grid (whole with --episodes 0, else a spread subset)",
+    )
     a = ap.parse_args()
     if a.cmd == "throughput":
         throughput(a.steps)
