@@ -74,6 +74,11 @@ def test_bundled_punish_weight_sweep_expands():
     trials = expand_trials(sweep, base, p)
     assert len(trials) == 18
     assert sorted({t.config.env.reward.alpha_collision for t in trials}) == [0.5, 1, 2, 5, 10, 20]
+    # Each agent's trials use its own reward mode, on the benchmark's update schedule.
+    for t in trials:
+        mode = t.config.env.reward.mode
+        assert (t.config.agent.algo == "hra") == (mode in ("hra2", "hran"))
+        assert (t.config.n_envs, t.config.total_steps) == (4, 300_000)
 
 
 def test_local_two_trial_ray_sweep(tmp_path):
