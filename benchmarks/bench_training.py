@@ -254,15 +254,18 @@ def transfer_matrix(runs: list[Path], episodes: int, grid: bool = False) -> None
     where = (
         "the whole validation grid" if grid else f"{episodes} episodes (seeds validation.seed ..)"
     )
-    print(f"safe success (success, collision) on {where}; rows: policy")
-    print(f"{'run':34s} {'frame':6s} " + " ".join(f"{r:>22s}" for r in robots))
+    print(f"safe success (success, collision, reached before contact) on {where}; rows: policy")
+    print(f"{'run':34s} {'frame':6s} " + " ".join(f"{r:>28s}" for r in robots))
     for run in runs:
         cfg = _run_config(run)
         cells = []
         for robot in robots:
             st = _evaluate_on(run, robot, episodes, grid)
             mark = "*" if robot == cfg.env.robot else " "
-            cells.append(f"{st.safe_success:6.3f} ({st.success:.2f}, {st.collision:.2f}){mark}")
+            cells.append(
+                f"{st.safe_success:6.3f} ({st.success:.2f}, {st.collision:.2f}, "
+                f"{st.reached_before_contact:.2f}){mark}"
+            )
         print(f"{cfg.name:34s} {cfg.env.observation_frame:6s} " + " ".join(cells))
     print("(* the source robot)")
     print(
@@ -278,7 +281,8 @@ def transfer(model_path: Path, robot: str, episodes: int, grid: bool = False) ->
         st = _evaluate_on(run, r, episodes, grid, model_path)
         print(
             f"{name:14s} success {st.success:.3f}  safe success {st.safe_success:.3f}  "
-            f"collision {st.collision:.3f}  ({st.episodes} episodes)"
+            f"collision {st.collision:.3f}  reached before contact "
+            f"{st.reached_before_contact:.3f}  ({st.episodes} episodes)"
         )
     print(f"(trained by {cfg.name}); paper: {PAPER_TRANSFER}")
 

@@ -1,7 +1,8 @@
 """Safe success of a trained run on the WHOLE 5 cm validation grid, against Table I of the seed
 paper (which validates on the whole grid; training-time epochs use an evenly spread subset).
 
-Run: ``python benchmarks/bench_validation_grid.py RUN_DIR [--model model.zip] [--batch 25]``
+Run: ``python benchmarks/bench_validation_grid.py RUN_DIR [--model model.zip] [--batch 25]
+[--episodes N]``
 where RUN_DIR is a ``cara train`` output folder. Prints success, safe success and collision
 rate over every goal of the grid, the subset figure the run logged last, and the paper's.
 """
@@ -21,6 +22,12 @@ def main() -> None:
         "--model", default=None, help="model file (default: model.zip, else checkpoint)"
     )
     ap.add_argument("--batch", type=int, default=25, help="envs stepped in lockstep")
+    ap.add_argument(
+        "--episodes",
+        type=int,
+        default=None,
+        help="evaluate that many scenarios spread evenly over the grid (default: all of it)",
+    )
     a = ap.parse_args()
 
     from cara.training.config import TrainConfig
@@ -35,7 +42,7 @@ def main() -> None:
         model_path = a.run / "checkpoint" / "model.zip"
     envs = [make_env(cfg) for _ in range(a.batch)]
     strategy = cfg.validation.strategy or ("static3" if cfg.env.n_obstacles else "default")
-    scenarios = validation_scenarios(envs[0], strategy, None, seed=cfg.validation.seed)
+    scenarios = validation_scenarios(envs[0], strategy, a.episodes, seed=cfg.validation.seed)
     from stable_baselines3.common.vec_env import DummyVecEnv
 
     venv = DummyVecEnv([lambda: make_env(cfg)])  # HER models need an env to load
@@ -46,8 +53,13 @@ def main() -> None:
     last = state["records"][-1] if state["records"] else {}
     print(f"run {cfg.name}: {model_path} after {state['steps']} steps")
     print(
-        f"  whole 5 cm grid ({st.episodes} goals, strategy {strategy}): success {st.success:.3f}  "
+        f"  {'whole 5 cm grid' if a.episodes is None else 'grid subset'} ({st.episodes} "
+        f"episodes, strategy {strategy}): success {st.success:.3f}  "
         f"safe success {st.safe_success:.3f}  collision {st.collision:.3f}  ({dt:.0f} s)"
+    )
+    print(
+        f"  reached the goal before any contact (safe success if episodes ended at the first "
+        f"success): {st.reached_before_contact:.3f}"
     )
     if last:
         print(

@@ -63,9 +63,11 @@ VERIFICATION = VerificationStats(
     ),
     mean_return=-12.7,
 )
-ROLLOUT = RolloutStats(10, 0.6, 1.0, 0.4, 10000.0, -12.7)
+#: (The last field, reached_before_contact, was added after the merge; its value is checked
+#: against an independent loop in test_reached_before_contact_matches_a_plain_loop.)
+ROLLOUT = RolloutStats(10, 0.6, 1.0, 0.4, 10000.0, -12.7, 1.0)
 #: The old ``evaluate`` on the built-in UR5 cell, three obstacles, seeds 50..55.
-SEEDED = RolloutStats(6, 0.5, 1.0, 0.5, 10000.0, -20.333333333333332)
+SEEDED = RolloutStats(6, 0.5, 1.0, 0.5, 10000.0, -20.333333333333332, 0.5)
 
 
 def _flat(x) -> list:
@@ -194,3 +196,33 @@ def test_bad_calls_name_what_is_wrong(case):
         verification_rollouts(policy, [], picked[:1])
     with pytest.raises(ValueError, match="at least one episode"):
         evaluate(policy, envs[0], seeds=[])
+
+
+def test_reached_before_contact_matches_a_plain_loop():
+    """First success / first contact steps against a plain step loop, on moving obstacles
+    (where holding the goal is much harder than reaching it)."""
+    cfg = EnvConfig(n_obstacles=3, dynamic=True)
+    env = SafeReachEnv(robot="ur5", config=cfg)
+    policy = StraightToGoal(env.config.step_size)
+    seeds = list(range(20, 32))
+    records = rollout_episodes(policy, [env, SafeReachEnv(robot="ur5", config=cfg)], seeds=seeds)
+    for seed, r in zip(seeds, records, strict=True):
+        obs, _ = env.reset(seed=seed)
+        first_ok = first_hit = -1
+        for t in range(env.config.max_steps):
+            obs, _, _, _, info = env.step(policy.predict(obs)[0])
+            if first_ok < 0 and info["is_success"]:
+                first_ok = t
+            if first_hit < 0 and info["collided"]:
+                first_hit = t
+        assert (r.first_success_step, r.first_contact_step) == (first_ok, first_hit)
+        assert r.collided == (first_hit >= 0)
+        assert r.reached_before_contact == (
+            first_ok >= 0 and (first_hit < 0 or first_hit > first_ok)
+        )
+        # Ending at the goal with no contact implies having reached it before any contact.
+        assert r.reached_before_contact or not r.safe_success
+    st = RolloutStats.from_episodes(records)
+    assert st.reached_before_contact >= st.safe_success
+    # The straight line reaches the goal first almost always, but is hit later in most episodes.
+    assert st.reached_before_contact - st.safe_success >= 0.25

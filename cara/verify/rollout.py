@@ -28,6 +28,8 @@ class EpisodeRecord:
         person, when the env has one) over the steps, N.
     episode_return : undiscounted return.
     steps : env steps taken (>= 1).
+    first_success_step, first_contact_step : 0-based index of the first step with
+        ``info["is_success"]`` / ``info["collided"]``; -1 if there was none.
     """
 
     success: bool
@@ -36,11 +38,20 @@ class EpisodeRecord:
     object_forces: tuple[float, ...]
     episode_return: float
     steps: int
+    first_success_step: int = -1
+    first_contact_step: int = -1
 
     @property
     def safe_success(self) -> bool:
         """The goal reached with no contact in the whole episode."""
         return self.success and not self.collided
+
+    @property
+    def reached_before_contact(self) -> bool:
+        """The goal reached at some step before the first contact (or with none): the safe
+        success the episode would have if it ended when the goal is first reached."""
+        reached = self.first_success_step >= 0
+        return reached and not (0 <= self.first_contact_step <= self.first_success_step)
 
 
 @dataclass(frozen=True)
@@ -52,6 +63,10 @@ class RolloutStats:
     collision : share with any contact (``info["collided"]`` at any step).
     max_contact_force : highest contact force seen, newtons.
     mean_return : mean undiscounted return.
+    reached_before_contact : share of episodes that reached the goal at some step before their
+        first contact (:attr:`EpisodeRecord.reached_before_contact`): the safe success of the
+        same policy if episodes ended at the first success. cara's ``safe_success`` asks more:
+        at the goal at the end and no contact during the whole episode.
     """
 
     episodes: int
@@ -60,6 +75,7 @@ class RolloutStats:
     collision: float
     max_contact_force: float
     mean_return: float
+    reached_before_contact: float = float("nan")
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -77,6 +93,7 @@ class RolloutStats:
             collision=sum(r.collided for r in records) / n,
             max_contact_force=max([0.0, *(r.max_contact_force for r in records)]),
             mean_return=float(np.mean([r.episode_return for r in records])),
+            reached_before_contact=sum(r.reached_before_contact for r in records) / n,
         )
 
 
@@ -123,6 +140,8 @@ def rollout_episodes(
         ret = np.zeros(b)
         fmax = np.zeros(b)
         steps = np.zeros(b, dtype=int)
+        first_success = np.full(b, -1)
+        first_contact = np.full(b, -1)
         forces: list[np.ndarray | None] = [None] * b
         active = np.ones(b, dtype=bool)
         while active.any():
@@ -134,6 +153,10 @@ def rollout_episodes(
                 ret[i] += float(reward)
                 steps[i] += 1
                 collided[i] |= bool(info["collided"])
+                if first_contact[i] < 0 and info["collided"]:
+                    first_contact[i] = steps[i] - 1
+                if first_success[i] < 0 and info["is_success"]:
+                    first_success[i] = steps[i] - 1
                 fmax[i] = max(fmax[i], float(info["max_contact_force"]))
                 f = np.array(info["obstacle_forces"], dtype=float)
                 forces[i] = f if forces[i] is None else np.maximum(forces[i], f)
@@ -148,6 +171,8 @@ def rollout_episodes(
                 object_forces=tuple(float(x) for x in forces[i]),
                 episode_return=float(ret[i]),
                 steps=int(steps[i]),
+                first_success_step=int(first_success[i]),
+                first_contact_step=int(first_contact[i]),
             )
             for i in range(b)
         )
