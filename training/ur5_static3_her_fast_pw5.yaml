@@ -1,6 +1,5 @@
 # UR5, 3 static obstacles, HER+DDPG, punish weight alpha_collision = 5 (one point of the sweep)
-# with the throughput settings (4 envs, one
-# 512-sample update per 4 env steps).
+# with the throughput settings (4 envs, one 512-sample update per 4 env steps).
 cara_training: 1
 name: ur5_static3_her_fast_pw5
 env:
