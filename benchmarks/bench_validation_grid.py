@@ -4,7 +4,10 @@ paper (which validates on the whole grid; training-time epochs use an evenly spr
 Run: ``python benchmarks/bench_validation_grid.py RUN_DIR [--model model.zip] [--batch 25]
 [--episodes N]``
 where RUN_DIR is a ``cara train`` output folder. Prints success, safe success and collision
-rate over every goal of the grid, the subset figure the run logged last, and the paper's.
+rate over every goal of the grid, the same for the scripted straight-line policy
+(``cara.verify.StraightLinePolicy``, obstacles ignored) and the policy's safe success on the
+episodes that script loses (its obstacle avoidance), the subset figure the run logged last,
+and the paper's.
 """
 
 from __future__ import annotations
@@ -33,7 +36,7 @@ def main() -> None:
     from cara.training.config import TrainConfig
     from cara.training.run import _model_class, make_env
     from cara.training.validation import validation_scenarios
-    from cara.verify import evaluate
+    from cara.verify import RolloutStats, StraightLinePolicy, rollout_episodes
 
     state = json.loads((a.run / "checkpoint" / "state.json").read_text())
     cfg = TrainConfig.model_validate(state["config"])
@@ -48,7 +51,8 @@ def main() -> None:
     venv = DummyVecEnv([lambda: make_env(cfg)])  # HER models need an env to load
     model = _model_class(cfg).load(model_path, env=venv, device="cpu")
     t0 = time.perf_counter()
-    st = evaluate(model, envs, scenarios=scenarios)
+    records = rollout_episodes(model, envs, scenarios=scenarios)
+    st = RolloutStats.from_episodes(records)
     dt = time.perf_counter() - t0
     last = state["records"][-1] if state["records"] else {}
     print(f"run {cfg.name}: {model_path} after {state['steps']} steps")
@@ -61,6 +65,20 @@ def main() -> None:
         f"  reached the goal before any contact (safe success if episodes ended at the first "
         f"success): {st.reached_before_contact:.3f}"
     )
+    # The scripted straight line to the goal on the same scenarios: what avoidance must beat.
+    base = rollout_episodes(StraightLinePolicy(cfg.env.step_size), envs, scenarios=scenarios)
+    bst = RolloutStats.from_episodes(base)
+    print(
+        f"  straight-line script (obstacles ignored), same scenarios: safe success "
+        f"{bst.safe_success:.3f}  collision {bst.collision:.3f}  reached before contact "
+        f"{bst.reached_before_contact:.3f}"
+    )
+    lost = [r for r, b in zip(records, base, strict=True) if not b.safe_success]
+    kept = [r for r, b in zip(records, base, strict=True) if b.safe_success]
+    for name, part in (("the straight line loses", lost), ("the straight line wins", kept)):
+        if part:
+            ss = sum(r.safe_success for r in part) / len(part)
+            print(f"  policy safe success where {name} ({len(part)} episodes): {ss:.3f}")
     if last:
         print(
             f"  last epoch on the {cfg.validation.episodes}-goal subset: safe success "

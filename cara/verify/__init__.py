@@ -12,8 +12,12 @@ and per hazard zone over validation scenarios (from the same records), :func:`me
 turns the counts into the ``verification`` section of the assessment document (collision rate
 with its :func:`wilson_interval`), :func:`attach_verification` adds it to a copy of the
 document.
+
+:class:`cara.verify.baselines.StraightLinePolicy` is the scripted reference (straight to the goal,
+obstacles ignored) that a learned policy's avoidance is measured against.
 """
 
+from cara.verify.baselines import StraightLinePolicy
 from cara.verify.measured_risk import (
     attach_verification,
     measured_risk,
@@ -25,6 +29,7 @@ from cara.verify.rollout import EpisodeRecord, RolloutStats, evaluate, rollout_e
 __all__ = [
     "EpisodeRecord",
     "RolloutStats",
+    "StraightLinePolicy",
     "attach_verification",
     "evaluate",
     "measured_risk",
