@@ -288,3 +288,38 @@ def test_validation_grid_from_cara_scenarios_on_the_builtin_cell():
     assert len(envs) == 2 and [s.goal.tolist() for s in kw["scenarios"]] == [
         s.goal.tolist() for s in validation_scenarios(env, "static3", 2, seed=cfg.validation.seed)
     ]
+
+
+def test_sigterm_checkpoints_and_resume_continues(tmp_path):
+    """A ``kill`` (SIGTERM) of ``cara train`` started in the background stops it like Ctrl-C."""
+    import signal
+    import time
+
+    agent, mode = AGENTS["her_td3"]
+    cfg = small_config(agent, mode, total_steps=100_000, cara_training=1)
+    path = tmp_path / "t.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    out = tmp_path / "run"
+    cmd = [sys.executable, "-m", "cara.cli", "train", str(path), "-o", str(out), "--no-progress"]
+    # As a non-interactive shell starts a background job: SIGINT ignored.
+    proc = subprocess.Popen(
+        cmd,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN),
+    )
+    state = out / "checkpoint" / "state.json"
+    deadline = time.monotonic() + 120
+    while not state.exists() and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.2)
+    assert state.exists(), proc.stderr.read() if proc.poll() is not None else "no checkpoint"
+    proc.send_signal(signal.SIGTERM)
+    stdout, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 130, stderr[-2000:]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "interrupted"
+    steps = json.loads(state.read_text())["steps"]
+    assert 200 <= steps == summary["steps"] < 100_000
+    resumed = train(parse_config({**cfg, "total_steps": steps + 200}), output=out)
+    assert resumed.status == "completed" and resumed.steps == steps + 200

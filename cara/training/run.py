@@ -15,10 +15,13 @@ files you trust. ``state.json`` and ``summary.json`` are plain JSON.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import json
 import os
+import signal
+import threading
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -276,6 +279,30 @@ def _plot(out: Path, records: list[EpochRecord], title: str) -> None:
     atomic_write_bytes(out / "learning_curve.png", buf.getvalue())
 
 
+@contextlib.contextmanager
+def _stop_signals():
+    """While training: SIGTERM (a ``kill``, a scheduler's pre-emption) and SIGINT stop it like
+    Ctrl-C (checkpoint, status ``interrupted``), also when SIGINT was ignored because the
+    process was started in the background. Main thread only (elsewhere a no-op); the previous
+    handlers come back afterwards."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def stop(signum, frame):
+        raise KeyboardInterrupt(f"signal {signum}")
+
+    previous = {sig: signal.getsignal(sig) for sig in (signal.SIGTERM, signal.SIGINT)}
+    signal.signal(signal.SIGTERM, stop)
+    if previous[signal.SIGINT] in (signal.SIG_IGN, signal.SIG_DFL, None):
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler if handler is not None else signal.SIG_DFL)
+
+
 def train(
     config: TrainConfig | str | Path,
     *,
@@ -289,7 +316,8 @@ def train(
     Every ``epoch_steps`` env steps the policy is evaluated (deterministically) on the fixed
     validation episodes (``validation.episodes`` seeds from ``validation.seed``: the same
     scenarios every epoch), a checkpoint is written, and a row is added to ``epochs.csv``.
-    Ctrl-C writes a checkpoint and returns a summary with status ``interrupted``.
+    Ctrl-C, SIGINT or SIGTERM writes a checkpoint and returns a summary with status
+    ``interrupted``; running it again resumes.
     """
     import torch as th
     from stable_baselines3.common.callbacks import BaseCallback
@@ -385,10 +413,14 @@ def train(
     status = "completed"
     remaining = cfg.total_steps - int(model.num_timesteps)
     try:
-        if remaining > 0:
-            model.learn(
-                remaining, callback=_Epochs(), reset_num_timesteps=False, progress_bar=progress_bar
-            )
+        with _stop_signals():
+            if remaining > 0:
+                model.learn(
+                    remaining,
+                    callback=_Epochs(),
+                    reset_num_timesteps=False,
+                    progress_bar=progress_bar,
+                )
     except KeyboardInterrupt:
         status = "interrupted"
         _save_checkpoint(model, out, records, cfg)
