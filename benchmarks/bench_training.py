@@ -237,7 +237,11 @@ def _evaluate_on(run: Path, robot: str, episodes: int, grid: bool, model_path: P
     cfg = _run_config(run)
     target = _target_config(cfg, robot)
     venv = DummyVecEnv([lambda: make_env(target)])
-    model = _model_class(cfg).load(model_path or run / "model.zip", env=venv, device="cpu")
+    if model_path is None:  # the final model, else the last checkpoint (an interrupted run)
+        model_path = run / "model.zip"
+        if not model_path.exists():
+            model_path = run / "checkpoint" / "model.zip"
+    model = _model_class(cfg).load(model_path, env=venv, device="cpu")
     envs = [make_env(target) for _ in range(25)]
     if grid:
         strategy = cfg.validation.strategy or ("static3" if cfg.env.n_obstacles else "default")
