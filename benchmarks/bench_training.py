@@ -255,9 +255,10 @@ def _evaluate_on(run: Path, robot: str, episodes: int, grid: bool, model_path: P
 
 def transfer_matrix(runs: list[Path], episodes: int, grid: bool = False) -> None:
     robots = list(dict.fromkeys(_run_config(r).env.robot for r in runs))
-    where = (
-        "the whole validation grid" if grid else f"{episodes} episodes (seeds validation.seed ..)"
-    )
+    if grid:
+        where = f"{episodes} scenarios spread over the grid" if episodes else "the whole grid"
+    else:
+        where = f"{episodes} episodes (seeds validation.seed ..)"
     print(f"safe success (success, collision, reached before contact) on {where}; rows: policy")
     print(f"{'run':34s} {'frame':6s} " + " ".join(f"{r:>28s}" for r in robots))
     for run in runs:
