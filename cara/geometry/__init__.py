@@ -6,17 +6,7 @@ the grid types stays light (no trimesh / scipy import).
 
 from cara.geometry.grid import GridSpec, VoxelGrid
 
-__all__ = [
-    "GridSpec",
-    "VoxelGrid",
-    "ReachCache",
-    "ReachOptions",
-    "ReachVolume",
-    "reach_volume",
-    "reach_bounds",
-    "cell_grid_spec",
-]
-
+#: Names served lazily from :mod:`cara.geometry.reach`.
 _REACH = (
     "ReachCache",
     "ReachOptions",
@@ -25,6 +15,8 @@ _REACH = (
     "reach_bounds",
     "cell_grid_spec",
 )
+
+__all__ = ["GridSpec", "VoxelGrid", *_REACH]
 
 
 def __getattr__(name: str):

@@ -15,19 +15,16 @@ HERE = Path(__file__).resolve().parent
 def main() -> None:
     arm = HERE / "models" / "qa_arm" / "meshes"
     arm.mkdir(parents=True, exist_ok=True)
-    # base column 0.2 m tall, links as capsule-like cylinders along +z (metres)
-    trimesh.creation.cylinder(radius=0.08, height=0.2, sections=24).apply_translation(
-        [0, 0, 0.1]
-    ).export(arm / "base.stl")
-    trimesh.creation.cylinder(radius=0.06, height=0.15, sections=24).apply_translation(
-        [0, 0, 0.075]
-    ).export(arm / "turret.stl")
-    trimesh.creation.cylinder(radius=0.05, height=0.45, sections=24).apply_translation(
-        [0, 0, 0.225]
-    ).export(arm / "upper.stl")
-    trimesh.creation.cylinder(radius=0.04, height=0.40, sections=24).apply_translation(
-        [0, 0, 0.2]
-    ).export(arm / "fore.stl")
+    # base column 0.2 m tall, links as capsule-like cylinders along +z (metres):
+    # (file, radius, height); each stands on z = 0.
+    for name, radius, height in (
+        ("base", 0.08, 0.2),
+        ("turret", 0.06, 0.15),
+        ("upper", 0.05, 0.45),
+        ("fore", 0.04, 0.40),
+    ):
+        link = trimesh.creation.cylinder(radius=radius, height=height, sections=24)
+        link.apply_translation([0, 0, height / 2]).export(arm / f"{name}.stl")
     trimesh.creation.box(extents=[0.08, 0.08, 0.08]).apply_translation([0, 0, 0.04]).export(
         arm / "wrist.stl"
     )
