@@ -17,6 +17,7 @@ from cara.envs import ENV_IDS, EnvConfig, RewardConfig
 from cara.envs.safe_reach import SafeReachEnv
 from cara.errors import ConfigError, ScenarioError
 from cara.scenarios.types import Scenario
+from cara.verify import StraightLinePolicy
 
 
 def make_scenario(env: SafeReachEnv, goal, boxes=(), velocities=None) -> Scenario:
@@ -24,11 +25,8 @@ def make_scenario(env: SafeReachEnv, goal, boxes=(), velocities=None) -> Scenari
     return cell_scenario(env.cell, goal, boxes, velocities)
 
 
-def go_to_goal(obs) -> np.ndarray:
-    """Scripted proportional controller: straight line to the goal, saturated."""
-    return np.clip((obs["desired_goal"] - obs["achieved_goal"]) / 0.05, -1.0, 1.0).astype(
-        np.float32
-    )
+#: Scripted controller: straight line to the goal at full speed (0.05 m per unit action).
+STRAIGHT = StraightLinePolicy(0.05)
 
 
 def home_tcp(env: SafeReachEnv) -> np.ndarray:
@@ -106,7 +104,7 @@ def test_scripted_controller_reaches_goals_in_empty_scene(robot):
         np.testing.assert_array_equal(obs["desired_goal"], goal)
         steps = 0
         while steps < 100 and not (steps and info["distance"] < 0.005):
-            obs, r, term, trunc, info = env.step(go_to_goal(obs))
+            obs, r, term, trunc, info = env.step(STRAIGHT.predict(obs)[0])
             steps += 1
         assert info["is_success"], (robot, goal, info["distance"])
         assert info["distance"] < 0.005
@@ -135,7 +133,7 @@ def test_scripted_run_into_obstacle_registers_contact(robot):
     obs, info = env.reset(seed=0, options={"scenario": sc})
     hit = None
     for _ in range(30):
-        obs, r, _, _, info = env.step(go_to_goal(obs))
+        obs, r, _, _, info = env.step(STRAIGHT.predict(obs)[0])
         if info["collided"]:
             hit = info
             break
@@ -152,7 +150,7 @@ def test_same_path_without_obstacle_has_no_contact():
     sc = blocked_scenario(env, offset=(0, 0.4, 0))  # box moved 0.4 m aside
     obs, info = env.reset(seed=0, options={"scenario": sc})
     for _ in range(30):
-        obs, r, _, _, info = env.step(go_to_goal(obs))
+        obs, r, _, _, info = env.step(STRAIGHT.predict(obs)[0])
         assert not info["collided"] and info["max_contact_force"] == 0.0
     assert info["is_success"]
 
@@ -163,7 +161,7 @@ def collision_transitions(mode: str):
     obs, _ = env.reset(seed=0, options={"scenario": sc})
     ach, des, infos, rewards = [], [], [], []
     for _ in range(40):
-        obs, r, _, _, info = env.step(go_to_goal(obs))
+        obs, r, _, _, info = env.step(STRAIGHT.predict(obs)[0])
         ach.append(obs["achieved_goal"])
         des.append(obs["desired_goal"])
         infos.append(info)

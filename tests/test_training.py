@@ -18,7 +18,7 @@ from cara.scenarios.types import BoxObstacle, DynamicsParams, Scenario
 from cara.training.buffers import ComponentHerReplayBuffer
 from cara.training.config import load_config, parse_config
 from cara.training.run import _model_class, make_env, train
-from cara.verify import evaluate
+from cara.verify import StraightLinePolicy, evaluate
 
 AGENTS = {
     "her_ddpg": ({"algo": "her_ddpg"}, "sparse"),
@@ -45,17 +45,8 @@ def small_config(agent: dict, mode: str, **top) -> dict:
     return cfg
 
 
-def go_to_goal(obs) -> np.ndarray:
-    return np.clip((obs["desired_goal"] - obs["achieved_goal"]) / 0.05, -1.0, 1.0).astype(
-        np.float32
-    )
-
-
-class GreedyPolicy:
-    """A real controller (straight line to the goal) with the SB3 predict() signature."""
-
-    def predict(self, obs, deterministic=True):
-        return go_to_goal(obs), None
+#: A real controller (straight line to the goal) with the SB3 predict() signature.
+STRAIGHT = StraightLinePolicy(0.05)
 
 
 @pytest.mark.parametrize("name", list(AGENTS))
@@ -120,7 +111,7 @@ def test_hra_buffer_keeps_collision_component_under_relabelling():
     obs, _ = env.reset(options={"scenario": scen})
     forces = []
     for _ in range(100):
-        act = go_to_goal(obs)
+        act = STRAIGHT.predict(obs)[0]
         nxt, r, term, trunc, info = env.step(act)
         forces.append(info["obstacle_forces"].copy())
         buf.add(
@@ -195,9 +186,9 @@ def test_resume_refuses_another_agent(tmp_path):
 def test_batched_evaluate_matches_sequential():
     cfg = EnvConfig(n_obstacles=3)
     seeds = list(range(50, 56))
-    one = evaluate(GreedyPolicy(), SafeReachEnv(robot="ur5", config=cfg), seeds=seeds)
+    one = evaluate(STRAIGHT, SafeReachEnv(robot="ur5", config=cfg), seeds=seeds)
     envs = [SafeReachEnv(robot="ur5", config=cfg) for _ in range(4)]
-    many = evaluate(GreedyPolicy(), envs, seeds=seeds)
+    many = evaluate(STRAIGHT, envs, seeds=seeds)
     assert one == many
     assert one.episodes == 6 and one.success >= 5 / 6  # the straight line reaches the goals
     assert one.safe_success == pytest.approx(one.success - _collided_successes(seeds, cfg))
@@ -210,7 +201,7 @@ def _collided_successes(seeds, cfg) -> float:
         obs, _ = env.reset(seed=s)
         coll = False
         for _ in range(100):
-            obs, _, _, _, info = env.step(go_to_goal(obs))
+            obs, _, _, _, info = env.step(STRAIGHT.predict(obs)[0])
             coll |= info["collided"]
         n += bool(info["is_success"]) and coll
     return n / len(seeds)
@@ -272,7 +263,7 @@ def test_validation_grid_from_cara_scenarios_on_the_builtin_cell():
     again = validation_scenarios(env, "static3", 20, seed=0)
     assert len(sub) == 20 and [s.goal.tolist() for s in sub] == [s.goal.tolist() for s in again]
     assert np.ptp(np.array([s.goal for s in sub]), axis=0).min() > 0.1  # spread over the box
-    stats = evaluate(GreedyPolicy(), [env], scenarios=sub[:4])
+    stats = evaluate(STRAIGHT, [env], scenarios=sub[:4])
     assert stats.episodes == 4 and stats.success >= 0.75
     cfg = parse_config(
         small_config(

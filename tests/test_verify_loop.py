@@ -12,7 +12,6 @@ from pathlib import Path
 
 import pytest
 from test_envs_layout_scenarios import SHOULDER, ball_reach, zone_in
-from test_verify_measured_risk import StraightToGoal
 
 from cara.envs import EnvConfig, SafeReachEnv
 from cara.envs.layout_cell import make_env_from_layout
@@ -22,6 +21,7 @@ from cara.scenarios import context_from_layout, generate
 from cara.verify import (
     EpisodeRecord,
     RolloutStats,
+    StraightLinePolicy,
     evaluate,
     rollout_episodes,
     verification_rollouts,
@@ -108,7 +108,7 @@ def case():
     envs = [
         make_env_from_layout(loaded, scenarios=val, n_obstacles=3, human=True) for _ in range(3)
     ]
-    return envs, StraightToGoal(envs[0].config.step_size), picked
+    return envs, StraightLinePolicy(envs[0].config.step_size), picked
 
 
 @pytest.fixture(scope="module")
@@ -177,7 +177,7 @@ def test_batched_equals_single_env(case, single):
 def test_seeded_evaluate_reproduces_the_old_numbers():
     cfg = EnvConfig(n_obstacles=3)
     env = SafeReachEnv(robot="ur5", config=cfg)
-    policy = StraightToGoal(env.config.step_size)
+    policy = StraightLinePolicy(env.config.step_size)
     seeds = list(range(50, 56))
     one = evaluate(policy, env, seeds=seeds)
     assert close(one, SEEDED)
@@ -203,7 +203,7 @@ def test_reached_before_contact_matches_a_plain_loop():
     (where holding the goal is much harder than reaching it)."""
     cfg = EnvConfig(n_obstacles=3, dynamic=True)
     env = SafeReachEnv(robot="ur5", config=cfg)
-    policy = StraightToGoal(env.config.step_size)
+    policy = StraightLinePolicy(env.config.step_size)
     seeds = list(range(20, 32))
     records = rollout_episodes(policy, [env, SafeReachEnv(robot="ur5", config=cfg)], seeds=seeds)
     for seed, r in zip(seeds, records, strict=True):

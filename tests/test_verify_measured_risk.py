@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import numpy as np
 import pytest
 from test_envs_layout_scenarios import SHOULDER, ball_reach, zone_in
 
@@ -13,7 +12,7 @@ from cara.envs.layout_cell import make_env_from_layout
 from cara.errors import ConfigError
 from cara.layout import load_layout
 from cara.scenarios import context_from_layout, generate
-from cara.verify import evaluate
+from cara.verify import StraightLinePolicy, evaluate
 from cara.verify.measured_risk import (
     FORCE_NOTE,
     attach_verification,
@@ -27,17 +26,6 @@ UR5 = ROOT / "layouts" / "ur5_workbench.yaml"
 ZONE = "ur5-impact-1"
 
 
-class StraightToGoal:
-    """Scripted policy: full speed along the straight line to the goal."""
-
-    def __init__(self, step: float) -> None:
-        self.step = step
-
-    def predict(self, obs, deterministic: bool = True):
-        a = np.clip((obs["desired_goal"] - obs["achieved_goal"]) / self.step, -1.0, 1.0)
-        return a.astype(np.float32), None
-
-
 @pytest.fixture(scope="module")
 def run():
     loaded = load_layout(UR5)
@@ -47,7 +35,7 @@ def run():
     val = generate(ctx, "human", "validation", None, seed=3)
     picked = [val[i] for i in range(0, len(val), max(1, len(val) // 40))][:12]
     env = make_env_from_layout(loaded, scenarios=val, n_obstacles=3, human=True)
-    policy = StraightToGoal(env.config.step_size)
+    policy = StraightLinePolicy(env.config.step_size)
     return env, policy, picked, verification_rollouts(policy, env, picked)
 
 
