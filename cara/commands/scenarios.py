@@ -16,6 +16,7 @@ error (exit 2, the environment's message).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 from pathlib import Path
 
 __all__ = ["add_arguments", "run"]
@@ -63,13 +64,11 @@ def run(args: argparse.Namespace) -> int:
         reach, zones = read_zones_file(args.zones, robot_id)
     else:
         reach, zones = _compute_reach(loaded, robot_id), ()
-    # First without the keep-out: resolves the robot and task ids (and checks the task box and
-    # table) with the usual messages; then with the layout env's home-pose keep-out.
+    # The context resolves the robot and task ids (and checks the task box and table) with the
+    # usual messages; its keep-out is then the layout env's home-pose keep-out.
     ctx = context_from_layout(loaded, reach, zones, robot=args.robot, task=args.task)
-    keepout = _home_keepout(loaded, ctx.robot_id, ctx.task_id)
-    ctx = context_from_layout(
-        loaded, reach, zones, robot=ctx.robot_id, task=ctx.task_id, keepout=keepout
-    )
+    segments, radii = _home_keepout(loaded, ctx.robot_id, ctx.task_id)
+    ctx = dataclasses.replace(ctx, keepout_segments=segments, keepout_radii=radii)
     result = generate(ctx, strategy, args.split, args.n, args.seed)
     out = save_scenarios(result, Path(args.output))
     print(
