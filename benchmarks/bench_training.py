@@ -198,6 +198,19 @@ def equal_success(runs: list[Path], episodes: int) -> None:
             f"success {st.success:.3f}  collision {st.collision:.3f}  "
             f"{s['steps_per_s']:.1f} env steps/s (wall, incl. validation)"
         )
+    # The scripted straight line on the same episodes (the first run's env): what final
+    # success alone cannot tell apart from learned avoidance.
+    from cara.training.run import make_env
+    from cara.verify import StraightLinePolicy, evaluate
+
+    cfg = _run_config(runs[0])
+    envs = [make_env(cfg) for _ in range(25)]
+    seeds = [cfg.validation.seed + i for i in range(episodes)]
+    st = evaluate(StraightLinePolicy(cfg.env.step_size), envs, seeds=seeds)
+    print(
+        f"{'straight-line script':26s} same episodes: safe success {st.safe_success:.3f}  "
+        f"success {st.success:.3f}  collision {st.collision:.3f}"
+    )
 
 
 def _run_config(run: Path):
