@@ -23,6 +23,7 @@ MARKS: tuple[str, ...] = ("V", "V2", "M", "C")
 STANDARD_FILES: MappingProxyType = MappingProxyType(
     {
         "iso13849-1": "iso13849-1.yaml",
+        "iso13849-1-pl": "iso13849-1-pl.yaml",
         "iec62061": "iec62061.yaml",
         "hrn": "hrn.yaml",
         "iso-ts-15066": "iso-ts-15066.yaml",
