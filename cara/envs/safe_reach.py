@@ -164,6 +164,7 @@ class SafeReachEnv(gym.Env):
         self._renderer = None
         self._state: dict | None = None
         self._keepout: dict[float, tuple[np.ndarray, np.ndarray]] = {}
+        self._winnability = None
 
     @classmethod
     def from_layout(
@@ -195,6 +196,7 @@ class SafeReachEnv(gym.Env):
         state = self.__dict__.copy()
         state["_sim"] = None
         state["_renderer"] = None
+        state["_winnability"] = None
         return state
 
     def __setstate__(self, state: dict) -> None:
@@ -208,6 +210,17 @@ class SafeReachEnv(gym.Env):
         mujoco.mj_kinematics(sim.model, sim.data)
         site = sim.scene.ee_site
         return sim.data.site_xpos[site].copy(), sim.data.site_xmat[site].reshape(3, 3).copy()
+
+    def winnability_check(self):
+        """The :class:`cara.envs.winnable.WinnabilityCheck` of this env's cell (built on first
+        use with its own MjModel / MjData, then reused; not pickled)."""
+        if self._winnability is None:
+            from cara.envs.winnable import WinnabilityCheck
+
+            self._winnability = WinnabilityCheck(
+                self.cell, n_obstacles=max(self._k, 3), config=self.config
+            )
+        return self._winnability
 
     def home_keepout(self, margin: float = KEEPOUT_MARGIN_M) -> tuple[np.ndarray, np.ndarray]:
         """Capsules around the robot's collision geometry in the home pose (cell frame, m).

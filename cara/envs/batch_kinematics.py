@@ -1,0 +1,211 @@
+"""Vectorised TCP kinematics of an environment's MuJoCo model (many configurations at once).
+
+:class:`BatchKinematics` reads the kinematic chain from the world to the TCP site out of the
+compiled ``MjModel`` (body offsets, joint axes and anchors, ``qpos0``) and evaluates, for B arm
+configurations at once, what ``mj_kinematics`` + ``mj_jacSite`` give for one: the site position
+(B, 3) and orientation (B, 3, 3) in the cell frame, and its world-aligned Jacobian (B, 6, n)
+(linear rows first) with respect to the arm joints. Joints of the chain that are not arm joints
+(Fetch's base slides and torso) keep their ``Scene.base_qpos`` values. Hinge and slide joints
+only (a ball or free joint on the chain is a :class:`cara.errors.ConfigError`). It follows the
+formulas of MuJoCo's ``mj_kinematics`` (body pose = parent pose composed with the body offset;
+a slide adds ``axis * (q - qpos0)``, a hinge turns about its anchor by ``q - qpos0``) and is
+tested against MuJoCo itself on UR5, Panda and Fetch.
+
+:func:`batch_ik` is the environment's damped-least-squares IK (:class:`cara.envs.ik.IKSolver`:
+the same error, damping, orientation weight, step clip and joint-limit clip) on B targets at once.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cara.errors import ConfigError
+
+__all__ = ["BatchKinematics", "batch_ik", "batch_orientation_error"]
+
+
+def _quat_mat(q: np.ndarray) -> np.ndarray:
+    """(3, 3) rotation of a MuJoCo quaternion (w, x, y, z)."""
+    w, x, y, z = np.asarray(q, dtype=float) / np.linalg.norm(q)
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def _axis_rotations(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """(B, 3, 3) rotations by ``angle`` (B,) rad about the unit ``axis`` (3,) (Rodrigues)."""
+    k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
+    s, c = np.sin(angle)[:, None, None], np.cos(angle)[:, None, None]
+    return np.eye(3) + s * k + (1.0 - c) * (k @ k)
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross product of (B, 3) arrays (``numpy.cross`` without its axis handling)."""
+    return np.stack(
+        [
+            a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
+            a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+            a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0],
+        ],
+        axis=1,
+    )
+
+
+def batch_orientation_error(current: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """(B, 3) rotation errors, rad, world frame, turning ``current`` (B, 3, 3) into ``target``
+    (3, 3): :func:`cara.envs.ik.orientation_error` row by row."""
+    r = target[None] @ np.swapaxes(current, 1, 2)
+    return 0.5 * np.stack(
+        [r[:, 2, 1] - r[:, 1, 2], r[:, 0, 2] - r[:, 2, 0], r[:, 1, 0] - r[:, 0, 1]], axis=1
+    )
+
+
+class BatchKinematics:
+    """TCP pose and Jacobian of a :class:`cara.envs.scene.Scene` for many configurations.
+
+    scene : the compiled scene (``model``, ``arm_qpos``, ``base_qpos``, ``ee_site``).
+    """
+
+    def __init__(self, scene) -> None:
+        import mujoco
+
+        m = scene.model
+        self.n = len(scene.arm_qpos)
+        arm_index = {int(a): i for i, a in enumerate(scene.arm_qpos)}
+        chain = []
+        b = int(m.site_bodyid[scene.ee_site])
+        while b > 0:
+            chain.append(b)
+            b = int(m.body_parentid[b])
+        chain.reverse()
+        # Pose of the world-fixed part above the first body of the chain is the identity (the
+        # world); every chain body is composed from its offset.
+        self._steps = []  # per body: (pos (3,), rot (3, 3), joints [(type, axis, pos, index|value)])
+        for body in chain:
+            joints = []
+            for j in range(
+                int(m.body_jntadr[body]), int(m.body_jntadr[body] + m.body_jntnum[body])
+            ):
+                jtype = int(m.jnt_type[j])
+                if jtype not in (
+                    int(mujoco.mjtJoint.mjJNT_HINGE),
+                    int(mujoco.mjtJoint.mjJNT_SLIDE),
+                ):
+                    raise ConfigError(
+                        "batched kinematics supports hinge and slide joints only",
+                        key_path="robot",
+                        found=f"joint {m.joint(j).name!r} of type {jtype} on the TCP chain",
+                        expected="hinge or slide joints between the world and the TCP",
+                    )
+                adr = int(m.jnt_qposadr[j])
+                hinge = jtype == int(mujoco.mjtJoint.mjJNT_HINGE)
+                axis = np.array(m.jnt_axis[j], dtype=float)
+                joints.append(
+                    (
+                        hinge,
+                        axis / np.linalg.norm(axis),
+                        np.array(m.jnt_pos[j], dtype=float),
+                        arm_index.get(adr, -1),
+                        float(scene.base_qpos[adr] - m.qpos0[adr]),
+                        float(m.qpos0[adr]),
+                    )
+                )
+            self._steps.append(
+                (np.array(m.body_pos[body], dtype=float), _quat_mat(m.body_quat[body]), joints)
+            )
+        self._site_pos = np.array(m.site_pos[scene.ee_site], dtype=float)
+        self._site_rot = _quat_mat(m.site_quat[scene.ee_site])
+
+    def forward(self, q: np.ndarray, jacobian: bool = False):
+        """TCP pose of the arm configurations ``q`` (B, n) rad or m.
+
+        Returns ``(position (B, 3), rotation (B, 3, 3))``, cell frame, and with
+        ``jacobian=True`` also the world-aligned site Jacobian (B, 6, n): rows 0-2 linear
+        (m per rad or m), rows 3-5 angular (rad per rad; zero for slides).
+        """
+        q = np.atleast_2d(np.asarray(q, dtype=float))
+        bsz = len(q)
+        pos = np.zeros((bsz, 3))
+        rot = np.broadcast_to(np.eye(3), (bsz, 3, 3)).copy()
+        axes, anchors, cols, hinges = [], [], [], []
+        for body_pos, body_rot, joints in self._steps:
+            pos = pos + rot @ body_pos
+            rot = rot @ body_rot
+            for hinge, axis, jpos, idx, fixed, qpos0 in joints:
+                angle = q[:, idx] - qpos0 if idx >= 0 else np.full(bsz, fixed)
+                anchor = pos + rot @ jpos
+                if jacobian and idx >= 0:
+                    axes.append(rot @ axis)
+                    anchors.append(anchor)
+                    cols.append(idx)
+                    hinges.append(hinge)
+                if hinge:
+                    rot = rot @ _axis_rotations(axis, angle)
+                    pos = anchor - rot @ jpos
+                else:
+                    pos = pos + (rot @ axis) * angle[:, None]
+        site = pos + rot @ self._site_pos
+        site_rot = rot @ self._site_rot
+        if not jacobian:
+            return site, site_rot
+        jac = np.zeros((bsz, 6, self.n))
+        for axis_w, anchor, col, hinge in zip(axes, anchors, cols, hinges, strict=True):
+            if hinge:
+                jac[:, :3, col] += _cross(axis_w, site - anchor)
+                jac[:, 3:, col] += axis_w
+            else:
+                jac[:, :3, col] += axis_w
+        return site, site_rot, jac
+
+
+def batch_ik(
+    kin: BatchKinematics,
+    q0: np.ndarray,
+    target_pos: np.ndarray,
+    target_rot: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    *,
+    iterations: int = 60,
+    damping: float = 0.02,
+    orientation_weight: float = 0.2,
+    max_step: float = 0.4,
+    tolerance: float = 1e-6,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Damped-least-squares IK (the rule of :class:`cara.envs.ik.IKSolver`) for B targets.
+
+    q0 : (B, n) start configurations; target_pos : (B, 3) m, cell frame; target_rot : (3, 3)
+    the fixed TCP orientation; lower, upper : (n,) joint limits. A row stops once its position
+    error and its weighted orientation error are both below ``tolerance`` (m). Returns ``(q (B,
+    n), position_error (B,) m, orientation_error (B,) rad)`` after at most ``iterations`` steps.
+    """
+    q = np.array(q0, dtype=float)
+    target_pos = np.asarray(target_pos, dtype=float)
+    w = float(orientation_weight)
+    eye = np.eye(6) * float(damping) ** 2
+    todo = np.arange(len(q))
+    for _ in range(iterations):
+        if len(todo) == 0:
+            break
+        pos, rot, jac = kin.forward(q[todo], jacobian=True)
+        e_p = target_pos[todo] - pos
+        e_r = w * batch_orientation_error(rot, target_rot)
+        moving = (np.linalg.norm(e_p, axis=1) >= tolerance) | (
+            np.linalg.norm(e_r, axis=1) >= tolerance
+        )
+        todo, e_p, e_r, jac = todo[moving], e_p[moving], e_r[moving], jac[moving]
+        e = np.concatenate([e_p, e_r], axis=1)
+        jac[:, 3:] *= w
+        jt = np.swapaxes(jac, 1, 2)
+        dq = (jt @ np.linalg.solve(jac @ jt + eye, e[..., None]))[..., 0]
+        big = np.max(np.abs(dq), axis=1, keepdims=True) if len(todo) else dq[:, :1]
+        dq *= np.where(big > max_step, max_step / np.maximum(big, 1e-300), 1.0)
+        q[todo] = np.clip(q[todo] + dq, lower, upper)
+    pos, rot = kin.forward(q)
+    err_p = np.linalg.norm(target_pos - pos, axis=1)
+    err_r = np.linalg.norm(batch_orientation_error(rot, target_rot), axis=1)
+    return q, err_p, err_r
