@@ -1,4 +1,5 @@
-"""Atomic file writing: a file is either its old self or complete, never half-written."""
+"""Atomic file writing (a file is either its old self or complete, never half-written) and the
+one YAML data parser of cara's own data files."""
 
 from __future__ import annotations
 
@@ -7,10 +8,39 @@ import json
 import os
 import tempfile
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import numpy as np
+if TYPE_CHECKING:
+    import numpy as np
 
-__all__ = ["atomic_write_bytes", "atomic_write_text", "atomic_write_json", "atomic_write_npz"]
+__all__ = [
+    "atomic_write_bytes",
+    "atomic_write_text",
+    "atomic_write_json",
+    "atomic_write_npz",
+    "load_yaml_data",
+    "YAML_LOADER",
+]
+
+
+def _yaml_loader():
+    import yaml
+
+    return getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+#: The safe YAML loader of cara's data files: libyaml's ``CSafeLoader`` where PyYAML was built
+#: with it (same resolvers and results as ``yaml.SafeLoader``, about 8x faster), else
+#: ``yaml.SafeLoader``. Layouts keep their own loader (``cara.layout.yamlsource``).
+YAML_LOADER = _yaml_loader()
+
+
+def load_yaml_data(text):
+    """``yaml.safe_load`` of ``text`` (str or stream) with :data:`YAML_LOADER`; raises
+    ``yaml.YAMLError`` on bad YAML, exactly as ``yaml.safe_load``."""
+    import yaml
+
+    return yaml.load(text, Loader=YAML_LOADER)
 
 
 def atomic_write_bytes(path: str | Path, data: bytes) -> None:
@@ -46,6 +76,8 @@ def atomic_write_json(path: str | Path, obj) -> None:
 
 def atomic_write_npz(path: str | Path, arrays: dict[str, np.ndarray]) -> None:
     """Compressed NPZ written atomically; arrays must not be object arrays (no pickle)."""
+    import numpy as np  # here: cara.rules / cara.risk read YAML through this module without numpy
+
     buf = io.BytesIO()
     for k, v in arrays.items():
         if np.asarray(v).dtype == object:

@@ -20,6 +20,7 @@ import yaml
 
 from cara.body import BODY_REGIONS
 from cara.errors import ConfigError
+from cara.io import load_yaml_data
 
 __all__ = [
     "DATA_FILE",
@@ -260,14 +261,33 @@ def _iso_tables():
     )
 
 
+_LOADED: dict[tuple, Anthropometry] = {}
+
+
 def load_anthropometry(path: str | Path | None = None) -> Anthropometry:
     """Load the anthropometry data file (default: the one shipped with cara).
 
+    The result (frozen) is reused while the file's resolved path, size and modification time
+    are unchanged, so the several users of one assessment read it once.
     Raises :class:`cara.errors.ConfigError` naming the file and key path on bad content.
     """
     file = Path(path) if path is not None else DATA_FILE
     try:
-        doc = yaml.safe_load(file.read_text(encoding="utf-8"))
+        st = file.stat()
+        key = (str(file.resolve()), st.st_size, st.st_mtime_ns)
+    except OSError:
+        key = None
+    if key is not None and key in _LOADED:
+        return _LOADED[key]
+    out = _read_anthropometry(file)
+    if key is not None:
+        _LOADED[key] = out
+    return out
+
+
+def _read_anthropometry(file: Path) -> Anthropometry:
+    try:
+        doc = load_yaml_data(file.read_text(encoding="utf-8"))
     except (OSError, yaml.YAMLError) as exc:
         raise ConfigError("cannot read anthropometry data", file=file, found=str(exc)) from None
     if not isinstance(doc, dict) or doc.get("schema") != "cara.anthropometry/1":

@@ -13,7 +13,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
-import yaml
+from cara.io import load_yaml_data
 
 __all__ = ["MARKS", "StandardTable", "Marked", "load_standard", "STANDARD_FILES", "marked"]
 
@@ -90,6 +90,6 @@ def load_standard(name: str) -> StandardTable:
         raise KeyError(f"unknown standards table {name!r}; known: {sorted(STANDARD_FILES)}")
     path = _DATA_DIR / STANDARD_FILES[name]
     with open(path, encoding="utf-8") as fh:
-        raw = yaml.safe_load(fh)
+        raw = load_yaml_data(fh)
     edition = raw.get("edition") or "/".join(raw.get("editions", []))
     return StandardTable(name, raw["id"], str(edition), raw.get("title", ""), _freeze(raw))

@@ -19,10 +19,8 @@ from functools import lru_cache
 from pathlib import Path
 from types import MappingProxyType
 
-import yaml
-
 from cara.errors import ModelLoadError
-from cara.io import atomic_write_text
+from cara.io import atomic_write_text, load_yaml_data
 
 __all__ = [
     "Figure",
@@ -235,7 +233,7 @@ def _figure(raw: dict, where: str) -> Figure:
 
 
 def _load_registry(path: Path = DATASHEETS_PATH) -> Mapping[str, BuiltinModel]:
-    doc = yaml.safe_load(path.read_text(encoding="utf-8"))
+    doc = load_yaml_data(path.read_text(encoding="utf-8"))
     out = {}
     for mid, raw in doc["models"].items():
         figs = {k: _figure(raw["figures"][k], f"models.{mid}.figures.{k}") for k in _FIGURES}

@@ -45,6 +45,34 @@ class GeometryDescription:
     name: str
 
 
+#: Parsed models: (kind, path, package dirs, size, mtime) -> (pin.Model, pin.GeometryModel).
+_PARSED: dict[tuple, tuple] = {}
+
+
+def _parsed(kind: str, path: Path, dirs: tuple[str, ...]) -> PinBackend:
+    """A backend of the model file ``path`` with copies of the pinocchio model and geometry
+    parsed at its first use: one assessment loads each robot several times (limit probe,
+    rated payload, axis-limit re-runs) and the file is read once while its size and
+    modification time are unchanged. Files that cannot be read are parsed (and fail) as
+    before."""
+    try:
+        st = Path(path).stat()
+        key = (kind, str(Path(path).resolve()), dirs, st.st_size, st.st_mtime_ns)
+    except OSError:
+        key = None
+    hit = _PARSED.get(key) if key is not None else None
+    if hit is None:
+        parsed = (
+            PinBackend._parse_urdf(path, list(dirs))
+            if kind == "urdf"
+            else PinBackend._parse_mjcf(path)
+        )
+        hit = (parsed._model, parsed._geom)
+        if key is not None:
+            _PARSED[key] = hit
+    return PinBackend(hit[0].copy(), hit[1].copy(), str(path))
+
+
 def _se3(T: np.ndarray) -> pin.SE3:
     T = np.asarray(T, dtype=float)
     return pin.SE3(T[:3, :3].copy(), T[:3, 3].copy())
@@ -70,8 +98,12 @@ class PinBackend:
     # ---------------------------------------------------------------- loading
     @staticmethod
     def from_urdf(path: Path, package_dirs: tuple[Path, ...] = ()) -> PinBackend:
-        """Load a URDF; ``package://`` URIs resolve against ``package_dirs``."""
-        dirs = [str(p) for p in package_dirs]
+        """Load a URDF; ``package://`` URIs resolve against ``package_dirs`` (parsed once per
+        process while the file is unchanged, see :func:`_parsed`)."""
+        return _parsed("urdf", path, tuple(str(p) for p in package_dirs))
+
+    @staticmethod
+    def _parse_urdf(path: Path, dirs: list[str]) -> PinBackend:
         try:
             model = pin.buildModelFromUrdf(str(path))
         except Exception as exc:  # pinocchio raises plain RuntimeError / ValueError
@@ -96,7 +128,12 @@ class PinBackend:
 
     @staticmethod
     def from_mjcf(path: Path) -> PinBackend:
-        """Load an MJCF file with pinocchio's MJCF parser (collision geometry included)."""
+        """Load an MJCF file with pinocchio's MJCF parser (collision geometry included; parsed
+        once per process while the file is unchanged, see :func:`_parsed`)."""
+        return _parsed("mjcf", path, ())
+
+    @staticmethod
+    def _parse_mjcf(path: Path) -> PinBackend:
         try:
             model = pin.buildModelFromMJCF(str(path))
             geom = pin.buildGeomFromMJCF(model, str(path), pin.GeometryType.COLLISION)

@@ -27,12 +27,16 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
-import rule_engine
 import yaml
 
 from cara.errors import RuleError
+from cara.io import YAML_LOADER, load_yaml_data
 from cara.risk.elements import SCALES
+from cara.rules.parser_tables import import_rule_engine
 from cara.rules.record import FACT_FIELDS
+
+# rule-engine with its parse tables read from data (not rebuilt at every import)
+rule_engine = import_rule_engine()
 
 __all__ = [
     "MEASURE_KINDS",
@@ -205,7 +209,7 @@ def _merge(sets) -> RuleSet:
 def _lines(text: str):
     """Map key paths to 1-based lines using the YAML node tree."""
     try:
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
+        root = yaml.compose(text, Loader=YAML_LOADER)
     except yaml.YAMLError:
         return {}
     lines: dict[str, int] = {}
@@ -246,7 +250,7 @@ def load_rules(path: str | Path) -> RuleSet:
             "cannot read rule file", file=path, found=str(exc), expected="a readable YAML file"
         ) from None
     try:
-        doc = yaml.safe_load(text)
+        doc = load_yaml_data(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         raise RuleError(
