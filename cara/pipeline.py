@@ -140,6 +140,10 @@ def assess(layout, *, resolution: float | None = None, progress=None) -> Assessm
             )
     document = _document(loaded, res, spec, robots, reaches, access, zones, risk, robot_notes)
     _apply_axis_checks(document, axis_checks)
+    from cara.signoff import document_section, verify_safety_functions
+
+    document["safety_functions"] = _jsonable(verify_safety_functions(lay, document))
+    document["document"] = _jsonable(document_section(loaded, document))
     return Assessment(loaded, spec, robots, reaches, access, tuple(zones), risk, document)
 
 

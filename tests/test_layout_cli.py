@@ -49,7 +49,7 @@ def test_schema_is_json_and_validates_examples(capsys):
     assert schema == json.loads(json.dumps(layout_json_schema()))
     jsonschema.Draft202012Validator.check_schema(schema)
     validator = jsonschema.Draft202012Validator(schema)
-    assert len(EXAMPLES) == 4
+    assert len(EXAMPLES) == 6
     for path in EXAMPLES:
         data = yaml.safe_load(path.read_text())
         errors = list(validator.iter_errors(data))

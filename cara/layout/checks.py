@@ -441,12 +441,83 @@ def _devices(layout: Layout) -> list[Finding]:
     return out
 
 
+def _safety_functions(layout: Layout, root: Path) -> list[Finding]:
+    """References of ``safety_functions[].subsystems`` (devices, robots, built-in data) and the
+    ``document.previous_assessment`` file (inside the layout's folder tree)."""
+    from cara.risk.plverify import builtin_component_names
+
+    out: list[Finding] = []
+    device_ids = [d.id for d in layout.safety_devices]
+    robot_ids = [r.id for r in layout.robots]
+    known = builtin_component_names()
+    seen: set[str] = set()
+
+    def check_builtin(loc, name):
+        if name is not None and name not in known:
+            out.append(
+                Finding(
+                    loc, "unknown built-in safety component", repr(name), f"one of {list(known)}"
+                )
+            )
+
+    for i, dev in enumerate(layout.safety_devices):
+        if dev.safety is not None:
+            check_builtin(("safety_devices", i, "safety", "builtin"), dev.safety.builtin)
+    for i, sf in enumerate(layout.safety_functions):
+        if sf.id in seen:
+            out.append(
+                Finding(
+                    ("safety_functions", i, "id"),
+                    "duplicate id",
+                    repr(sf.id),
+                    "unique safety function ids",
+                )
+            )
+        seen.add(sf.id)
+        for j, sub in enumerate(sf.subsystems):
+            loc = ("safety_functions", i, "subsystems", j)
+            check_builtin((*loc, "builtin"), sub.builtin)
+            if sub.device is not None and sub.device not in device_ids:
+                out.append(
+                    Finding(
+                        (*loc, "device"),
+                        "unknown safety device",
+                        repr(sub.device),
+                        f"one of {device_ids}",
+                    )
+                )
+            if sub.robot is not None and sub.robot not in robot_ids:
+                out.append(
+                    Finding(
+                        (*loc, "robot"), "unknown robot", repr(sub.robot), f"one of {robot_ids}"
+                    )
+                )
+            if sub.device is not None and sub.robot is not None:
+                out.append(
+                    Finding(
+                        loc,
+                        "a subsystem is one device or one robot",
+                        "device and robot",
+                        "one of device, robot",
+                    )
+                )
+    prev = layout.document.previous_assessment
+    if prev is not None:
+        out += _check_file(
+            ("document", "previous_assessment"),
+            Path(prev),
+            [root.resolve()],
+            "the layout's folder tree",
+        )
+    return out
+
+
 def check_layout(layout: Layout, root: Path) -> list[Finding]:
     """Every cross-field, file and geometry finding of ``layout`` (file paths absolute).
 
     root : the folder of the layout file. Geometry checks run only when the files are fine.
     """
-    findings = _ids(layout) + _files(layout, root)
+    findings = _ids(layout) + _files(layout, root) + _safety_functions(layout, root)
     bounds: dict[int, np.ndarray] = {}
     if not any(f.error for f in findings):
         for i, obj in enumerate(layout.objects):

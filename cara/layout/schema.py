@@ -60,6 +60,11 @@ __all__ = [
     "Region",
     "Task",
     "SafetyDevice",
+    "SafetyData",
+    "SafetySubsystem",
+    "SafetyFunctionSpec",
+    "DocumentInfo",
+    "LIFE_CYCLE_PHASES",
     "AssessmentOptions",
     "Layout",
     "rpy_matrix",
@@ -438,6 +443,171 @@ class Task(CaraModel):
     region: Region
 
 
+def _category(value: Any) -> Any:
+    if isinstance(value, int) and not isinstance(value, bool):
+        return str(value)
+    return value
+
+
+def _date_text(value: Any) -> Any:
+    import datetime as _dt
+
+    if isinstance(value, (_dt.date, _dt.datetime)):
+        return value.isoformat()
+    return value
+
+
+DateText = Annotated[str, BeforeValidator(_date_text), Field(strict=True)]
+
+#: ISO 12100:2010 5.4 / Table B.3 life-cycle phases (wording [M], see the standards reference).
+LIFE_CYCLE_PHASES: tuple[str, ...] = (
+    "transport",
+    "assembly_installation",
+    "commissioning",
+    "setting",
+    "operation",
+    "cleaning",
+    "maintenance",
+    "fault_finding",
+    "decommissioning",
+)
+
+
+class SafetyData(CaraModel):
+    """Extension: safety data for PL verification (ISO 13849-1; ``cara.risk.plverify``).
+
+    Either the manufacturer's figures (``pl`` and/or ``pfh``, with ``category`` and ``source``)
+    or the simplified method's design data (``category``, ``mttfd`` or ``b10d`` with
+    ``operations_per_year``, ``dcavg``, ``ccf``), or ``builtin`` (an id of
+    ``cara/data/safety/builtin.yaml``; given fields override it). Nothing is assumed: missing
+    data is reported as "enter the datasheet value".
+    """
+
+    builtin: Text | None = Field(
+        default=None, description="id of cara's published component data (cara/data/safety)"
+    )
+    pl: Literal["a", "b", "c", "d", "e"] | None = Field(default=None, description="PL a..e")
+    pfh: Annotated[float, Field(strict=True, allow_inf_nan=False, gt=0, lt=1e-3)] | None = Field(
+        default=None, description="PFH (PFHd), dangerous failures per hour, 1/h"
+    )
+    pfh_bound: bool = Field(
+        default=False, description="true when the datasheet gives an upper bound 'PFH < value'"
+    )
+    sil: Literal["SIL 1", "SIL 2", "SIL 3"] | None = Field(
+        default=None, description="SIL (claim limit) by IEC 62061 / IEC 61508"
+    )
+    category: Annotated[Literal["B", "1", "2", "3", "4"], BeforeValidator(_category)] | None = (
+        Field(default=None, description="ISO 13849-1 category B, 1, 2, 3, 4")
+    )
+    mttfd: Positive | None = Field(default=None, description="MTTFd per channel, years")
+    b10d: Positive | None = Field(default=None, description="B10d, cycles (wear-out parts)")
+    operations_per_year: Positive | None = Field(
+        default=None, description="n_op, operations per year (with b10d)"
+    )
+    dcavg: Annotated[float, Field(strict=True, ge=0, le=1, allow_inf_nan=False)] | None = Field(
+        default=None, description="DCavg as a fraction 0..1 (0.99 = 99 %)"
+    )
+    ccf: Annotated[int, Field(strict=True, ge=0, le=100)] | None = Field(
+        default=None, description="CCF score, points of ISO 13849-1 Annex F (0..100)"
+    )
+    source: Text = Field(default="", description="datasheet, certificate or calculation")
+
+
+class SafetySubsystem(SafetyData):
+    """Extension: one subsystem of a safety function: a ``device`` of ``safety_devices``
+    (its ``safety`` data), a ``robot`` safety ``function`` (built-in data where published), or
+    a component described here (``name`` + data)."""
+
+    role: Literal["sensor", "logic", "actuator", "robot"] = Field(
+        description="sensor | logic | actuator | robot (the robot's safety controller)"
+    )
+    name: Text = Field(default="", description="what it is (shown in the report)")
+    device: Id | None = Field(default=None, description="id of a safety device of this layout")
+    robot: Id | None = Field(default=None, description="id of a robot of this layout")
+    function: Text = Field(default="", description="the robot safety function used")
+
+
+class SafetyFunctionSpec(CaraModel):
+    """Extension: a safety function as a chain of subsystems in series, verified against the
+    PLr (or SIL) of the hazards whose measures it ``implements``."""
+
+    id: Id
+    title: Text = Field(
+        default="", description="what it does, e.g. 'protective stop on field entry'"
+    )
+    implements: tuple[Text, ...] = Field(
+        default=(),
+        description="measure kinds (ssm, pfl, reduced_speed, axis_limits, guard, espe_distance) "
+        "or ids of assessment measures / safety functions it carries out",
+    )
+    plr: Literal["a", "b", "c", "d", "e"] | None = Field(
+        default=None,
+        description="required PL, when stated; default: the highest PLr of the hazards it protects",
+    )
+    subsystems: tuple[SafetySubsystem, ...] = Field(min_length=1)
+
+
+class Approval(CaraModel):
+    """A signature line of the cover."""
+
+    role: Text = Field(description="e.g. 'prepared', 'checked', 'approved'")
+    name: Text = Field(default="", description="who signs (blank line when empty)")
+    date: DateText = Field(default="", description="date signed (blank line when empty)")
+
+
+class Revision(CaraModel):
+    """One entry of the revision history."""
+
+    revision: Text
+    date: DateText = ""
+    author: Text = ""
+    text: Text = Field(default="", description="what changed")
+
+
+class Machine(CaraModel):
+    """Identification of the machine / cell (ISO 12100 5.3 limits)."""
+
+    manufacturer: Text = ""
+    type: Text = Field(default="", description="type / model designation")
+    serial_number: Text = ""
+    year: Text = Field(default="", description="year of construction")
+    location: Text = Field(default="", description="plant, hall, line")
+    intended_use: Text = Field(default="", description="intended use and foreseeable misuse")
+
+
+class DocumentInfo(CaraModel):
+    """Extension: the document around the assessment (cover, revisions, information for use)."""
+
+    title: Text = Field(
+        default="", description="document title (default: 'Risk assessment: <name>')"
+    )
+    cell_id: Text = Field(default="", description="cell / machine identification number")
+    machine: Machine = Field(default_factory=Machine)
+    revision: Text = Field(default="", description="revision of this document")
+    author: Text = ""
+    date: DateText = Field(default="", description="date of this revision (default: the run date)")
+    approvals: tuple[Approval, ...] = Field(
+        default=(
+            Approval(role="prepared"),
+            Approval(role="checked"),
+            Approval(role="approved"),
+        ),
+        description="signature lines of the cover",
+    )
+    revisions: tuple[Revision, ...] = Field(default=(), description="earlier revisions")
+    previous_assessment: FilePath | None = Field(
+        default=None,
+        description="assessment.json of the previous revision (cara diff summary in the history)",
+    )
+    phases: tuple[Literal[LIFE_CYCLE_PHASES], ...] = Field(  # type: ignore[valid-type]
+        default=("operation", "setting", "cleaning", "maintenance"),
+        description="life-cycle phases this assessment covers (ISO 12100 5.4)",
+    )
+    information_for_use: tuple[Text, ...] = Field(
+        default=(), description="instructions for the user beyond those cara derives"
+    )
+
+
 class SafetyDevice(CaraModel):
     """A protective measure already installed (extension: fields beyond ``id``/``kind``).
 
@@ -479,6 +649,9 @@ class SafetyDevice(CaraModel):
     )
     stop_category: Annotated[Literal[0, 1, 2], BeforeValidator(_no_bool)] | None = Field(
         default=None, description="stop category it triggers (IEC 60204-1)"
+    )
+    safety: SafetyData | None = Field(
+        default=None, description="safety data of the device for PL verification"
     )
 
 
@@ -530,6 +703,12 @@ class Layout(CaraModel):
     )
     tasks: tuple[Task, ...] = ()
     safety_devices: tuple[SafetyDevice, ...] = ()
+    safety_functions: tuple[SafetyFunctionSpec, ...] = Field(
+        default=(), description="safety functions as chains of subsystems, for PL verification"
+    )
+    document: DocumentInfo = Field(
+        default_factory=DocumentInfo, description="cover, revisions, approvals, life-cycle phases"
+    )
     assessment: AssessmentOptions = Field(default_factory=AssessmentOptions)
 
     def robot(self, robot_id: str) -> RobotSpec:

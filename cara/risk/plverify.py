@@ -618,13 +618,14 @@ def verify_safety_function(
             pfh = sum(r.pfh for r in results)
             bound = any(r.pfh_bound for r in results)
             terms = " + ".join(format_pfh(r.pfh, r.pfh_bound) for r in results)
+            terms = terms + " = " if len(results) > 1 else ""
             by_sum, u = pl_from_pfh(pfh)
             if u:
                 unv.append("PFH below 1e-8 reported as PL e")
             lowest = _pl_min(*(r.pl for r in results))
             pl = _pl_min(by_sum, lowest) if by_sum is not None else None
             steps.append(
-                f"PFH = {terms} = {format_pfh(pfh, bound)} /h → PL {by_sum or 'none'}"
+                f"PFH = {terms}{format_pfh(pfh, bound)} /h → PL {by_sum or 'none'}"
                 + (f"; capped at the lowest subsystem PL {lowest}" if pl != by_sum else "")
             )
             s_sum, _ = sil_from_pfh(pfh)
@@ -711,10 +712,17 @@ def _remedies(results, pfh_limit: float, plr: str, method: str) -> list[str]:
     for r in results:
         name = r.subsystem.label or r.subsystem.id
         if r.pl is None or PL_ORDER.index(r.pl) < PL_ORDER.index(plr):
-            out.append(
-                f"{name} is PL {r.pl or 'none'}: replace it with a PL {plr} device, or design it "
-                f"for PL {plr} ({_cheapest_route(plr)})"
-            )
+            if r.subsystem.role == "robot":
+                out.append(
+                    f"{name} is PL {r.pl or 'none'} (the robot's rating): add an external "
+                    f"PL {plr} safety function that stops the robot independently (e.g. "
+                    f"safe torque off through a PL {plr} logic), or choose a robot rated PL {plr}"
+                )
+            else:
+                out.append(
+                    f"{name} is PL {r.pl or 'none'}: replace it with a PL {plr} device, or "
+                    f"design it for PL {plr} ({_cheapest_route(plr)})"
+                )
     if method == "Table 11" and not out:
         n = len(results)
         out.append(
@@ -737,6 +745,10 @@ def _remedies(results, pfh_limit: float, plr: str, method: str) -> list[str]:
                 f"the other subsystems alone use the PL {plr} budget ({pfh_limit:.3g} /h): "
                 "lower their PFH"
             )
+    out.append(
+        f"or reduce the risk so that a lower PLr than {plr} suffices (ISO 12100 3-step method: "
+        "less frequent or shorter access, F1; a slower robot, P1)"
+    )
     return out
 
 
