@@ -7,6 +7,12 @@ from the same parse. Safe loading only: no Python objects are ever constructed.
 Two departures from bare ``yaml.safe_load``, both on the side of catching typos:
 - a mapping with the same key twice is an error (PyYAML silently keeps the last one);
 - ``1e-3`` and ``2E5`` are numbers (YAML 1.2), not strings as in YAML 1.1.
+
+Bounded work: composing stops after :data:`MAX_NODES` nodes or :data:`MAX_DEPTH` levels of
+nesting, and the node tree is refused when its aliases expand it to more than
+:data:`MAX_NODES` nodes (a "billion laughs" bomb) or an alias refers to its own anchor (a
+cycle). The expanded size is counted once per distinct node (memoised), so the check itself
+is linear in the composed tree; nothing downstream ever walks an unbounded document.
 """
 
 from __future__ import annotations
@@ -19,11 +25,84 @@ import yaml
 
 from cara.errors import Issue
 
-__all__ = ["YamlDocument", "parse_yaml", "format_key_path"]
+__all__ = ["YamlDocument", "parse_yaml", "format_key_path", "MAX_NODES", "MAX_DEPTH"]
+
+#: Most nodes a layout may have, counting every node an alias stands for (a hand-written
+#: layout has a few hundred; a 1,000-corner polygon about 3,000).
+MAX_NODES = 50_000
+#: Deepest nesting of mappings and sequences (a layout nests about 6 levels).
+MAX_DEPTH = 64
 
 
-class _Loader(yaml.SafeLoader):
-    """SafeLoader with YAML 1.2 floats; a private subclass so SafeLoader stays untouched."""
+class _TooBig(Exception):
+    """Raised inside the composer when a limit is passed: (message, found, expected, line)."""
+
+
+class _BoundedComposer(yaml.composer.Composer):
+    """PyYAML's composer, counting nodes and nesting levels (raises :class:`_TooBig`)."""
+
+    def _init_bounds(self) -> None:
+        yaml.composer.Composer.__init__(self)
+        self._nodes = 0
+        self._depth = 0
+
+    def compose_node(self, parent, index):
+        self._nodes += 1
+        self._depth += 1
+        try:
+            if self._nodes > MAX_NODES or self._depth > MAX_DEPTH:
+                line = self.peek_event().start_mark.line + 1
+                if self._depth > MAX_DEPTH:
+                    raise _TooBig(
+                        f"nesting too deep (more than {MAX_DEPTH} levels)",
+                        f"more than {MAX_DEPTH} nested mappings or lists",
+                        f"at most {MAX_DEPTH} levels",
+                        line,
+                    )
+                raise _TooBig(
+                    f"too many YAML nodes (more than {MAX_NODES:,})",
+                    f"more than {MAX_NODES:,} values",
+                    f"at most {MAX_NODES:,} values in a layout",
+                    line,
+                )
+            return yaml.composer.Composer.compose_node(self, parent, index)
+        finally:
+            self._depth -= 1
+
+
+if getattr(yaml, "__with_libyaml__", False):
+    from yaml._yaml import CParser as _Parser  # libyaml's scanner and parser (events only)
+
+    class _Loader(
+        _BoundedComposer, _Parser, yaml.constructor.SafeConstructor, yaml.resolver.Resolver
+    ):
+        """libyaml events, the bounded Python composer, safe construction, YAML 1.2 floats."""
+
+        def __init__(self, stream) -> None:
+            _Parser.__init__(self, stream)
+            yaml.constructor.SafeConstructor.__init__(self)
+            yaml.resolver.Resolver.__init__(self)
+            self._init_bounds()
+
+else:  # pragma: no cover - PyYAML built without libyaml
+
+    class _Loader(
+        yaml.reader.Reader,
+        yaml.scanner.Scanner,
+        yaml.parser.Parser,
+        _BoundedComposer,
+        yaml.constructor.SafeConstructor,
+        yaml.resolver.Resolver,
+    ):
+        """Pure-Python events, the bounded composer, safe construction, YAML 1.2 floats."""
+
+        def __init__(self, stream) -> None:
+            yaml.reader.Reader.__init__(self, stream)
+            yaml.scanner.Scanner.__init__(self)
+            yaml.parser.Parser.__init__(self)
+            yaml.constructor.SafeConstructor.__init__(self)
+            yaml.resolver.Resolver.__init__(self)
+            self._init_bounds()
 
 
 _Loader.yaml_implicit_resolvers = {
@@ -82,7 +161,75 @@ class YamlDocument:
         return line
 
 
-def _duplicate_keys(node: yaml.Node, loc: tuple, issues: list[Issue]) -> None:
+def _children(node: yaml.Node) -> list[yaml.Node]:
+    if isinstance(node, yaml.MappingNode):
+        return [n for pair in node.value for n in pair]
+    if isinstance(node, yaml.SequenceNode):
+        return list(node.value)
+    return []
+
+
+def _expansion_issue(root: yaml.Node) -> Issue | None:
+    """An issue when the tree, with every alias expanded, has more than :data:`MAX_NODES`
+    nodes or contains a cycle (an alias inside its own anchor); else None.
+
+    Iterative post-order walk over distinct nodes; each node's expanded size is computed
+    once, so the work is linear in the composed tree however the aliases multiply."""
+    size: dict[int, int] = {}
+    on_path: set[int] = set()
+    stack: list[tuple[yaml.Node, bool]] = [(root, False)]
+    while stack:
+        node, done = stack.pop()
+        key = id(node)
+        if done:
+            on_path.discard(key)
+            total = 1 + sum(size[id(c)] for c in _children(node))
+            if total > MAX_NODES:
+                return Issue(
+                    "",
+                    f"YAML aliases expand the document to more than {MAX_NODES:,} values "
+                    "(an alias bomb?)",
+                    found=f"an anchor expanding to more than {MAX_NODES:,} values",
+                    expected=f"at most {MAX_NODES:,} values with every alias expanded",
+                    line=node.start_mark.line + 1,
+                )
+            size[key] = total
+            continue
+        if key in size:
+            continue
+        if key in on_path:
+            return Issue(
+                "",
+                "a YAML alias refers to its own anchor (a cycle)",
+                found="a recursive alias",
+                expected="aliases to completed values only",
+                line=node.start_mark.line + 1,
+            )
+        on_path.add(key)
+        stack.append((node, True))
+        for child in _children(node):
+            if id(child) not in size:
+                if id(child) in on_path:
+                    return Issue(
+                        "",
+                        "a YAML alias refers to its own anchor (a cycle)",
+                        found="a recursive alias",
+                        expected="aliases to completed values only",
+                        line=child.start_mark.line + 1,
+                    )
+                stack.append((child, False))
+    return None
+
+
+def _duplicate_keys(
+    node: yaml.Node, loc: tuple, issues: list[Issue], seen_nodes: set[int] | None = None
+) -> None:
+    """Duplicate keys in every distinct mapping (a mapping reached again through an alias is
+    checked once, at its first key path)."""
+    seen_nodes = set() if seen_nodes is None else seen_nodes
+    if id(node) in seen_nodes:
+        return
+    seen_nodes.add(id(node))
     if isinstance(node, yaml.MappingNode):
         seen: dict[str, int] = {}
         for key, value in node.value:
@@ -101,10 +248,10 @@ def _duplicate_keys(node: yaml.Node, loc: tuple, issues: list[Issue]) -> None:
                     )
                 else:
                     seen[name] = line
-            _duplicate_keys(value, (*loc, name if name is not None else "?"), issues)
+            _duplicate_keys(value, (*loc, name if name is not None else "?"), issues, seen_nodes)
     elif isinstance(node, yaml.SequenceNode):
         for i, item in enumerate(node.value):
-            _duplicate_keys(item, (*loc, i), issues)
+            _duplicate_keys(item, (*loc, i), issues, seen_nodes)
 
 
 def parse_yaml(text: str) -> tuple[YamlDocument, list[Issue]]:
@@ -114,9 +261,15 @@ def parse_yaml(text: str) -> tuple[YamlDocument, list[Issue]]:
         loader = _Loader(text)
         try:
             root = loader.get_single_node()
+            bomb = _expansion_issue(root) if root is not None else None
+            if bomb is not None:
+                return YamlDocument(None, None), [bomb]
             data = loader.construct_document(root) if root is not None else None
         finally:
             loader.dispose()
+    except _TooBig as exc:
+        message, found, expected, line = exc.args
+        return YamlDocument(None, None), [Issue("", message, found, expected, line)]
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         problem = " ".join(str(s) for s in (exc.context, exc.problem) if s)
