@@ -3,6 +3,12 @@
 Each sub-command lives in ``cara/commands/<name>.py`` with ``add_arguments(parser)`` and
 ``run(args) -> int``; modules are imported only when their command runs, so ``cara assess``
 never imports torch.
+
+Exit codes: 0 success; 1 only for ``cara assess --fail-on`` finding a residual risk at or
+above the level; 2 bad input (a :class:`~cara.errors.CaraError`: one message naming the file,
+the key path, what was found and what was expected; also bad arguments); 3 an internal error
+(a bug: one line saying so and where to report it; ``--debug`` shows the traceback); 130
+interrupted.
 """
 
 from __future__ import annotations
@@ -14,7 +20,16 @@ import sys
 from cara import __version__
 from cara.errors import CaraError
 
-__all__ = ["main"]
+__all__ = [
+    "main",
+    "internal_error_line",
+    "EXIT_OK",
+    "EXIT_FAIL_ON",
+    "EXIT_BAD_INPUT",
+    "EXIT_INTERNAL",
+]
+
+EXIT_OK, EXIT_FAIL_ON, EXIT_BAD_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
 
 # name -> (module, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
@@ -35,9 +50,18 @@ def build_parser() -> argparse.ArgumentParser:
         description="Computer-aided risk assessment of human-robot collaboration cells.",
     )
     parser.add_argument("--version", action="version", version=f"cara {__version__}")
+    parser.add_argument(
+        "--debug", action="store_true", help="show the traceback of an internal error"
+    )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name, (module, help_text) in COMMANDS.items():
         p = sub.add_parser(name, help=help_text, description=help_text)
+        p.add_argument(
+            "--debug",
+            action="store_true",
+            default=argparse.SUPPRESS,
+            help="show the traceback of an internal error",
+        )
         p.set_defaults(_module=module)
         try:
             mod = importlib.import_module(module)
@@ -59,15 +83,32 @@ def main(argv: list[str] | None = None) -> int:
     if getattr(args, "_missing", False):
         print(f"cara {args.command}: not implemented yet in cara {__version__}", file=sys.stderr)
         return 2
-    mod = importlib.import_module(args._module)
     try:
+        mod = importlib.import_module(args._module)
         return int(mod.run(args) or 0)
     except CaraError as exc:
         print(f"error: {exc}", file=sys.stderr)
-        return 2
+        return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+    except Exception as exc:  # noqa: BLE001 - the last line of defence: a bug, said once
+        if args.debug:
+            raise
+        print(internal_error_line(exc), file=sys.stderr)
+        return EXIT_INTERNAL
+
+
+def internal_error_line(exc: BaseException) -> str:
+    """The one line printed for an unexpected exception (a bug in cara, not bad input)."""
+    what = " ".join(f"{type(exc).__name__}: {exc}".split())
+    if len(what) > 200:
+        what = what[:197] + "..."
+    return (
+        f"internal error in cara {__version__} ({what}); this is a bug: please report it to the "
+        "cara developers with the command and its input (README.md, 'Reporting a bug'); "
+        "rerun with --debug for the traceback"
+    )
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -43,12 +43,10 @@ class Issue:
     line: int | None = None
 
     def render(self, file: str | Path | None) -> str:
-        where = str(file) if file is not None else "<input>"
-        if self.line is not None:
-            where += f":{self.line}"
+        parts = [str(file) + (f":{self.line}" if self.line is not None else "")] if file else []
         if self.key_path:
-            where += f": {self.key_path}"
-        text = f"{where}: {self.message}"
+            parts.append(self.key_path)  # a command-line option (--fail-on) needs no file
+        text = ": ".join([*parts, self.message]) if parts else f"<input>: {self.message}"
         if self.found is not None:
             text += f"; found {self.found}"
         if self.expected is not None:

@@ -22,7 +22,14 @@ import numpy as np
 from cara import __version__
 from cara.errors import ConfigError
 
-__all__ = ["Assessment", "assess", "write_outputs", "residual_at_or_above", "RISK_KEYS"]
+__all__ = [
+    "Assessment",
+    "assess",
+    "write_outputs",
+    "residual_at_or_above",
+    "fail_on_rank",
+    "RISK_KEYS",
+]
 
 #: The level field of each risk scheme in ``risks[].before/after``.
 RISK_KEYS = {"iso13849": "plr", "iec62061": "sil", "hrn": "band"}
@@ -81,35 +88,31 @@ class _NoProgress:
         yield
 
 
-def assess(layout, *, resolution: float | None = None, progress=None) -> Assessment:
-    """Assess a cell layout (a path or a ``LoadedLayout``).
+def assess(
+    layout, *, resolution: float | None = None, progress=None, max_memory: int | None = None
+) -> Assessment:
+    """Assess a cell layout (a path, a ``LoadedLayout`` or a :class:`cara.preflight.Prepared`).
 
     resolution : voxel edge (m), overrides ``assessment.resolution``.
     progress : an object with a ``step(name)`` context manager (``cara.terminal.Progress``).
-    Raises a :class:`cara.errors.CaraError` for bad input.
+    max_memory : refuse grids estimated above this many bytes (default: a share of the
+        machine's memory, :func:`cara.preflight.default_memory_limit`).
+    Raises a :class:`cara.errors.CaraError` for bad input; every check that needs no geometry
+    runs first, in :func:`cara.preflight.prepare` (the same checks as ``cara check``).
     """
     from cara.access import accessible_volume, fixed_objects_grid
-    from cara.geometry.reach import ReachCache, cell_grid_spec, reach_volume
+    from cara.geometry.reach import ReachCache, reach_volume
     from cara.hazards import hazard_zones
-    from cara.layout import load_layout
     from cara.measures import Options, evaluate
+    from cara.preflight import Prepared, prepare
 
     progress = progress or _NoProgress()
     with progress.step("loading layout"):
-        loaded = load_layout(layout) if isinstance(layout, (str, Path)) else layout
+        if not isinstance(layout, Prepared):
+            layout = prepare(layout, resolution=resolution, max_memory=max_memory)
+        loaded, res, spec = layout.loaded, layout.resolution, layout.spec
         lay = loaded.layout
-        res = float(resolution) if resolution is not None else float(lay.assessment.resolution)
-        if not (math.isfinite(res) and res > 0):
-            raise ConfigError(
-                "bad resolution",
-                key_path="assessment.resolution",
-                found=repr(res),
-                expected="a voxel edge in metres > 0",
-            )
-        robots = {r.id: _load_robot(loaded, i, r) for i, r in enumerate(lay.robots)}
-        spec = _above_floor(
-            cell_grid_spec(np.asarray(lay.cell.floor, dtype=float), list(robots.values()), res)
-        )
+        robots = dict(layout.robots)
     reaches = {}
     reach_cache = ReachCache()  # joint sweeps reused by the axis-limit re-runs
     for rid, robot in robots.items():
@@ -706,44 +709,48 @@ def write_outputs(result: Assessment, out_dir: str | Path) -> dict[str, Path]:
     return paths
 
 
-_ORDER = {
-    "plr": ["a", "b", "c", "d", "e"],
-    "sil": ["-", "OM", "SIL 1", "SIL 2", "SIL 3"],
-}
+def _levels(method: str) -> list[str]:
+    """The residual-risk levels of a scheme, lowest first."""
+    if method == "hrn":
+        from cara.risk.tables import load_standard
+
+        return [str(row["key"]) for row in load_standard("hrn")["bands"]]
+    if method == "iec62061":
+        return ["-", "OM", "SIL 1", "SIL 2", "SIL 3"]
+    return ["a", "b", "c", "d", "e"]
+
+
+def _norm_level(level: object) -> str:
+    return str(level).lower().replace(" ", "")
+
+
+def fail_on_rank(method: str, level: str) -> int:
+    """Rank (0 = lowest) of a ``--fail-on`` level in the ``method``'s scheme: PLr a..e for
+    iso13849, SIL 1..3 (or 1..3) for iec62061, an HRN band for hrn. Raises ConfigError naming
+    the choices; ``cara assess`` calls it before computing anything."""
+    order = _levels(method)
+    norm = {_norm_level(v): i for i, v in enumerate(order)}
+    lv = _norm_level(level)
+    if method == "iec62061" and lv.isdigit():
+        lv = f"sil{lv}"
+    if lv not in norm or lv == "-":
+        raise ConfigError(
+            "unknown --fail-on level",
+            key_path="--fail-on",
+            found=repr(level),
+            expected=f"one of {[v for v in order if v != '-']} (method {method})",
+        )
+    return norm[lv]
 
 
 def residual_at_or_above(result: Assessment, level: str) -> bool:
     """Whether any residual (``after``) risk is at or above ``level`` in the assessment's
     scheme. Raises ConfigError naming the choices for an unknown level."""
+    target = fail_on_rank(result.method, level)
+    norm = {_norm_level(v): i for i, v in enumerate(_levels(result.method))}
     key = result.risk_key
-    risks = result.document.get("risks", [])
-    if key == "band":
-        ranks = {r["after"].get("band"): r["after"].get("rank") for r in risks}
-        target = next((rk for b, rk in ranks.items() if str(b).lower() == level.lower()), None)
-        choices = sorted({str(b) for b in ranks})
-        if target is None:
-            raise ConfigError(
-                "unknown --fail-on level",
-                key_path="--fail-on",
-                found=repr(level),
-                expected=f"an HRN band of this assessment: {choices}",
-            )
-        return any(r["after"].get("rank", -1) >= target for r in risks)
-    order = _ORDER[key]
-    norm = {str(v).lower().replace(" ", ""): i for i, v in enumerate(order)}
-    lv = level.lower().replace(" ", "")
-    if key == "sil" and lv.isdigit():
-        lv = f"sil{lv}"
-    if lv not in norm:
-        raise ConfigError(
-            "unknown --fail-on level",
-            key_path="--fail-on",
-            found=repr(level),
-            expected=f"one of {order} ({key})",
-        )
-    t = norm[lv]
-    for r in risks:
-        v = str(r["after"].get(key, "")).lower().replace(" ", "")
-        if v in norm and norm[v] >= t:
+    for r in result.document.get("risks", []):
+        rank = norm.get(_norm_level((r.get("after") or {}).get(key, "")))
+        if rank is not None and rank >= target:
             return True
     return False

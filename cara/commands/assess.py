@@ -1,8 +1,13 @@
-"""``cara assess LAYOUT [-o DIR] [--fail-on LEVEL] [--resolution M]``."""
+"""``cara assess LAYOUT [-o DIR] [--fail-on LEVEL] [--resolution M] [--max-memory SIZE]``.
+
+Every argument is checked before any work, then every check of :func:`cara.preflight.prepare`
+(the checks of ``cara check``) before any geometry; the three outputs are written as one set
+(:func:`cara.pipeline.write_outputs`)."""
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -32,24 +37,73 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         metavar="M",
         help="voxel edge in metres (overrides assessment.resolution)",
     )
+    p.add_argument(
+        "--max-memory",
+        metavar="SIZE",
+        default=None,
+        help="refuse grids estimated above SIZE, e.g. 8G or 512M (default: half of the "
+        "machine's memory)",
+    )
     p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
 
 
-def run(args: argparse.Namespace) -> int:
+def check_arguments(args: argparse.Namespace) -> int | None:
+    """Validate the numeric arguments; returns ``--max-memory`` in bytes (None: default).
+    Raises ConfigError. Shared with ``cara check``."""
     from cara.errors import ConfigError
-    from cara.pipeline import assess, residual_at_or_above, write_outputs
-    from cara.terminal import Progress, print_summary
+    from cara.preflight import parse_memory
 
-    if args.resolution is not None and not args.resolution > 0:
+    res = getattr(args, "resolution", None)
+    if res is not None and not (res > 0 and res < float("inf")):
         raise ConfigError(
             "bad --resolution",
             key_path="--resolution",
-            found=repr(args.resolution),
+            found=repr(res),
             expected="a voxel edge in metres > 0, e.g. 0.02",
         )
-    progress = Progress(enabled=not args.quiet, stream=sys.stderr)
-    result = assess(args.layout, resolution=args.resolution, progress=progress)
+    mm = getattr(args, "max_memory", None)
+    return None if mm is None else parse_memory(mm)
+
+
+def check_output(out: Path) -> None:
+    """The output folder must be a folder (or not exist yet) whose parent is a folder."""
+    from cara.errors import ConfigError
+
+    if out.exists() and not out.is_dir():
+        raise ConfigError(
+            "output is not a folder",
+            key_path="--output",
+            found=f"{out} (a file)",
+            expected="a folder for report.html, assessment.json and zones.npz",
+        )
+    parent = out.absolute().parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
+        raise ConfigError(
+            "cannot write the output folder",
+            key_path="--output",
+            found=f"{out} ({parent} is not a writable folder)",
+            expected="an output folder in a writable place",
+        )
+
+
+def run(args: argparse.Namespace) -> int:
+    from cara.layout import load_layout
+    from cara.pipeline import assess, fail_on_rank, residual_at_or_above, write_outputs
+    from cara.preflight import prepare
+    from cara.terminal import Progress, print_summary
+
+    max_memory = check_arguments(args)
     out = args.output or Path("reports") / Path(args.layout).stem
+    check_output(out)
+    progress = Progress(enabled=not args.quiet, stream=sys.stderr)
+    with progress.step("checking layout and models"):
+        loaded = load_layout(args.layout)
+        if args.fail_on is not None:
+            fail_on_rank(loaded.layout.assessment.method, args.fail_on)
+        prepared = prepare(loaded, resolution=args.resolution, max_memory=max_memory)
+    result = assess(prepared, progress=progress)
     with progress.step("writing report"):
         paths = write_outputs(result, out)
     if not args.quiet:

@@ -1,4 +1,7 @@
-"""``cara check LAYOUT``: validate a layout and print a summary; writes nothing."""
+"""``cara check LAYOUT [--resolution M] [--max-memory SIZE]``: every check ``cara assess``
+makes before it computes geometry (:func:`cara.preflight.prepare`: the layout, ids, files,
+robot models, joint names, meshes, the grid's memory), then a summary; writes nothing.
+Exit 0 when ``cara assess`` would start computing, 2 when it would refuse."""
 
 from __future__ import annotations
 
@@ -11,14 +14,28 @@ __all__ = ["add_arguments", "run", "summary"]
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("layout", type=Path, help="the cell layout (layout.yaml)")
+    p.add_argument(
+        "--resolution",
+        type=float,
+        default=None,
+        metavar="M",
+        help="voxel edge in metres (overrides assessment.resolution), as for cara assess",
+    )
+    p.add_argument(
+        "--max-memory",
+        metavar="SIZE",
+        default=None,
+        help="grid memory limit, as for cara assess (default: half of the machine's memory)",
+    )
 
 
 def _xyz(v) -> str:
     return "[" + ", ".join(f"{x:g}" for x in v) + "]"
 
 
-def summary(loaded) -> str:
-    """The text ``cara check`` prints for a :class:`cara.layout.LoadedLayout`."""
+def summary(loaded, prepared=None) -> str:
+    """The text ``cara check`` prints for a :class:`cara.layout.LoadedLayout` (and, given the
+    :class:`cara.preflight.Prepared`, the loaded models and the grid's memory)."""
     lay = loaded.layout
     out = [f"layout   {lay.name}", f"file     {loaded.path}", f"sha256   {loaded.sha256}"]
     lo = [min(p[k] for p in lay.cell.floor) for k in (0, 1)]
@@ -69,14 +86,20 @@ def summary(loaded) -> str:
         f"assess   resolution {a.resolution:g} m, method {a.method}, "
         f"ISO 13855:{a.iso13855_edition}, {len(a.rules)} extra rule file(s)"
     )
+    if prepared is not None:
+        for rid, robot in prepared.robots.items():
+            out.append(f"model    {rid}: {robot.nq} joints {', '.join(robot.joint_names)}")
+        out.append(f"memory   {prepared.memory.describe()}")
     out.append(f"warnings {len(loaded.warnings)}")
     out += [f"  {w}" for w in loaded.warnings]
     return "\n".join(out)
 
 
 def run(args: argparse.Namespace) -> int:
-    from cara.layout import load_layout
+    from cara.commands.assess import check_arguments
+    from cara.preflight import prepare
 
-    loaded = load_layout(args.layout)
-    sys.stdout.write(summary(loaded) + "\n")
+    max_memory = check_arguments(args)
+    prepared = prepare(args.layout, resolution=args.resolution, max_memory=max_memory)
+    sys.stdout.write(summary(prepared.loaded, prepared) + "\n")
     return 0
