@@ -204,7 +204,8 @@ def _effective_mass(robot, seed: int = 0, n: int = 64) -> tuple[float, dict]:
     """Worst effective mass at the TCP (kg) over ``n`` seeded configurations within the limits
     and the directions of ``_DIRECTIONS``; capped at the moving mass plus tool and payload
     (near a singularity the effective mass in the blocked direction grows without bound: such
-    a contact is quasi-static against the structure, which the clamping check covers).
+    a contact is quasi-static against the structure, which the clamping check covers); the
+    moving mass holds tool and payload once.
 
     Per configuration one Jacobian and one mass matrix give the TCP's inverse Cartesian inertia
     Λ⁻¹ = J_v M⁻¹ J_vᵀ (3, 3); m_u = 1 / (uᵀ Λ⁻¹ u) for every direction at once (the same
@@ -213,8 +214,9 @@ def _effective_mass(robot, seed: int = 0, n: int = 64) -> tuple[float, dict]:
     lo, hi = np.asarray(robot.lower), np.asarray(robot.upper)
     lo = np.where(np.isfinite(lo), lo, -np.pi)
     hi = np.where(np.isfinite(hi), hi, np.pi)
-    tool_mass = float(getattr(robot.tool, "mass", 0.0) or 0.0) if robot.tool is not None else 0.0
-    cap = float(robot.moving_mass) + tool_mass + float(robot.payload)
+    # moving_mass already holds the tool and the payload (the model carries them as a point
+    # mass at the TCP): adding them again would count them twice
+    cap = float(robot.moving_mass)
     units = _DIRECTIONS / np.linalg.norm(_DIRECTIONS, axis=1, keepdims=True)  # (8, 3)
     worst = 0.0
     for _ in range(n):
@@ -235,9 +237,37 @@ def _effective_mass(robot, seed: int = 0, n: int = 64) -> tuple[float, dict]:
         "value": round(worst, 3),
         "unit": "kg",
         "source": f"max over {n} seeded configurations × {len(_DIRECTIONS)} directions of "
-        "1/(uᵀ J_v M⁻¹ J_vᵀ u) at the TCP (tool and payload included), capped at the moving "
-        f"mass + tool + payload = {cap:.2f} kg",
+        "1/(uᵀ J_v M⁻¹ J_vᵀ u) at the TCP (tool and payload included once, as a point mass "
+        f"at the TCP), capped at the moving mass (tool and payload included) = {cap:.2f} kg",
     }
+
+
+def _tcp_speed(spec_r, robot, defaults: list[str]) -> tuple[float, str]:
+    """The TCP speed (m/s) for the assessment and, when the layout gives none, the warning.
+    Without ``tcp_speed`` the highest of the model's proven speed bound (joint speed limits ×
+    lever arms) and the datasheet maximum is used: a typical tool speed is no bound."""
+    if spec_r.tcp_speed is not None:
+        return float(spec_r.tcp_speed), ""
+    fig = _fig(robot, "max_tcp_speed")
+    bound = robot.tcp_speed_bound() if hasattr(robot, "tcp_speed_bound") else None
+    cands = {}
+    if bound is not None and math.isfinite(bound) and bound > 0:
+        cands["the model's speed bound from its joint speed limits"] = float(bound)
+    if fig is not None:
+        cands[f"the datasheet figure ({fig.source})"] = float(fig.value)
+    if not cands:
+        raise ConfigError(
+            f"robot {spec_r.id}: no tcp_speed given and the model has no speed bound or datasheet figure",
+            key_path=f"robots[{spec_r.id}].tcp_speed",
+            expected="tcp_speed in the layout (m/s, the safety-rated limited speed)",
+        )
+    src, v = max(cands.items(), key=lambda kv: kv[1])
+    defaults.append("tcp_speed")
+    return v, (
+        f"robot {spec_r.id}: no tcp_speed in the layout: {v:.3g} m/s used, {src}; enter the "
+        "safety-rated limited TCP speed (robots[].tcp_speed), the distances and speed limits "
+        "depend on it"
+    )
 
 
 def _cell_facts(lay, robots, reaches):
@@ -262,7 +292,7 @@ def _cell_facts(lay, robots, reaches):
             return float(fig.value)
 
         stopping = spec_r.stopping
-        tcp_speed = pick(spec_r.tcp_speed, "max_tcp_speed", "tcp_speed")
+        tcp_speed, speed_note = _tcp_speed(spec_r, robot, defaults)
         stop_t = pick(getattr(stopping, "time", None), "stop_time", "stopping.time")
         stop_d = pick(getattr(stopping, "distance", None), "stop_distance", "stopping.distance")
         if spec_r.payload is None:
@@ -302,6 +332,7 @@ def _cell_facts(lay, robots, reaches):
             "defaults_used": defaults,
             "effective_mass": m_eff_record,
             "tcp_speed": tcp_speed,
+            "tcp_speed_note": speed_note,
             "stopping": (stop_t, stop_d),
         }
     areas = []
@@ -327,7 +358,11 @@ def _cell_facts(lay, robots, reaches):
                 response_time=d.response_time,
                 detection_capability=d.detection_capability,
                 approach=d.approach,
-                height=d.height,
+                # the scan plane's height H above the floor: the device's height, else its
+                # mounting z (cell frame, floor at z = 0)
+                height=d.height
+                if d.height is not None or d.pose is None
+                else max(0.0, float(d.pose.xyz[2])),
                 heights=tuple(d.heights) if d.heights is not None else None,
                 robots=tuple(d.robots or ()),
                 field=tuple(tuple(map(float, p)) for p in (d.field or ())),
@@ -579,6 +614,7 @@ def _document(loaded, res, spec, robots, reaches, access, zones, risk, notes) ->
     for rid in reaches:
         if _clipped_above_floor(robots[rid], spec):
             warnings.append(f"robot {rid}: its reach extends beyond the assessment grid")
+    warnings.extend(n["tcp_speed_note"] for n in notes.values() if n.get("tcp_speed_note"))
     for m in rd.get("measures", []):
         chk = (m.get("parameters") or {}).get("installed_field_check")
         if chk and not chk.get("sufficient", True):
@@ -599,6 +635,21 @@ def _document(loaded, res, spec, robots, reaches, access, zones, risk, notes) ->
         assumptions.extend(f"Robot {rid} model: {n}" for n in (getattr(ds, "notes", ()) or ()))
     for rid, note in notes.items():
         assumptions.append(f"Effective mass of {rid} for PFL: {note['effective_mass']['source']}.")
+    assumptions = [{"text": a, "source": "cara model", "unverified": False} for a in assumptions]
+    for rid, note in notes.items():
+        if note.get("tcp_speed_note"):
+            assumptions.append(
+                {
+                    "name": "tcp_speed",
+                    "title": f"TCP speed of {rid}",
+                    "value": note["tcp_speed"],
+                    "unit": "m/s",
+                    "text": note["tcp_speed_note"],
+                    "source": "robot model (not in the layout)",
+                    "unverified": True,
+                }
+            )
+    assumptions.extend(rd.get("assumptions", []))
     ha = lay.human_access
     doc = {
         "schema": "cara.assessment/1",
@@ -643,6 +694,7 @@ def _document(loaded, res, spec, robots, reaches, access, zones, risk, notes) ->
         "findings": rd.get("findings", []),
         "risks": rd.get("risks", []),
         "measures": rd.get("measures", []),
+        "safety_functions": rd.get("safety_functions", []),
         "warnings": warnings,
         "assumptions": assumptions,
         "standards": rd.get("standards", []),

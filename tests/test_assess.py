@@ -126,14 +126,27 @@ def test_operator_zone_gets_plr_scanner_field_pfl_speeds_and_lower_residual(repo
     assert len({q["name"] for q in speeds}) >= 2, "PFL speeds per body region expected"
     ranks = [(r["before"]["rank"], r["after"]["rank"]) for r in doc["risks"]]
     assert all(a <= b for b, a in ranks)
-    assert any(a < b for b, a in ranks), "measures must lower at least one residual risk"
+    # the SSM stop, speed monitoring and axis limiting are safety functions: rated with the
+    # hazard's PLr, never credited with a lower one (issue #12); the residual risk is stated
+    sfs = doc["safety_functions"]
+    for r in doc["risks"]:
+        mine = [sf for sf in sfs if r["hazard_zone"] in sf["hazard_zones"]]
+        assert mine and all(sf["plr"] >= r["before"]["plr"] for sf in mine)
+        assert r["residual"]["text"] and set(r["residual"]["conditions"]) == {
+            sf["id"] for sf in mine
+        }
 
 
 def test_fail_on_levels(tmp_path):
     out = tmp_path / "r"
     args = ["assess", str(UR5), "-o", str(out), "--resolution", RES, "-q"]
     assert main([*args, "--fail-on", "a"]) == 1
-    assert main([*args, "--fail-on", "e"]) == 0
+    # the bench's residual stays PLr e (head/face reachable; safety functions are rated, never
+    # credited with a lower PLr): --fail-on e fails; a cell without hazards passes
+    assert main([*args, "--fail-on", "e"]) == 1
+    far = ROOT / "tests" / "data" / "heldout" / "far_area.yaml"
+    far_args = ["assess", str(far), "-o", str(tmp_path / "far"), "--resolution", RES, "-q"]
+    assert main([*far_args, "--fail-on", "a"]) == 0
     assert main([*args, "--fail-on", "z"]) == 2
 
 
@@ -165,7 +178,7 @@ def test_grid_starts_at_the_floor(report):
     _, doc, grids = report
     assert grids["origin"][2] == pytest.approx(0.0)
     assert doc["assessment"]["grid"]["origin"][2] == pytest.approx(0.0)
-    assert any("starts at the floor" in a for a in doc["assumptions"])
+    assert any("starts at the floor" in a["text"] for a in doc["assumptions"])
 
 
 def test_footprint_is_the_convex_hull_of_the_occupied_columns():

@@ -322,9 +322,10 @@ def test_iso13855_2024_edition_reaches_the_scanner_measure(run):
         assert m["parameters"]["edition"] == "2024"
         (S,) = [q for q in m["quantities"] if q["name"] == "S"]
         assert "D_DS" in S["inputs"] and "C" not in S["inputs"]
-        # S = 1600·T + 1200 + TZ + Z_R, T = 0.35 s stop + 0.08 s scanner (layout)
+        # S = 1600·T + 1200 + TZ + Z_R, T = 0.08 s sensor response (layout) + 0.05 s robot
+        # reaction (default) + 0.35 s robot stop (layout)
         T = S["inputs"]["T"]["value"]
-        assert T == pytest.approx(0.43)
+        assert T == pytest.approx(0.48)
         assert S["value"] == pytest.approx(
             1600 * T + 1200 + S["inputs"]["TZ"]["value"] + S["inputs"]["Z_R"]["value"]
         )

@@ -8,6 +8,7 @@ from shapely.geometry import Point, Polygon
 
 from cara.body import BODY_REGIONS, NO_CONTACT_REGIONS
 from cara.measures import (
+    Options,
     clamping_check,
     evaluate,
     minimum_gap,
@@ -109,8 +110,9 @@ def test_ssm_terms_and_sign_of_deceleration():
     )
     assert q.value == pytest.approx(1.6 * 0.4 + 1.0 * 0.1 + 0.2 + 0.85 + 0.05 + 0.01)
     assert q.unverified  # v_h = 1.6 m/s is [M]
-    q2 = protective_separation_distance(1.0, 0.1, 0.3, deceleration=2.0)
-    assert q2.input("S_s").value == pytest.approx(1.0 * 0.3 - 0.5 * 2.0 * 0.09)
+    q2 = protective_separation_distance(1.0, 0.1, 0.6, deceleration=2.0)
+    assert q2.input("S_s").value == pytest.approx(1.0**2 / (2 * 2.0))  # stops after 0.5 s
+    assert not q2.notes
     q3 = protective_separation_distance(1.0, 0.1, 0.3)
     assert q3.input("S_s").value == pytest.approx(0.15)
     q4 = protective_separation_distance(1.0, 0.1, 0.3, v_h=0.5)
@@ -204,12 +206,16 @@ def test_evaluate_end_to_end_is_json_and_lowers_risk():
     meas = {m["id"]: m for m in d["measures"]}
     ssm = meas["z_arm.ssm"]
     S = next(q for q in ssm["quantities"] if q["name"] == "S")
-    assert S["value"] == pytest.approx(1600 * (0.35 + 0.08) + 1080 + 100)
+    # T = sensor response 0.08 + robot reaction 0.05 + robot stop 0.35; no height given: the
+    # floor-level default H = 0 gives C = 1200; TZ = 100
+    assert S["value"] == pytest.approx(1600 * (0.08 + 0.05 + 0.35) + 1200 + 100)
     assert ssm["parameters"]["field_depth_m"] >= S["value"] / 1000
     ring = Polygon(ssm["parameters"]["protective_field"])
     assert ring.contains(Point(0, 0)) and ring.bounds[0] >= -1.5 - 1e-9
     v = meas["z_arm.reduced_speed"]["parameters"]["reduced_speed_m_s"]
-    assert v == pytest.approx(pfl_speed("chest", 8.0).value)
+    # blunt tool: A = 1 cm², p_T·A = 240 N < F_T = 280 N, pressure governs
+    assert v == pytest.approx(240 / np.sqrt(1 / (1 / 40 + 1 / 8) * 25_000))
+    assert meas["z_arm.pfl"]["parameters"]["governs"]["v_max[chest]"] == "pressure"
     head = [f for f in d["findings"] if f["rule"] == "HZ-HEAD-FACE" and f["phase"] == "before"]
     assert (
         head
@@ -253,7 +259,7 @@ def test_evaluate_crushing_flags_force_and_gap():
     assert {"HZ-CRUSH", "HZ-GAP-ISO13854", "HZ-FORCE-UNKNOWN", "AV-CLAMPED"} <= rules
     assert any("ISO/PAS 5672" in a for a in res["risks"][0]["attention"])
     ok = evaluate(
-        _cell(max_force=100.0, tcp_speed=0.2),
+        _cell(max_force=100.0, tcp_speed=0.15),  # clamping limit 140/√(8·75000) = 0.181 m/s
         (
             ZoneFacts(
                 "c",
@@ -353,13 +359,18 @@ def test_installed_light_curtain_gets_its_iso13855_distance():
         ),
     )
     zone = ZoneFacts("z", "ur5", "impact", ("chest",), ("op",), height_range_m=(0.8, 1.15))
-    res = evaluate(cell, (zone,)).to_dict()
+    # the worked example's 290 ms machine stop includes the reaction: no separate robot reaction
+    res = evaluate(cell, (zone,), Options(robot_reaction_s=0.0)).to_dict()
     lc = next(m for m in res["measures"] if m["id"] == "lc.ur5.espe_distance")
     S, c_ro = lc["quantities"]
     assert S["value"] == pytest.approx(512.0)  # worked example 1
     assert c_ro["name"] == "C_RO" and c_ro["value"] == 800  # a = 1150 -> rows 1000/1200, b = 1400
     assert lc["parameters"]["required_distance_mm"] == pytest.approx(1312.0)
     assert any("lb" in w and "response time" in w for w in res["warnings"])
+    # with cara's default robot reaction 0.05 s: T = 0.03 + 0.05 + 0.29 = 0.37 s, S = 592 mm
+    res = evaluate(cell, (zone,)).to_dict()
+    lc = next(m for m in res["measures"] if m["id"] == "lc.ur5.espe_distance")
+    assert lc["quantities"][0]["value"] == pytest.approx(1600 * 0.37)
 
 
 def test_installed_scanner_field_is_checked_against_the_required_field():

@@ -402,9 +402,10 @@ def _defaults(layout: Layout) -> list[Finding]:
 
 
 #: ESPE resolution d (mm) and scan-plane height H (mm) assumed for a laser scanner that gives
-#: none (``cara.measures.Options`` defaults).
-SCANNER_DEFAULT_D_MM = 70.0
-SCANNER_DEFAULT_H_MM = 300.0
+#: none (``cara.measures.Options`` defaults: floor level, and the coarsest d allowed there; a
+#: scanner with a mounting pose but no height has H = its z).
+SCANNER_DEFAULT_D_MM = 50.0
+SCANNER_DEFAULT_H_MM = 0.0
 
 
 def _devices(layout: Layout) -> list[Finding]:
@@ -423,6 +424,8 @@ def _devices(layout: Layout) -> list[Finding]:
         given_d = dev.detection_capability is not None
         d_mm = dev.detection_capability * 1000.0 if given_d else SCANNER_DEFAULT_D_MM
         h_mm = dev.height * 1000.0 if dev.height is not None else SCANNER_DEFAULT_H_MM
+        if dev.height is None and dev.pose is not None:
+            h_mm = max(0.0, float(dev.pose.xyz[2]) * 1000.0)
         lo, hi = parallel_height_range(d_mm, edition=edition)
         if not lo <= h_mm <= hi:
             out.append(

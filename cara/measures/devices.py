@@ -1,8 +1,8 @@
 """Required ISO 13855 distances of the safety devices already installed in the cell.
 
 For every light curtain / light beam (perpendicular approach unless the device says parallel)
-and every robot it stops: the minimum distance S with T = robot stopping time + device response
-time, plus C_RO (reaching over, ISO 13855:2010 Table 1) where the upper edge of the detection
+and every robot it stops: the minimum distance S with T = device response + robot reaction +
+robot stop (the same three time terms as SSM, ``cara.measures.separation``), plus C_RO (reaching over, ISO 13855:2010 Table 1) where the upper edge of the detection
 zone and the hazard height are known. The pipeline compares S with the device's real position.
 """
 
@@ -43,9 +43,11 @@ class DeviceDistance:
 
 
 def installed_device_distances(
-    cell: CellFacts, zones: tuple[ZoneFacts, ...]
+    cell: CellFacts, zones: tuple[ZoneFacts, ...], robot_reaction_s: float = 0.05
 ) -> tuple[DeviceDistance, ...]:
-    """ISO 13855 distances (edition ``cell.iso13855_edition``) for installed ESPEs."""
+    """ISO 13855 distances (edition ``cell.iso13855_edition``) for installed ESPEs;
+    ``robot_reaction_s`` is the robot reaction time (s) between the device output and the
+    start of the stop."""
     out = []
     for dev in cell.devices:
         if dev.kind not in _ESPE:
@@ -56,7 +58,11 @@ def installed_device_distances(
             if dev.response_time is None:
                 out.append(DeviceDistance(dev.id, robot.id, (), "device response time unknown"))
                 continue
-            T = robot.stopping_time + dev.response_time
+            T = dev.response_time + robot_reaction_s + robot.stopping_time
+            t_src = (
+                f"T = device response {dev.response_time:g} s + robot reaction "
+                f"{robot_reaction_s:g} s + robot stop {robot.stopping_time:g} s"
+            )
             # a light beam without a resolution is treated as arm/leg detection (40 < d <= 70)
             d_mm = dev.detection_capability * 1000.0 if dev.detection_capability else 70.0
             if dev.approach == "parallel":
@@ -66,10 +72,18 @@ def installed_device_distances(
                     )
                     continue
                 qs = (
-                    parallel_distance(T, dev.height * 1000.0, d_mm, edition=cell.iso13855_edition),
+                    parallel_distance(
+                        T,
+                        dev.height * 1000.0,
+                        d_mm,
+                        edition=cell.iso13855_edition,
+                        t_source=t_src,
+                    ),
                 )
             else:
-                qs = (perpendicular_distance(T, d_mm, edition=cell.iso13855_edition),)
+                qs = (
+                    perpendicular_distance(T, d_mm, edition=cell.iso13855_edition, t_source=t_src),
+                )
                 tops = [z.height_range_m[1] for z in zones if z.robot == robot.id]
                 if dev.heights is not None and tops:
                     b = dev.heights[1] * 1000.0

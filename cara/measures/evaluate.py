@@ -4,19 +4,21 @@ residual risk, for every hazard zone of a cell. Pure: plain fact records in, a f
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
-from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
+from cara.body import NO_CONTACT_REGIONS
 from cara.measures.axis_limits import propose_axis_limits
 from cara.measures.devices import installed_device_distances
 from cara.measures.field import protective_field_polygon
 from cara.measures.guards import reach_over_distance
-from cara.measures.iso13855 import parallel_distance, parallel_height_range
-from cara.measures.pfl import clamping_check, pfl_speed
+from cara.measures.options import DEFAULTS, Options
+from cara.measures.pfl import NOT_ADMISSIBLE, clamping_check, clamping_speed, pfl_speed
 from cara.measures.quantity import Quantity
-from cara.measures.ssm import protective_separation_distance
+from cara.measures.separation import protective_field_depth, scanner_for
+from cara.risk.biomech import contact_area_cm2
 from cara.risk.elements import AVOIDANCE, PROBABILITY, SEVERITY, RiskElements, worst
 from cara.risk.hrn import estimate_hrn
 from cara.risk.iec62061 import estimate_iec62061
@@ -28,37 +30,33 @@ from cara.rules.record import zone_record
 
 __all__ = ["Options", "MeasureRecord", "ZoneRisk", "RiskResult", "evaluate", "estimate"]
 
+_DEFAULT_OPTIONS = Options()
+
 _DEFAULTS = MappingProxyType(
     {"severity": SEVERITY[-1], "probability": PROBABILITY[-1], "avoidance": AVOIDANCE[-1]}
 )
 
 
-@dataclass(frozen=True)
-class Options:
-    """Assessment options (defaults are cara's documented, conservative choices).
-
-    rule_files : extra rule files (``assessment.rules``), loaded after the built-in set.
-    iso13849_edition : ``2015`` | ``2023``; low_probability_downgrade : apply the 2023 one-PL
-        downgrade where the probability of occurrence is low.
-    scanner_response_s : scanner response time (s) when no device gives one.
-    scanner_height_mm : scan-plane height H (mm); scanner_resolution_mm : d (mm).
-    scanner_tolerance_mm, reflector_mm : manufacturer supplements (mm).
-    robot_reaction_s : SSM reaction time of the robot control beyond the scanner (s).
-    position_uncertainty_m : Z_d and Z_r (m) each.
-    contact_area_cm2 : contact area for the PFL pressure check (cm²), None = force only.
-    """
-
-    rule_files: tuple[Path, ...] = ()
-    iso13849_edition: str = "2015"
-    low_probability_downgrade: bool = False
-    scanner_response_s: float = 0.1
-    scanner_height_mm: float = 300.0
-    scanner_resolution_mm: float = 70.0
-    scanner_tolerance_mm: float = 100.0
-    reflector_mm: float = 0.0
-    robot_reaction_s: float = 0.05
-    position_uncertainty_m: float = 0.0
-    contact_area_cm2: float | None = None
+#: Measures carried out by the control system: safety functions (rated by the PLr of the hazard
+#: they protect against, never credited with a PLr reduction). kind -> what the function does.
+SAFETY_FUNCTIONS = MappingProxyType(
+    {
+        "ssm": "protective stop when a person enters the protective field (speed and "
+        "separation monitoring, ISO/TS 15066 5.5.4)",
+        "pfl": "power and force limiting: safety-rated limiting of the robot's force and "
+        "power (ISO/TS 15066 5.5.5)",
+        "reduced_speed": "safety-rated monitored speed: the TCP speed in the zone is held at "
+        "the PFL limit (ISO 10218-1 5.6.4 [2011 numbering])",
+        "axis_limits": "safety-rated soft axis and space limiting (ISO 10218-1 5.12.3 [2011 "
+        "numbering])",
+        "guard_interlock": "interlocking of the guard's movable part (door): the robot stops "
+        "when it opens (ISO 14119); a fixed guard needs none",
+    }
+)
+#: Measures independent of the control system (ISO 13849-1:2023 Annex A: taken into account
+#: first; only these may lower the probability for the one-level PLr reduction).
+INDEPENDENT_MEASURES: frozenset[str] = frozenset({"guard"})
+_LOW_PROBABILITY = ("negligible", "rarely")
 
 
 @dataclass(frozen=True)
@@ -88,27 +86,36 @@ class MeasureRecord:
 @dataclass(frozen=True)
 class ZoneRisk:
     """Risk of one hazard zone before and after its measures; ``attention`` lists what still
-    needs the engineer (empty when the residual risk is handled)."""
+    needs the engineer (empty when the residual risk is handled); ``residual`` the ISO 12100
+    residual-risk statement; ``clamping`` the ``clamping_ok`` quantity of a crushing zone."""
 
     hazard_zone: str
     before: SchemeResult
     measures: tuple[str, ...]
     after: SchemeResult
     attention: tuple[str, ...] = ()
+    residual: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
+    clamping: Quantity | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        return {
+        out = {
             "hazard_zone": self.hazard_zone,
             "before": self.before.to_dict(),
             "measures": list(self.measures),
             "after": self.after.to_dict(),
             "attention": list(self.attention),
+            "residual": _plain(self.residual),
         }
+        if self.clamping is not None:
+            out["clamping_ok"] = self.clamping.to_dict()
+        return out
 
 
 @dataclass(frozen=True)
 class RiskResult:
-    """Everything ``evaluate`` found. ``standards``: ({id, edition, unverified_values}, ...)."""
+    """Everything ``evaluate`` found. ``standards``: ({id, edition, unverified_values}, ...);
+    ``safety_functions``: the rated safety functions (docs/risk-and-measures.md);
+    ``assumptions``: every default used ({name, title, value, unit, source, unverified, text})."""
 
     risks: tuple[ZoneRisk, ...]
     measures: tuple[MeasureRecord, ...]
@@ -116,6 +123,8 @@ class RiskResult:
     warnings: tuple[str, ...]
     unverified: tuple[str, ...]
     standards: tuple[MappingProxyType, ...] = field(default_factory=tuple)
+    safety_functions: tuple[MappingProxyType, ...] = field(default_factory=tuple)
+    assumptions: tuple[MappingProxyType, ...] = field(default_factory=tuple)
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -125,6 +134,8 @@ class RiskResult:
             "warnings": list(self.warnings),
             "unverified": list(self.unverified),
             "standards": [_plain(s) for s in self.standards],
+            "safety_functions": [_plain(s) for s in self.safety_functions],
+            "assumptions": [_plain(a) for a in self.assumptions],
         }
 
 
@@ -136,7 +147,9 @@ def _plain(obj: Any) -> Any:
     return obj
 
 
-def estimate(method: str, elements: RiskElements, options: Options = Options()) -> SchemeResult:
+def estimate(
+    method: str, elements: RiskElements, options: Options = _DEFAULT_OPTIONS
+) -> SchemeResult:
     """Map ISO 12100 elements to ``method`` (``iso13849`` | ``iec62061`` | ``hrn``)."""
     if method == "iso13849":
         return estimate_iso13849(
@@ -187,68 +200,66 @@ def _choose(recommended: set[str]) -> list[str]:
     return [k for k in order if k in recommended]
 
 
-def _measure(kind, mid, cell, zone, record, options) -> tuple[MeasureRecord, float | None]:
+@dataclass(frozen=True)
+class _PflLimits:
+    """Speed limits of one zone: ``quantities`` per region (transient or clamping),
+    ``speed`` the lowest admissible (m/s, None if none), ``admissible`` (no head/face),
+    ``area`` (cm²) and its source."""
+
+    quantities: tuple[Quantity, ...]
+    speed: float | None
+    admissible: bool
+    area: float
+    area_source: str
+
+
+def _pfl_limits(zone, robot, options) -> _PflLimits:
+    if options.contact_area_cm2 is not None:
+        area, src = float(options.contact_area_cm2), "contact area (assessment option)"
+    else:
+        area = contact_area_cm2(robot.tool_edges)
+        src = f"default for a {robot.tool_edges} tool: {DEFAULTS['contact_area_cm2'].source}"
+    fn = clamping_speed if zone.type == "crushing" else pfl_speed
+    qs = tuple(fn(r, robot.effective_mass, area, area_source=src) for r in zone.body_regions)
+    allowed = [q.value for q in qs if q.value is not None]
+    admissible = not (set(zone.body_regions) & NO_CONTACT_REGIONS)
+    return _PflLimits(qs, min(allowed) if allowed else None, admissible, area, src)
+
+
+def _clamping(zone, robot, lim: _PflLimits, speed: float) -> Quantity | None:
+    if zone.type != "crushing" or not zone.body_regions:
+        return None
+    return clamping_check(
+        zone.body_regions,
+        robot.max_force,
+        tcp_speed=speed,
+        effective_mass=robot.effective_mass,
+        contact_area_cm2=lim.area,
+        area_source=lim.area_source,
+    )
+
+
+def _measure(kind, mid, cell, zone, options, lim: _PflLimits, speed_after: float):
     robot = cell.robot(zone.robot)
     edition = cell.iso13855_edition
     if kind == "ssm":
-        scanners = [
-            d
-            for d in cell.devices
-            if d.kind == "laser_scanner" and (not d.robots or zone.robot in d.robots)
-        ]
-        sc = scanners[0] if scanners else None
-        resp = sc.response_time if sc and sc.response_time else options.scanner_response_s
-        H = sc.height * 1000.0 if sc and sc.height is not None else options.scanner_height_mm
-        d_mm = (
-            sc.detection_capability * 1000.0
-            if sc and sc.detection_capability
-            else options.scanner_resolution_mm
-        )
-        T = robot.stopping_time + resp
-        h_lo, h_hi = parallel_height_range(d_mm, edition=edition)
-        h_note = None
-        if not h_lo <= H <= h_hi:
-            # the installed scanner is mounted outside the ISO 13855 range for its resolution:
-            # say so, and size the field for the nearest height the standard allows
-            H_used = min(max(H, h_lo), h_hi)
-            h_note = (
-                f"scanner {sc.id if sc else '(default)'}: scan plane H = {H:g} mm is outside "
-                f"{h_lo:g} <= H <= {h_hi:g} mm for d = {d_mm:g} mm (ISO 13855:{edition}): the "
-                f"installation does not comply; the field is sized for H = {H_used:g} mm"
-            )
-            H = H_used
-        S = parallel_distance(
-            T,
-            H,
-            d_mm,
-            edition=edition,
-            tolerance_mm=options.scanner_tolerance_mm,
-            reflector_mm=options.reflector_mm,
-        )
-        sp = protective_separation_distance(
-            robot.tcp_speed,
-            resp + options.robot_reaction_s,
-            robot.stopping_time,
-            stopping_distance=robot.stopping_distance,
-            C=S.input("C" if edition == "2010" else "D_DS").value / 1000.0,
-            Z_d=options.position_uncertainty_m,
-            Z_r=options.position_uncertainty_m,
-            stop_source="robot stop data (model default)"
-            if robot.stopping_is_default
-            else "robot stop data (layout)",
-        )
-        depth_m = max(S.value / 1000.0, sp.value)
+        sc = scanner_for(cell.devices, zone.robot)
+        fd = protective_field_depth(robot, sc, options, edition)
         footprint = zone.footprint or _reach_disc(robot)
-        poly = protective_field_polygon(footprint, depth_m, cell.floor or None)
+        poly = protective_field_polygon(footprint, fd.depth_m, cell.floor or None)
         params = {
-            "field_depth_m": depth_m,
+            "field_depth_m": fd.depth_m,
+            "governs": fd.governs,
             "protective_field": [list(p) for p in poly],
-            "T_s": T,
+            "times_s": dict(fd.times),
+            "T_s": sum(fd.times.values()),
             "edition": edition,
+            "scanner": fd.scanner,
+            "defaults_used": list(fd.defaults_used),
             "footprint": "hazard zone" if zone.footprint else "robot reach disc",
         }
-        if h_note is not None:
-            params["noncompliant"] = h_note
+        if fd.noncompliant:
+            params["noncompliant"] = fd.noncompliant
         if sc is not None and len(sc.field) >= 3:
             params["installed_field_check"] = _installed_field_check(sc, poly)
         return MeasureRecord(
@@ -256,37 +267,45 @@ def _measure(kind, mid, cell, zone, record, options) -> tuple[MeasureRecord, flo
             kind,
             zone.id,
             MappingProxyType(params),
-            (S, sp),
+            (fd.S, fd.S_p),
             f"ISO 13855:{edition}; ISO/TS 15066:2016",
-        ), None
-    if kind in ("pfl", "reduced_speed"):
-        qs = tuple(
-            pfl_speed(r, robot.effective_mass, options.contact_area_cm2) for r in zone.body_regions
         )
-        allowed = [q.value for q in qs if q.value is not None]
-        v = min(allowed) if allowed else None
-        if zone.type == "crushing" and zone.body_regions:
-            qs = qs + (clamping_check(zone.body_regions, robot.max_force),)
+    if kind in ("pfl", "reduced_speed"):
+        qs = lim.quantities
+        clamp = _clamping(zone, robot, lim, speed_after)
+        if clamp is not None:
+            qs = qs + (clamp,)
         params = {
-            "speed_limit_m_s": v,
+            "speed_limit_m_s": lim.speed,
+            "limit_kind": "quasi-static clamping" if zone.type == "crushing" else "transient",
             "tcp_speed_m_s": robot.tcp_speed,
             "regions": list(zone.body_regions),
+            "contact_area_cm2": lim.area,
+            "contact_area_source": lim.area_source,
+            "governs": {
+                q.name: ("pressure" if q.notes and q.notes[0].startswith("pressure") else "force")
+                for q in lim.quantities
+                if q.value is not None
+            },
+            "admissible": lim.admissible,
         }
+        if not lim.admissible:
+            params["not_admissible"] = NOT_ADMISSIBLE
         if kind == "reduced_speed":
-            params["reduced_speed_m_s"] = None if v is None else min(v, robot.tcp_speed)
-        return MeasureRecord(
-            mid, kind, zone.id, MappingProxyType(params), qs, "ISO/TS 15066:2016"
-        ), v
+            params["reduced_speed_m_s"] = (
+                None if lim.speed is None else min(lim.speed, robot.tcp_speed)
+            )
+        return MeasureRecord(mid, kind, zone.id, MappingProxyType(params), qs, "ISO/TS 15066:2016")
     if kind == "guard":
         q = reach_over_distance(1400.0)
         params = {
             "fence_height_mm": 1400.0,
             "distance_mm": q.value,
             "openings": "ISO 13857 Table 4 (see cara.measures.guards.opening_safety_distance)",
+            "independent_of_control_system": "a fixed guard is; a movable guard's interlock "
+            "is a safety function (listed in safety_functions)",
         }
-        return MeasureRecord(
-            mid, kind, zone.id, MappingProxyType(params), (q,), "ISO 13857:2019"
-        ), None
+        return MeasureRecord(mid, kind, zone.id, MappingProxyType(params), (q,), "ISO 13857:2019")
     if kind == "axis_limits":
         proposals = ()
         if zone.joint_intervals and robot.joint_limits:
@@ -298,9 +317,7 @@ def _measure(kind, mid, cell, zone, record, options) -> tuple[MeasureRecord, flo
             "proposals": [p.to_dict() for p in proposals],
             "status": "proposed: the pipeline re-runs reach and hazards with the limits",
         }
-        return MeasureRecord(
-            mid, kind, zone.id, MappingProxyType(params), (), "ISO 10218-1:2011"
-        ), None
+        return MeasureRecord(mid, kind, zone.id, MappingProxyType(params), (), "ISO 10218-1:2011")
     raise ValueError(f"unknown measure kind {kind!r}")
 
 
@@ -338,7 +355,147 @@ def _rules(options: Options) -> RuleSet:
     return rs
 
 
-def evaluate(cell_facts: CellFacts, zone_facts, options: Options = Options()) -> RiskResult:
+def _after(cell, zone, rules, kinds, speed, options, warnings, exposed):
+    """Findings and scheme result with the measures applied. The ISO 13849-1:2023 one-level
+    reduction counts only a probability lowered by measures independent of the control system
+    (Annex A); a safety function cannot lower its own PLr."""
+    rec = zone_record(cell, zone, measures=tuple(kinds) or ("none",), tcp_speed=speed)
+    f_after = rules.evaluate(rec)
+    elements = _elements(f_after, rec, warnings, exposed)
+    ind = tuple(k for k in kinds if k in INDEPENDENT_MEASURES)
+    rec_ind = zone_record(cell, zone, measures=ind or ("none",))
+    prob_ind = _elements(rules.evaluate(rec_ind), rec_ind, [], exposed).probability
+    allow = prob_ind in _LOW_PROBABILITY
+    opts = dataclasses.replace(
+        options, low_probability_downgrade=options.low_probability_downgrade and allow
+    )
+    after = estimate(cell.method, elements, opts)
+    ctrl = [k for k in kinds if k in SAFETY_FUNCTIONS]
+    if (
+        cell.method == "iso13849"
+        and options.low_probability_downgrade
+        and not allow
+        and elements.probability in _LOW_PROBABILITY
+    ):
+        after = dataclasses.replace(
+            after,
+            justification=after.justification
+            + (
+                f"no ISO 13849-1:2023 Annex A one-level PLr reduction: the probability "
+                f"{elements.probability} rests on control-system measures ({', '.join(ctrl)}), "
+                "which are safety functions rated by this hazard's PLr; only measures "
+                "independent of the control system (guards, inherently safe design) count",
+            ),
+        )
+    return rec, f_after, elements, after
+
+
+def _residual(zone, kinds, mids, before, after, attention, exposed, sf_ids) -> dict:
+    """The ISO 12100:2010 residual-risk statement of one hazard after all measures."""
+    independent = [m for m, k in zip(mids, kinds, strict=True) if k in INDEPENDENT_MEASURES]
+    if not exposed:
+        text = (
+            f"After the guard(s) {', '.join(independent)} nobody can reach zone {zone.id} in "
+            "operation; residual risk: access for rare tasks (setting, maintenance) through "
+            "the guard, to be covered by its interlock and by safe working procedures "
+            "(information for use, ISO 12100 6.4)"
+        )
+    else:
+        text = (
+            f"After the measures the estimated risk of zone {zone.id} is {after.level} "
+            f"({after.standard}; before: {before.level})"
+        )
+        if sf_ids:
+            text += (
+                f", valid only if the safety functions {', '.join(sf_ids)} achieve their PLr "
+                "(PL verification per ISO 13849-1 clause 4.5 / 6)"
+            )
+        if attention:
+            text += "; still open: " + "; ".join(attention)
+        else:
+            text += "; remaining: information for use and training (ISO 12100 6.4)"
+    return {
+        "text": text,
+        "level": after.level,
+        "conditions": list(sf_ids),
+        "independent_measures": independent,
+        "standard": "ISO 12100:2010",
+        "clause": "5.6 (risk evaluation), 6.1 (three-step method), 6.4 (information for use)",
+    }
+
+
+def _sf_id(robot: str, kind: str) -> str:
+    return f"SF-{robot}-{kind}"
+
+
+def _safety_functions(cell, zone_data, options) -> tuple[MappingProxyType, ...]:
+    """Group the control-system measures per robot and kind; PLr = the highest before-PLr
+    (ISO 13849-1 risk graph, no reduction) of the zones they protect."""
+    from cara.risk.iso13849 import PL_LEVELS
+
+    groups: dict[tuple[str, str], dict] = {}
+    for zone, kinds, mids, elements, before in zone_data:
+        plr = estimate(
+            "iso13849",
+            elements,
+            dataclasses.replace(options, low_probability_downgrade=False),
+        ).fields["graph_plr"]
+        for kind, mid in zip(kinds, mids, strict=True):
+            sf_kind = "guard_interlock" if kind == "guard" else kind
+            if sf_kind not in SAFETY_FUNCTIONS:
+                continue
+            g = groups.setdefault(
+                (zone.robot, sf_kind),
+                {"measure_ids": [], "plr_by_zone": {}, "required_by_zone": {}},
+            )
+            g["measure_ids"].append(mid)
+            g["plr_by_zone"][zone.id] = plr
+            g["required_by_zone"][zone.id] = (before.rank, before.level)
+    out = []
+    std = f"ISO 13849-1:{options.iso13849_edition}"
+    for (robot, kind), g in groups.items():
+        plr = max(g["plr_by_zone"].values(), key=PL_LEVELS.index)
+        req = max(g["required_by_zone"].values())[1]
+        sc = scanner_for(cell.devices, robot) if kind == "ssm" else None
+        entry = {
+            "id": _sf_id(robot, kind),
+            "measure": kind,
+            "measure_ids": g["measure_ids"],
+            "robot": robot,
+            "function": SAFETY_FUNCTIONS[kind],
+            "hazard_zones": list(g["plr_by_zone"]),
+            "plr": plr,
+            "plr_by_zone": dict(g["plr_by_zone"]),
+            "required": {"scheme": cell.method, "level": plr if cell.method == "iso13849" else req},
+            "standard": std,
+            "clause": "4.3, Annex A (PLr from the risk graph of the hazard the function "
+            "protects against; a safety function cannot lower its own PLr)",
+            "devices": [sc.id] if sc is not None else [],
+            "verification": {"status": "not verified", "pl": None, "meets_plr": None},
+        }
+        if kind == "guard_interlock":
+            entry["applies_if"] = "the guard has a movable part (door); a fixed guard needs none"
+        out.append(MappingProxyType(entry))
+    return tuple(out)
+
+
+def _assumption(name: str, value, text: str | None = None) -> MappingProxyType:
+    d = DEFAULTS[name]
+    shown = f"{value:g} {d.unit}" if isinstance(value, (int, float)) else str(value)
+    return MappingProxyType(
+        {
+            "name": name,
+            "title": d.title,
+            "value": value,
+            "unit": d.unit,
+            "source": d.source,
+            "unverified": d.unverified,
+            "text": text or f"{d.title}: {shown} (cara default)",
+        }
+    )
+
+
+def evaluate(cell_facts: CellFacts, zone_facts, options: Options = _DEFAULT_OPTIONS) -> RiskResult:
     """Assess every zone of ``zone_facts`` (iterable of :class:`ZoneFacts`) in ``cell_facts``
     with the scheme ``cell_facts.method``; installed light curtains / beams also get their
     required ISO 13855 distance (measure kind ``espe_distance``, ``hazard_zone`` '')."""
@@ -350,55 +507,78 @@ def evaluate(cell_facts: CellFacts, zone_facts, options: Options = Options()) ->
     for r in cell_facts.robots:
         if r.defaults_used:
             warnings.append(f"robot {r.id}: defaults used for {', '.join(r.defaults_used)}")
+    zone_data, used_defaults = [], {}
+    pending = []
     for zone in zone_facts:
         if not isinstance(zone, ZoneFacts):
             raise TypeError(f"zone facts must be ZoneFacts; found {type(zone).__name__}")
+        robot = cell_facts.robot(zone.robot)
         record = zone_record(cell_facts, zone)
         if record["exposure_is_default"]:
             warnings.append(
                 f"zone {zone.id}: exposure unknown (areas {list(zone.areas)}); continuous "
                 f"presence assumed ({record['per_hour']:g}/h, {record['duration_s']:g} s)"
             )
+            used_defaults["undeclared_exposure"] = (
+                f"{record['per_hour']:g}/h, {record['duration_s']:g} s"
+            )
         f_before = rules.evaluate(record)
         findings.extend(f_before)
-        before = estimate(cell_facts.method, _elements(f_before, record, warnings, True), options)
+        el_before = _elements(f_before, record, warnings, True)
+        before = estimate(cell_facts.method, el_before, options)
         recommended = {k for f in f_before for k in f.recommend}
         kinds = _choose(recommended)
-        mids, speed = [], None
+        lim = _pfl_limits(zone, robot, options)
+        speed = None
+        if "reduced_speed" in kinds and lim.speed is not None:
+            speed = min(lim.speed, record["tcp_speed"])
+        speed_after = record["tcp_speed"] if speed is None else speed
+        mids = []
         for kind in kinds:
             mid = f"{zone.id}.{kind}"
-            m, v = _measure(kind, mid, cell_facts, zone, record, options)
+            m = _measure(kind, mid, cell_facts, zone, options, lim, speed_after)
             measures.append(m)
             mids.append(mid)
             unverified.update(
                 f"{mid}: {q.name} ({q.standard})" for q in m.quantities if q.unverified
             )
-            if kind == "reduced_speed" and v is not None:
-                speed = min(v, record["tcp_speed"])
-        rec_after = zone_record(
-            cell_facts, zone, measures=tuple(kinds) or ("none",), tcp_speed=speed
+            if kind == "ssm":
+                for n in m.parameters["defaults_used"]:
+                    used_defaults[n] = getattr(options, n, None)
+            if kind in ("pfl", "reduced_speed") and options.contact_area_cm2 is None:
+                used_defaults["contact_area_cm2"] = f"{lim.area:g} ({robot.tool_edges} tool)"
+        exposed = "guard" not in kinds
+        rec_after, f_after, _, after = _after(
+            cell_facts, zone, rules, kinds, speed, options, warnings, exposed
         )
-        f_after = rules.evaluate(rec_after)
         seen = {f.rule for f in f_before}
         findings.extend(f for f in f_after if f.sets or f.rule not in seen)
-        exposed = "guard" not in kinds
-        after = estimate(
-            cell_facts.method, _elements(f_after, rec_after, warnings, exposed), options
-        )
+        clamp = _clamping(zone, robot, lim, speed_after)
         attention = []
         if rec_after["head_face_exposed"] and exposed:
             attention.append(
-                "head/face can still be reached: confirm the axis limits by re-running the geometry"
+                "head/face can still be reached (power and force limiting is not admissible "
+                "there): confirm the axis limits by re-running the geometry"
             )
-        if zone.type == "crushing" and not rec_after["force_within_limit"] and exposed:
+        if clamp is not None and clamp.value != 1.0 and exposed:
             attention.append(
-                "clamping forces not demonstrated within ISO/TS 15066 limits: measure per ISO/PAS 5672"
+                "clamping not within ISO/TS 15066 Table A.2 (clamping_ok "
+                f"{'0' if clamp.value == 0.0 else 'not demonstrable'}): {'; '.join(clamp.notes)}"
             )
         if after.rank >= before.rank and exposed:
             attention.append("measures did not lower the estimated risk")
         unverified.update(before.unverified + after.unverified)
-        risks.append(ZoneRisk(zone.id, before, tuple(mids), after, tuple(attention)))
-    for dd in installed_device_distances(cell_facts, tuple(zone_facts)):
+        zone_data.append((zone, kinds, mids, el_before, before))
+        pending.append((zone, before, tuple(mids), after, tuple(attention), exposed, kinds, clamp))
+    safety_functions = _safety_functions(cell_facts, zone_data, options)
+    for zone, before, mids, after, attention, exposed, kinds, clamp in pending:
+        sf_ids = [sf["id"] for sf in safety_functions if zone.id in sf["hazard_zones"]]
+        res = _residual(zone, kinds, mids, before, after, attention, exposed, sf_ids)
+        risks.append(
+            ZoneRisk(zone.id, before, mids, after, attention, MappingProxyType(res), clamp)
+        )
+    assumptions = tuple(_assumption(n, v) for n, v in used_defaults.items())
+    for dd in installed_device_distances(cell_facts, tuple(zone_facts), options.robot_reaction_s):
         mid = f"{dd.device}.{dd.robot}.espe_distance"
         measures.append(
             MeasureRecord(
@@ -439,4 +619,6 @@ def evaluate(cell_facts: CellFacts, zone_facts, options: Options = Options()) ->
         tuple(dict.fromkeys(warnings)),
         tuple(sorted(unverified)),
         standards,
+        safety_functions,
+        assumptions,
     )

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import bisect
 
-from cara.measures.quantity import Input, Quantity
+from cara.measures.quantity import Input, Quantity, check_inputs
 from cara.risk.tables import load_standard, marked
 
 __all__ = [
@@ -29,7 +29,12 @@ def _ed(edition: str):
 
 
 def perpendicular_distance(
-    T: float, d: float, *, edition: str = "2010", recalculate: bool = True
+    T: float,
+    d: float,
+    *,
+    edition: str = "2010",
+    recalculate: bool = True,
+    t_source: str = "overall system stopping performance: device response + robot reaction + robot stop",
 ) -> Quantity:
     """Minimum distance S (mm) of an ESPE (light curtain) approached perpendicularly.
 
@@ -38,8 +43,7 @@ def perpendicular_distance(
     if S > 500 it may (``recalculate=True``) be recalculated with K = 1600, at least 500 mm.
     40 < d <= 70: S = 1600·T + 850.
     """
-    if not T >= 0:
-        raise ValueError(f"T must be >= 0 s; found {T}")
+    check_inputs("perpendicular_distance", T=T, d=d)
     e = _ed(edition)
     p = e["perpendicular"]
     vals = {k: marked(v) for k, v in p.items()}
@@ -90,7 +94,7 @@ def perpendicular_distance(
         formula,
         (
             ("K", Input(K, "mm/s", f"ISO 13855:{edition} approach speed")),
-            ("T", Input(T, "s", "machine stopping time + device response time")),
+            ("T", Input(T, "s", t_source)),
             ("C", Input(C, "mm", c_src)),
             ("d", Input(d, "mm", "detection capability")),
         ),
@@ -104,6 +108,7 @@ def perpendicular_distance(
 def parallel_height_range(d: float, *, edition: str = "2010") -> tuple[float, float]:
     """Allowed detection-plane heights (mm) of a parallel approach for ESPE resolution ``d``
     (mm): ``(max(0, 15·(d − 50)), 1000)``."""
+    check_inputs("parallel_height_range", d=d)
     p = _ed(edition)["parallel"]
     h_min = marked(p["H_min_per_d"]).value * (d - marked(p["H_min_d_offset_mm"]).value)
     return max(0.0, float(h_min)), float(marked(p["H_max_mm"]).value)
@@ -117,6 +122,7 @@ def parallel_distance(
     edition: str = "2010",
     tolerance_mm: float = 0.0,
     reflector_mm: float = 0.0,
+    t_source: str = "overall system stopping performance: sensor response + robot reaction + robot stop",
 ) -> Quantity:
     """Protective-field depth S (mm) for a parallel approach (horizontal scanner / curtain).
 
@@ -124,7 +130,11 @@ def parallel_distance(
     TZ + Z_R with D_DS = 1200. H (mm): height of the detection plane, 15(d − 50) <= H <= 1000;
     ``tolerance_mm`` (TZ, scanner measurement tolerance) and ``reflector_mm`` (Z_R, reflector
     allowance) are manufacturer supplements.
+    Every input must be finite and >= 0 (``ValueError`` naming the parameter otherwise).
     """
+    check_inputs(
+        "parallel_distance", T=T, H=H, d=d, tolerance_mm=tolerance_mm, reflector_mm=reflector_mm
+    )
     e = _ed(edition)
     p = e["parallel"]
     h_max = marked(p["H_max_mm"])
@@ -168,7 +178,7 @@ def parallel_distance(
         formula,
         (
             ("K", Input(K, "mm/s", f"ISO 13855:{edition}, walking speed")),
-            ("T", Input(T, "s", "robot stopping time + scanner response time")),
+            ("T", Input(T, "s", t_source)),
             (cname, Input(c, "mm", csrc)),
             ("H", Input(H, "mm", "height of the detection plane")),
             ("TZ", Input(tolerance_mm, "mm", "scanner tolerance zone (manufacturer data sheet)")),
@@ -193,6 +203,7 @@ def reach_over_c_ro(a: float, b: float) -> Quantity:
     detection zone (mm). Between table values the next value on the safe side is used: ``b``
     rounds down to the next lower column (a lower edge allows more reach-over) and ``a`` to
     the row giving the larger C_RO of its two neighbours."""
+    check_inputs("reach_over_c_ro", a=a, b=b)
     t = load_standard("iso13855")["c_ro"]
     cols = list(t["b"])
     rows = sorted(t["rows"])

@@ -6,7 +6,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-__all__ = ["Input", "Quantity"]
+from cara.risk.checks import check_inputs
+
+__all__ = ["Input", "Quantity", "check_inputs"]
 
 
 @dataclass(frozen=True)

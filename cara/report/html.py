@@ -430,6 +430,16 @@ def _hazards(document: Mapping, before, after) -> str:
                 elif isinstance(j, (list, tuple)) and j:
                     items = "".join(f"<li>{t(x)}</li>" for x in j)
                     out.append(f"<p><b>Justification ({when}):</b></p><ul>{items}</ul>")
+            if isinstance(rk.get("clamping_ok"), Mapping):
+                out.append(
+                    "<h4>Clamping (quasi-static contact)</h4>" + _quantity(rk["clamping_ok"])
+                )
+            res = rk.get("residual")
+            if isinstance(res, Mapping) and res.get("text"):
+                out.append(
+                    f"<p><b>Residual risk</b> ({t(res.get('standard', ''))} "
+                    f"{t(res.get('clause', ''))}): {t(res['text'])}</p>"
+                )
             ids = rk.get("measures") or []
             for mid in ids:
                 m = measures.get(mid)
@@ -453,6 +463,47 @@ def _hazards(document: Mapping, before, after) -> str:
     return "".join(out)
 
 
+def _assumption(a) -> str:
+    """One ``assumptions[]`` entry: plain text, or ``{text, source, unverified}``."""
+    if not isinstance(a, Mapping):
+        return t(a)
+    flag = ' <span class="tag unverified">unverified</span>' if a.get("unverified") else ""
+    src = f" <span class=note>(source: {t(a.get('source'))})</span>" if a.get("source") else ""
+    return f"{t(a.get('text', ''))}{src}{flag}"
+
+
+def _safety_functions(document: Mapping) -> str:
+    """The rated safety functions (``safety_functions[]``): PLr from the hazard they protect."""
+    sfs = [s for s in document.get("safety_functions") or [] if isinstance(s, Mapping)]
+    out = ["</section><section id=safety-functions><h2>Safety functions</h2>"]
+    if not sfs:
+        out.append("<p>No measure of this assessment is carried out by the control system.</p>")
+        return "".join(out)
+    out.append(
+        "<p>Measures carried out by the control system are safety functions: each must achieve "
+        "the PLr of the hazards it protects against (ISO 13849-1 risk graph before the "
+        "function); it cannot lower its own PLr.</p><table><tr><th>id</th><th>function</th>"
+        "<th>hazard zones (PLr)</th><th>PLr</th><th>verification</th></tr>"
+    )
+    for s in sfs:
+        zones = ", ".join(
+            f"{t(z)} ({t(p)})" for z, p in (s.get("plr_by_zone") or {}).items()
+        ) or _value(s.get("hazard_zones"))
+        v = s.get("verification") if isinstance(s.get("verification"), Mapping) else {}
+        cond = f" <span class=note>({t(s['applies_if'])})</span>" if s.get("applies_if") else ""
+        out.append(
+            f"<tr><td><code>{t(s.get('id'))}</code></td><td>{t(s.get('function', ''))}{cond}</td>"
+            f"<td>{zones}</td><td>{_level(s.get('plr'))}</td>"
+            f"<td>{t(v.get('status', '—'))}"
+            + (f", PL {t(v['pl'])}" if v.get("pl") else "")
+            + "</td></tr>"
+        )
+    out.append(
+        f"</table><p class=note>{t(sfs[0].get('standard', ''))} {t(sfs[0].get('clause', ''))}</p>"
+    )
+    return "".join(out)
+
+
 def _lists(document: Mapping, report_notes: Sequence[str]) -> str:
     out = ["<section id=findings><h2>Findings</h2>"]
     fs = [f for f in document.get("findings") or [] if isinstance(f, Mapping)]
@@ -469,12 +520,13 @@ def _lists(document: Mapping, report_notes: Sequence[str]) -> str:
         out.append("</table>")
     else:
         out.append("<p>No findings.</p>")
+    out.append(_safety_functions(document))
     out.append("</section><section id=measures><h2>Measures</h2>")
     for m in document["measures"]:
         out.append(_measure(m, anchor=True))
     out.append("</section><section id=assumptions><h2>Assumptions, defaults and warnings</h2>")
     out.append("<h3>Assumptions</h3><ul class=tight>")
-    out.extend(f"<li>{t(a)}</li>" for a in document.get("assumptions") or [])
+    out.extend(f"<li>{_assumption(a)}</li>" for a in document.get("assumptions") or [])
     pop = document.get("population")
     if isinstance(pop, Mapping) and pop.get("source"):
         out.append(f"<li>Statures of the people considered from: {t(pop['source'])}</li>")
@@ -581,6 +633,7 @@ def render_report(
         f'<header class="top"><h1>{t(title)}</h1><div class="meta">{meta}</div></header>',
         '<nav class="toc"><a href="#summary">Summary</a><a href="#plan">Floor plan</a>'
         '<a href="#view3d">3D view</a><a href="#hazards">Hazards</a><a href="#findings">Findings</a>'
+        '<a href="#safety-functions">Safety functions</a>'
         '<a href="#measures">Measures</a><a href="#assumptions">Assumptions</a>'
         '<a href="#standards">Standards</a></nav><main>',
         _summary(document, before, after),

@@ -11,7 +11,12 @@ from types import MappingProxyType
 from typing import Any
 
 from cara.body import NO_CONTACT_REGIONS
-from cara.risk.biomech import region_limits, transient_speed_limit
+from cara.risk.biomech import (
+    clamping_speed_limit,
+    contact_area_cm2,
+    region_limits,
+    transient_speed_limit,
+)
 from cara.risk.tables import load_standard
 from cara.rules.facts import WORST_EXPOSURE, CellFacts, ZoneFacts
 
@@ -62,9 +67,16 @@ FACT_FIELDS: MappingProxyType = MappingProxyType(
         "head_face_exposed": (B, "skull_forehead or face can be in the zone"),
         "speed_limit": (
             F,
-            "lowest ISO/TS 15066 transient speed limit of the zone's contact-permitted regions (m/s); null if none",
+            "lowest ISO/TS 15066 speed limit of the zone's contact-permitted regions (m/s), by "
+            "force and pressure: transient (impact) or quasi-static clamping (crushing); null if none",
         ),
+        "speed_limit_kind": (S, "transient | quasi-static (which limits speed_limit uses)"),
         "speed_exceeds_limit": (B, "tcp_speed above speed_limit"),
+        "contact_area_cm2": (F, "contact area of the pressure check (cm², from the tool's edges)"),
+        "pfl_admissible": (
+            B,
+            "no skull, forehead or face in the zone: power and force limiting may be used",
+        ),
         "force_limit": (
             F,
             "lowest ISO/TS 15066 quasi-static force limit of the zone's regions (N); null without regions",
@@ -91,9 +103,11 @@ def zone_record(
     *,
     measures: tuple[str, ...] = (),
     tcp_speed: float | None = None,
+    contact_area: float | None = None,
 ) -> dict[str, Any]:
     """The fact record of ``zone`` (see :data:`FACT_FIELDS`). ``tcp_speed`` overrides the
-    robot's speed in the zone (a reduced-speed measure)."""
+    robot's speed in the zone (a reduced-speed measure); ``contact_area`` (cm²) the default
+    contact area from the tool's edges."""
     robot = cell.robot(zone.robot)
     areas = [a for a in cell.areas if a.id in zone.areas]
     speed = robot.tcp_speed if tcp_speed is None else tcp_speed
@@ -104,8 +118,10 @@ def zone_record(
     else:
         per_hour = max(a.per_hour for a in known)
         duration = max(a.duration_s for a in known)
+    area = contact_area_cm2(robot.tool_edges) if contact_area is None else float(contact_area)
+    limit_fn = clamping_speed_limit if zone.type == "crushing" else transient_speed_limit
     limits = [
-        transient_speed_limit(r, robot.effective_mass)
+        limit_fn(r, robot.effective_mass, area)
         for r in zone.body_regions
         if r not in NO_CONTACT_REGIONS
     ]
@@ -156,7 +172,10 @@ def zone_record(
         "devices": tuple(devices),
         "head_face_exposed": bool(set(zone.body_regions) & NO_CONTACT_REGIONS),
         "speed_limit": speed_limit,
+        "speed_limit_kind": "quasi-static" if zone.type == "crushing" else "transient",
         "speed_exceeds_limit": bool(speed_limit is not None and speed > speed_limit),
+        "contact_area_cm2": area,
+        "pfl_admissible": not bool(set(zone.body_regions) & NO_CONTACT_REGIONS),
         "force_limit": force_limit,
         "force_within_limit": bool(
             robot.max_force is not None

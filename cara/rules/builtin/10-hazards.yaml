@@ -29,8 +29,8 @@ rules:
   - id: HZ-SPEED-LIMIT
     when: "speed_exceeds_limit"
     standard: ISO/TS 15066:2016
-    clause: "5.5.5.4, Annex A.3 (transient contact)"
-    text: "TCP speed $tcp_speed m/s exceeds the ISO/TS 15066 transient-contact limit $speed_limit m/s for the regions in zone $zone_id"
+    clause: "5.5.5.4, Annex A.3, Table A.2 (transient: 2 × quasi-static; clamping: quasi-static as is)"
+    text: "TCP speed $tcp_speed m/s exceeds the ISO/TS 15066 $speed_limit_kind limit $speed_limit m/s (force and pressure, contact area $contact_area_cm2 cm²) for the regions in zone $zone_id"
   - id: HZ-FORCE-UNKNOWN
     when: "zone_type == 'crushing' and not max_force_known"
     standard: ISO/PAS 5672:2023
@@ -41,3 +41,8 @@ rules:
     standard: ISO 10218-1:2011
     clause: "Annex B (stopping time and distance metric)"
     text: "Stopping data of robot $robot_id are model defaults: measure them (worst case of speed, payload, extension)"
+  - id: HZ-PFL-NOT-ADMISSIBLE
+    when: "not pfl_admissible"
+    standard: ISO/TS 15066:2016
+    clause: "5.5.5.4, Annex A, Table A.2 (no transient limit for skull, forehead and face)"
+    text: "Power and force limiting is not admissible in zone $zone_id: the skull, forehead or face can be reached (or clamped); contact must be prevented by design, guards or safety-rated space limiting"

@@ -51,8 +51,14 @@ rules:
     clause: "Annex A, Table A.2"
     text: "Clamping force $max_force N above the quasi-static limit $force_limit N"
     sets: {severity: irreversible_minor}
+  - id: SEV-CRUSH-SPEED-OVER
+    when: "zone_type == 'crushing' and speed_exceeds_limit"
+    standard: ISO/TS 15066:2016
+    clause: "5.5.5.4, Annex A.3, Table A.2 (quasi-static contact)"
+    text: "TCP speed $tcp_speed m/s above the quasi-static clamping limit $speed_limit m/s: the peak clamping force exceeds Table A.2"
+    sets: {severity: irreversible_minor}
   - id: SEV-CRUSH-FORCE-WITHIN
-    when: "zone_type == 'crushing' and force_within_limit and not gap_below_iso13854 and not head_face_exposed and tool_edges == 'blunt'"
+    when: "zone_type == 'crushing' and force_within_limit and not speed_exceeds_limit and not gap_below_iso13854 and not head_face_exposed and tool_edges == 'blunt'"
     standard: ISO/TS 15066:2016
     clause: "Annex A, Table A.2"
     text: "Clamping force $max_force N within the quasi-static limit $force_limit N: reversible"
@@ -68,7 +74,7 @@ rules:
     when: "'ssm' in measures"
     standard: ISO/TS 15066:2016
     clause: "5.5.4 (speed and separation monitoring)"
-    text: "A safety-rated scanner stops the robot before contact: probability rarely"
+    text: "A safety-rated scanner stops the robot before contact: probability rarely, provided the SSM safety function meets the PLr of this hazard (a control-system measure: no ISO 13849-1:2023 PLr reduction)"
     sets: {probability: rarely}
   # --- possibility of avoidance
   - id: AV-SLOW-ROOM

@@ -22,11 +22,18 @@ rules:
     text: "Power and force limiting with the ISO/TS 15066 speed limits per body region"
     recommend: [pfl]
     phase: before
+  - id: M-PFL-CRUSH
+    when: "zone_type == 'crushing' and pfl_admissible"
+    standard: ISO/TS 15066:2016
+    clause: "5.5.5.4, Annex A.3, Table A.2 (quasi-static contact)"
+    text: "Power and force limiting with the quasi-static (clamping) limits of Table A.2 per body region"
+    recommend: [pfl]
+    phase: before
   - id: M-REDUCED-SPEED
     when: "speed_exceeds_limit"
     standard: ISO/TS 15066:2016
     clause: "5.5.5.4, Annex A.3"
-    text: "Reduce the TCP speed in zone $zone_id to the PFL limit $speed_limit m/s"
+    text: "Reduce the TCP speed in zone $zone_id to the PFL limit $speed_limit m/s ($speed_limit_kind) with safety-rated speed monitoring"
     recommend: [reduced_speed]
     phase: before
   - id: M-AXIS-LIMITS
