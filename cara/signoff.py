@@ -167,7 +167,11 @@ def verify_safety_functions(lay, document: Mapping) -> list[dict]:
 
     def chain_for(sf: Mapping):
         keys = {str(sf.get("id"))}
-        for m in _as_list(sf.get("measure")) + _as_list(sf.get("measures")):
+        for m in (
+            _as_list(sf.get("measure"))
+            + _as_list(sf.get("measures"))
+            + _as_list(sf.get("measure_ids"))
+        ):
             keys.add(str(m))
             if mkind.get(m):
                 keys.add(str(mkind[m]))

@@ -48,7 +48,13 @@ def failing(tmp_path_factory, passing):
 
 
 def _sf(doc, sid):
-    return next(s for s in doc["safety_functions"] if s["id"] == sid)
+    """The safety function of layout chain ``sid``: its own entry, or the assessed safety
+    function (``SF-<robot>-<measure>``) the chain verifies (``verification.layout_id``)."""
+    return next(
+        s
+        for s in doc["safety_functions"]
+        if s["id"] == sid or (s.get("verification") or {}).get("layout_id") == sid
+    )
 
 
 def test_bundled_chain_passes_its_plr(passing):

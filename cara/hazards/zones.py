@@ -4,6 +4,8 @@ connected parts.
 - ``impact``: reach ∩ access (transient contact in free space).
 - ``crushing``: the part of reach ∩ access where the robot can come closer to a fixed object
   than the ISO 13854 minimum gap of a body region present there (quasi-static clamping).
+  Another robot's reach counts as such an object (clamping object ``robot:<id>``): where two
+  robots' reaches overlap or come within a gap, a person can be clamped between them.
 
 Each set is split into 26-connected components (``scipy.ndimage.label``); zone ids are
 ``<robot>-<type>-<n>``, n = 1, 2, ... by volume, largest first (ties: lowest voxel index first).
@@ -205,6 +207,13 @@ def hazard_zones(
     obj_dist = {
         oid: _distance_lower_bound(g.occupancy, s, g_max, where) for oid, g in fixed.items()
     }
+    # robot against robot: every other robot may be anywhere in its reach, so its reach is a
+    # clamping object for this one (id ``robot:<other>``)
+    robot_dist = {
+        f"robot:{o}": _distance_lower_bound(reaches[o].occupancy, s, g_max, where)
+        for o in robot_ids
+        if len(robot_ids) > 1 and o in reaches and reaches[o].spec == spec
+    }
     region_flat = {region: access.regions[region].occupancy.ravel() for region in BODY_REGIONS}
     z_lo = spec.origin[2] + s * np.arange(spec.shape[2])
 
@@ -225,7 +234,8 @@ def hazard_zones(
         # object is nearer than the region's gap
         # (flat voxel indices, evaluated only where the object is nearer than the largest gap)
         crush_parts: dict[tuple[str, str], np.ndarray] = {}
-        for oid, d in obj_dist.items():
+        objects = obj_dist | {o: d for o, d in robot_dist.items() if o != f"robot:{rid}"}
+        for oid, d in objects.items():
             near = np.flatnonzero(impact & (d < g_max))
             if not len(near):
                 continue
@@ -241,7 +251,7 @@ def hazard_zones(
         for kind, mask in (("impact", impact), ("crushing", crushing)):
             for n, comp in enumerate(_components(mask), start=1):
                 zones.append(
-                    _zone(rid, kind, n, comp, spec, access, crush_parts, obj_dist, approach, z_lo)
+                    _zone(rid, kind, n, comp, spec, access, crush_parts, objects, approach, z_lo)
                 )
     return tuple(zones)
 
