@@ -16,7 +16,10 @@ Speed: SB3's ``sample`` scans the whole (buffer_size, n_envs) episode-length arr
 ``np.flatnonzero`` on every gradient step (1,000,000 rows by default) although only the filled
 rows can hold complete episodes; :meth:`ComponentHerReplayBuffer.sample` scans only the filled
 rows ``[0, pos)`` until the buffer wraps, which gives the same distribution (unfilled rows have
-``ep_length == 0``) for a cost proportional to the data.
+``ep_length == 0``) for a cost proportional to the data; and it builds the real and relabelled
+parts of a batch in one vectorised pass (one gather per array, one reward call, one tensor per
+key) instead of two passes and a concatenation, calling the env's ``compute_reward_components``
+directly when the env is in-process (``DummyVecEnv``).
 """
 
 from __future__ import annotations
@@ -24,9 +27,9 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-import torch as th
 from stable_baselines3 import HerReplayBuffer
 from stable_baselines3.common.type_aliases import DictReplayBufferSamples
+from stable_baselines3.common.vec_env import DummyVecEnv
 
 __all__ = ["ComponentHerReplayBuffer", "FORCES_KEY"]
 
@@ -59,7 +62,11 @@ class ComponentHerReplayBuffer(HerReplayBuffer):
         super().add(obs, next_obs, action, reward, done, infos)
 
     def sample(self, batch_size: int, env=None) -> DictReplayBufferSamples:  # type: ignore[override]
-        """``batch_size`` transitions, ``her_ratio`` of them relabelled; rewards (batch, k)."""
+        """``batch_size`` transitions, the last ``her_ratio`` of them relabelled; rewards (batch, k).
+
+        One gather per array, one reward-components call and one tensor per key for the whole
+        batch (real rows first, then the relabelled rows, as SB3's ``HerReplayBuffer``).
+        """
         rows = self.buffer_size if self.full else self.pos
         is_valid = self.ep_length[:rows] > 0
         valid = np.flatnonzero(is_valid)
@@ -71,40 +78,30 @@ class ComponentHerReplayBuffer(HerReplayBuffer):
         picked = valid[np.random.randint(valid.size, size=batch_size)]
         batch_indices, env_indices = np.unravel_index(picked, is_valid.shape)
         nb_virtual = int(self.her_ratio * batch_size)
-        vb, rb = np.split(batch_indices, [nb_virtual])
-        ve, re = np.split(env_indices, [nb_virtual])
-        real = self._get_real_samples(rb, re, env)
-        virtual = self._get_virtual_samples(vb, ve, env)
-        return DictReplayBufferSamples(
-            observations={
-                k: th.cat((real.observations[k], virtual.observations[k]))
-                for k in virtual.observations
-            },
-            actions=th.cat((real.actions, virtual.actions)),
-            next_observations={
-                k: th.cat((real.next_observations[k], virtual.next_observations[k]))
-                for k in virtual.next_observations
-            },
-            dones=th.cat((real.dones, virtual.dones)),
-            rewards=th.cat((real.rewards, virtual.rewards)),
-        )
+        order = np.r_[nb_virtual:batch_size, 0:nb_virtual]  # real rows first
+        return self._samples(batch_indices[order], env_indices[order], env, nb_virtual)
 
     def _components(
         self, achieved: np.ndarray, goals: np.ndarray, forces: np.ndarray
     ) -> np.ndarray:
-        comps = self.env.env_method(
-            "compute_reward_components", achieved, goals, {FORCES_KEY: forces}, indices=[0]
-        )[0]
-        comps = np.asarray(comps, dtype=np.float32).reshape(len(achieved), -1)
-        return comps
+        info = {FORCES_KEY: forces}
+        if isinstance(self.env, DummyVecEnv):  # in-process: no env_method round trip
+            comps = self.env.envs[0].unwrapped.compute_reward_components(achieved, goals, info)
+        else:
+            comps = self.env.env_method(
+                "compute_reward_components", achieved, goals, info, indices=[0]
+            )[0]
+        return np.asarray(comps, dtype=np.float32).reshape(len(achieved), -1)
 
-    def _samples(self, batch_indices, env_indices, env, relabel: bool) -> DictReplayBufferSamples:
+    def _samples(self, batch_indices, env_indices, env, n_relabel: int) -> DictReplayBufferSamples:
+        """Samples at (batch_indices, env_indices); the last ``n_relabel`` get HER goals."""
         obs = {k: o[batch_indices, env_indices, :] for k, o in self.observations.items()}
         next_obs = {k: o[batch_indices, env_indices, :] for k, o in self.next_observations.items()}
-        if relabel:
-            goals = self._sample_goals(batch_indices, env_indices)
-            obs["desired_goal"] = goals
-            next_obs["desired_goal"] = goals
+        if n_relabel:
+            cut = len(batch_indices) - n_relabel
+            goals = self._sample_goals(batch_indices[cut:], env_indices[cut:])
+            obs["desired_goal"][cut:] = goals  # fancy indexing made copies: the buffer is intact
+            next_obs["desired_goal"][cut:] = goals
         forces = self.forces[batch_indices, env_indices]
         rewards = self._components(next_obs["achieved_goal"], obs["desired_goal"], forces)
         obs = self._normalize_obs(obs, env)
@@ -121,7 +118,7 @@ class ComponentHerReplayBuffer(HerReplayBuffer):
         )
 
     def _get_real_samples(self, batch_indices, env_indices, env=None):  # type: ignore[override]
-        return self._samples(batch_indices, env_indices, env, relabel=False)
+        return self._samples(batch_indices, env_indices, env, 0)
 
     def _get_virtual_samples(self, batch_indices, env_indices, env=None):  # type: ignore[override]
-        return self._samples(batch_indices, env_indices, env, relabel=True)
+        return self._samples(batch_indices, env_indices, env, len(batch_indices))

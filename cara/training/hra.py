@@ -25,46 +25,90 @@ from stable_baselines3.td3.policies import MultiInputPolicy
 from torch import nn
 from torch.nn import functional as F
 
+from cara.training.ensemble import EnsembleMLP
+
 __all__ = ["MultiHeadCritic", "HRAMultiInputPolicy", "HRA"]
 
 
 class MultiHeadCritic(ContinuousCritic):
-    """ContinuousCritic whose Q networks output ``n_heads`` values: (batch, n_heads) each."""
+    """ContinuousCritic whose Q networks output ``n_heads`` values: (batch, n_heads) each.
 
-    def __init__(self, *args, n_heads: int = 1, **kwargs):
+    ``ensemble=True``: the ``n_critics`` networks are one :class:`EnsembleMLP` (one batched
+    matmul per layer for all of them), initialised with the same values as the separate
+    networks (they are built first, then copied in), so the same seed gives the same agent.
+    ``forward`` returns the same tuple of (batch, n_heads) tensors either way;
+    :meth:`forward_all` gives them stacked, (n_critics, batch, n_heads).
+    """
+
+    def __init__(self, *args, n_heads: int = 1, ensemble: bool = False, **kwargs):
         super().__init__(*args, **kwargs)
         if n_heads < 1:
             raise ValueError(f"n_heads must be >= 1, got {n_heads}")
         self.n_heads = n_heads
-        if n_heads == 1:
-            return
-        features_dim = kwargs.get("features_dim", args[4] if len(args) > 4 else None)
-        net_arch = kwargs.get("net_arch", args[2] if len(args) > 2 else None)
+        self.ensemble: EnsembleMLP | None = None
         activation_fn = kwargs.get("activation_fn", nn.ReLU)
-        action_dim = int(np.prod(self.action_space.shape))
-        self.q_networks = []
-        for idx in range(self.n_critics):
-            q_net = nn.Sequential(
-                *create_mlp(features_dim + action_dim, n_heads, net_arch, activation_fn)
-            )
-            self.add_module(f"qf{idx}", q_net)  # replaces the single-output network
-            self.q_networks.append(q_net)
+        if n_heads > 1:
+            features_dim = kwargs.get("features_dim", args[4] if len(args) > 4 else None)
+            net_arch = kwargs.get("net_arch", args[2] if len(args) > 2 else None)
+            action_dim = int(np.prod(self.action_space.shape))
+            self.q_networks = []
+            for idx in range(self.n_critics):
+                q_net = nn.Sequential(
+                    *create_mlp(features_dim + action_dim, n_heads, net_arch, activation_fn)
+                )
+                self.add_module(f"qf{idx}", q_net)  # replaces the single-output network
+                self.q_networks.append(q_net)
+        if ensemble:
+            self.ensemble = EnsembleMLP.from_sequentials(self.q_networks, activation_fn)
+            for idx in range(self.n_critics):
+                delattr(self, f"qf{idx}")
+            self.q_networks = []
+
+    def _q_input(self, obs, actions, grad: bool) -> th.Tensor:
+        with th.set_grad_enabled(grad):
+            features = self.extract_features(obs, self.features_extractor)
+        return th.cat([features, actions], dim=1)
+
+    def forward_all(self, obs, actions: th.Tensor) -> th.Tensor:
+        """Q values of every critic network: (n_critics, batch, n_heads)."""
+        x = self._q_input(obs, actions, not self.share_features_extractor)
+        if self.ensemble is not None:
+            return self.ensemble(x)
+        return th.stack([q_net(x) for q_net in self.q_networks])
+
+    def forward(self, obs, actions: th.Tensor) -> tuple[th.Tensor, ...]:
+        if self.ensemble is None:
+            return super().forward(obs, actions)
+        return tuple(self.forward_all(obs, actions))
+
+    def q1_forward(self, obs, actions: th.Tensor) -> th.Tensor:
+        """The first network's Q values, (batch, n_heads) (TD3's actor loss)."""
+        if self.ensemble is None:
+            return super().q1_forward(obs, actions)
+        return self.ensemble(self._q_input(obs, actions, False), slice(0, 1))[0]
 
 
 class HRAMultiInputPolicy(MultiInputPolicy):
-    """TD3 policy for Dict observations with a :class:`MultiHeadCritic` of ``n_heads`` heads."""
+    """TD3 policy for Dict observations with a :class:`MultiHeadCritic` of ``n_heads`` heads.
 
-    def __init__(self, *args, n_heads: int = 1, **kwargs):
+    ``ensemble_critic``: the critic networks as one :class:`EnsembleMLP` (models saved before
+    it existed load with the default, separate networks)."""
+
+    def __init__(self, *args, n_heads: int = 1, ensemble_critic: bool = False, **kwargs):
         self.n_heads = n_heads
+        self.ensemble_critic = ensemble_critic
         super().__init__(*args, **kwargs)
 
     def make_critic(self, features_extractor=None) -> MultiHeadCritic:
         critic_kwargs = self._update_features_extractor(self.critic_kwargs, features_extractor)
-        return MultiHeadCritic(**critic_kwargs, n_heads=self.n_heads).to(self.device)
+        return MultiHeadCritic(
+            **critic_kwargs, n_heads=self.n_heads, ensemble=self.ensemble_critic
+        ).to(self.device)
 
     def _get_constructor_parameters(self) -> dict[str, Any]:
         data = super()._get_constructor_parameters()
         data["n_heads"] = self.n_heads
+        data["ensemble_critic"] = self.ensemble_critic
         return data
 
 
@@ -76,10 +120,25 @@ class HRA(TD3):
     """
 
     def train(self, gradient_steps: int, batch_size: int = 100) -> None:
+        """SB3's TD3 update with k heads, and fewer operations per update (same maths):
+
+        - all critic networks in one call (:meth:`MultiHeadCritic.forward_all`: one batched
+          network with ``ensemble_critic``), one loss ``n_critics * mse(all, target)`` (= SB3's
+          sum of per-network losses);
+        - the actor loss back-propagates into the actions only: the critic's weight gradients
+          that SB3 computes there are discarded by the next ``zero_grad`` anyway;
+        - Polyak averaging with one ``torch._foreach_lerp_`` per network.
+        """
         self.policy.set_training_mode(True)
         self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
         actor_losses, critic_losses = [], []
         n_heads = self.critic.n_heads
+        n_critics = self.critic.n_critics
+        critic_params = list(self.critic.parameters())
+        pairs = [
+            (list(self.critic.parameters()), list(self.critic_target.parameters())),
+            (list(self.actor.parameters()), list(self.actor_target.parameters())),
+        ]
         for _ in range(gradient_steps):
             self._n_updates += 1
             data = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
@@ -94,25 +153,30 @@ class HRA(TD3):
                 noise = data.actions.clone().data.normal_(0, self.target_policy_noise)
                 noise = noise.clamp(-self.target_noise_clip, self.target_noise_clip)
                 next_actions = (self.actor_target(data.next_observations) + noise).clamp(-1, 1)
-                next_q = th.stack(self.critic_target(data.next_observations, next_actions))
+                next_q = self.critic_target.forward_all(data.next_observations, next_actions)
                 next_q = next_q.min(dim=0).values  # (batch, k): per-head clipped double-Q
                 target = rewards + (1 - data.dones) * discounts * next_q
-            current = self.critic(data.observations, data.actions)
-            critic_loss = sum(F.mse_loss(q, target) for q in current)
+            current = self.critic.forward_all(data.observations, data.actions)
+            critic_loss = n_critics * F.mse_loss(current, target.expand_as(current))
             critic_losses.append(float(critic_loss.item()))
             self.critic.optimizer.zero_grad()
             critic_loss.backward()
             self.critic.optimizer.step()
 
             if self._n_updates % self.policy_delay == 0:
+                for p in critic_params:
+                    p.requires_grad_(False)
                 q_sum = self.critic.q1_forward(data.observations, self.actor(data.observations))
                 actor_loss = -q_sum.sum(dim=1).mean()
                 actor_losses.append(float(actor_loss.item()))
                 self.actor.optimizer.zero_grad()
                 actor_loss.backward()
+                for p in critic_params:
+                    p.requires_grad_(True)
                 self.actor.optimizer.step()
-                polyak_update(self.critic.parameters(), self.critic_target.parameters(), self.tau)
-                polyak_update(self.actor.parameters(), self.actor_target.parameters(), self.tau)
+                with th.no_grad():
+                    for params, targets in pairs:
+                        th._foreach_lerp_(targets, params, self.tau)
                 polyak_update(
                     self.critic_batch_norm_stats, self.critic_batch_norm_stats_target, 1.0
                 )

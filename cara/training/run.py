@@ -181,8 +181,15 @@ def make_model(cfg: TrainConfig, venv):
         n_critics = 1
     else:
         n_critics = 2
+    # The critic networks as one batched network and Adam's fused CPU kernel: the same
+    # maths as separate networks and per-tensor Adam, fewer ops per update (docs/training.md).
     policy_kwargs = dict(
-        net_arch=list(a.net_arch), n_heads=n_heads, n_critics=n_critics, activation_fn=th.nn.ReLU
+        net_arch=list(a.net_arch),
+        n_heads=n_heads,
+        n_critics=n_critics,
+        activation_fn=th.nn.ReLU,
+        ensemble_critic=True,
+        optimizer_kwargs=dict(fused=True),
     )
     return HRA(
         HRAMultiInputPolicy,
