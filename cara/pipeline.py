@@ -2,10 +2,10 @@
 
 ``assess(layout)``: layout → robots → grid → reach volumes → human access → hazard zones →
 facts → rules, risk and measures → the assessment document (``assessment.json``) and the voxel
-grids (``zones.npz``). ``write_outputs`` renders ``report.html`` and writes the three files,
-each atomically, only after everything was computed (a failed run leaves an earlier report
-untouched). This module computes no geometry or risk itself: it converts between the modules'
-types and assembles the document.
+grids (``zones.npz``). ``write_outputs`` renders ``report.html`` and writes the three files
+as one set, only after everything was computed (a failed or killed run leaves an earlier
+report untouched). This module computes no geometry or risk itself: it converts between the
+modules' types and assembles the document.
 """
 
 from __future__ import annotations
@@ -738,11 +738,12 @@ def _jsonable(obj):
 
 def write_outputs(result: Assessment, out_dir: str | Path) -> dict[str, Path]:
     """Render the report, then write ``report.html``, ``assessment.json`` and ``zones.npz`` to
-    ``out_dir`` (each atomically). Returns {name: path}."""
-    from cara.io import atomic_write_bytes, atomic_write_json, atomic_write_npz
+    ``out_dir`` as one set (:func:`cara.io.write_file_set`: written into a fresh sibling folder
+    that replaces ``out_dir`` in one step, so a reader, or a run killed at any point, never
+    leaves files of two runs together). Returns {name: path}."""
+    from cara.io import json_bytes, npz_bytes, write_file_set
     from cara.report import render_report
 
-    out = Path(out_dir)
     grids = result.grids()
     html = render_report(
         result.document,
@@ -750,15 +751,19 @@ def write_outputs(result: Assessment, out_dir: str | Path) -> dict[str, Path]:
         grids["origin"],
         float(grids["voxel_size"]),
     )
-    paths = {
-        "assessment": out / "assessment.json",
-        "zones": out / "zones.npz",
-        "report": out / "report.html",
+    written = write_file_set(
+        out_dir,
+        {
+            "assessment.json": json_bytes(result.document),
+            "zones.npz": npz_bytes(grids),
+            "report.html": html.encode("utf-8"),
+        },
+    )
+    return {
+        "assessment": written["assessment.json"],
+        "zones": written["zones.npz"],
+        "report": written["report.html"],
     }
-    atomic_write_json(paths["assessment"], result.document)
-    atomic_write_npz(paths["zones"], grids)
-    atomic_write_bytes(paths["report"], html.encode("utf-8"))
-    return paths
 
 
 def _levels(method: str) -> list[str]:
