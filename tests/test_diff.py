@@ -32,10 +32,15 @@ def test_reconfiguration_diff():
     assert by_status == {
         "appeared": [(None, "ur5_crushing_feeder")],
         "disappeared": [("ur5_crushing_jig", None)],
-        "changed": [("ur5_impact_operator_station", "ur5_impact_operator_station")],
-        "same": [("ur5_crushing_workbench", "ur5_crushing_table")],  # renamed, same place
+        "changed": [
+            ("ur5_impact_operator_station", "ur5_impact_operator_station"),  # risk
+            ("ur5_crushing_workbench", "ur5_crushing_table"),  # renamed, 375 voxels larger
+        ],
+        "same": [],
     }
-    (impact,) = d.changed
+    impact, renamed = d.changed
+    assert impact.risk_changed and not impact.reshaped
+    assert renamed.reshaped and not renamed.risk_changed
     assert (impact.old_before, impact.old_after, impact.new_before, impact.new_after) == (
         "e",
         "b",
@@ -43,7 +48,6 @@ def test_reconfiguration_diff():
         "c",
     )
     assert 'after: plr "b" → "c"' in impact.details
-    (renamed,) = d.by_status("same")
     assert renamed.match == "overlap 1.00"
     assert "id ur5_crushing_workbench → ur5_crushing_table" in renamed.details
     measures = {m.id: m for m in d.measures}
@@ -57,6 +61,8 @@ def test_reconfiguration_diff():
     assert measures["axis_limits"].parameters == (
         "joint_limits_deg.shoulder_pan_joint [-120, 60] → [-120, 90]",
     )
+    assert "volume 0.061 → 0.064 m³ (375 voxels)" in renamed.details
+    assert d.inputs == ("cell.objects[jig]: removed", "cell.objects[feeder]: added")
     assert not d.identical
 
 
@@ -103,8 +109,8 @@ def test_text_table_lists_every_zone():
     d = diff_assessments(load(OLD), load(NEW))
     text = format_diff_text(d)
     assert (
-        "hazards: 1 appeared, 1 disappeared, 1 changed risk, 1 unchanged; 2 measures to revise"
-        in text
+        "hazards: 1 appeared, 1 disappeared, 2 changed (1 in risk, 1 in place or extent), "
+        "0 unchanged; 2 measures to revise; 2 layout inputs changed" in text
     )
     for z in d.zones:
         assert z.id in text
@@ -115,7 +121,7 @@ def test_cli_diff_prints_and_writes_html(tmp_path, capsys):
     folder.mkdir()
     (folder / "assessment.json").write_text(NEW.read_text(encoding="utf-8"), encoding="utf-8")
     out = tmp_path / "diff.html"
-    assert main(["diff", str(OLD), str(folder), "--html", str(out)]) == 0
+    assert main(["diff", str(OLD), str(folder), "--html", str(out)]) == 1  # they differ
     stdout = capsys.readouterr().out
     assert "S (protective field depth) grew from 1376 to 1600 mm" in stdout
     html = out.read_text(encoding="utf-8")
@@ -164,3 +170,67 @@ def test_diff_rejects_an_invalid_document():
     bad["risks"][0]["hazard_zone"] = "nowhere"
     with pytest.raises(AssessmentError, match=r"risks\[0\]\.hazard_zone"):
         diff_assessments(load(OLD), bad)
+
+
+# ----------------------------------------------------------------------------- issue #14
+
+
+def _zone_pair(dv_voxels: float = 0.0, shift_voxels: float = 0.0):
+    """OLD against a copy whose crushing zone grew by ``dv_voxels`` voxels (0.02 m) and
+    moved its bounds by ``shift_voxels`` voxel edges."""
+    old, new = load(OLD), load(OLD)
+    s = 0.02
+    z = next(z for z in new["hazard_zones"] if z["id"] == "ur5_crushing_workbench")
+    z["volume_m3"] = z["volume_m3"] + dv_voxels * s**3
+    z["bounds"] = [[v + shift_voxels * s for v in z["bounds"][0]], z["bounds"][1]]
+    return old, new
+
+
+@pytest.mark.parametrize(
+    "dv, shift, status",
+    [(0.5, 0.0, "same"), (1.5, 0.0, "changed"), (0.0, 0.9, "same"), (0.0, 1.1, "changed")],
+)
+def test_a_zone_changes_when_it_moves_by_more_than_one_voxel(dv, shift, status):
+    d = diff_assessments(*_zone_pair(dv, shift))
+    (z,) = [z for z in d.zones if z.id == "ur5_crushing_workbench"]
+    assert z.status == status and z.reshaped == (status == "changed")
+    assert d.identical == (status == "same")
+    assert all(o.status == "same" for o in d.zones if o is not z)
+
+
+def test_a_crushing_zone_five_percent_larger_is_changed():
+    old, new = load(OLD), load(OLD)
+    z = next(z for z in new["hazard_zones"] if z["type"] == "crushing")
+    z["volume_m3"] *= 1.05
+    d = diff_assessments(old, new)
+    (c,) = d.changed
+    assert c.id == z["id"] and any(x.startswith("volume") for x in c.details)
+
+
+def test_a_changed_joint_limit_is_listed_and_exits_1(tmp_path, capsys):
+    old, new = load(OLD), load(OLD)
+    new["robots"][0]["joint_limits"] = {"shoulder_pan_joint": [-90.0, 90.0]}
+    old["robots"][0]["joint_limits"] = {"shoulder_pan_joint": [-120.0, 120.0]}
+    d = diff_assessments(old, new)
+    assert d.inputs == (
+        "robots[ur5].joint_limits.shoulder_pan_joint: [-120.0, 120.0] → [-90.0, 90.0]",
+    )
+    assert not d.identical and not d.changed
+    po, pn = tmp_path / "old.json", tmp_path / "new.json"
+    po.write_text(json.dumps(old))
+    pn.write_text(json.dumps(new))
+    assert main(["diff", str(po), str(pn)]) == 1
+    out = capsys.readouterr().out
+    assert "Layout inputs that changed" in out and "shoulder_pan_joint" in out
+    assert main(["diff", str(po), str(po)]) == 0
+    assert "verdict: identical (exit 0)" in capsys.readouterr().out
+
+
+def test_four_zones_appearing_exit_1(tmp_path, capsys):
+    old, new = load(OLD), load(OLD)
+    old["hazard_zones"], old["risks"] = [], []
+    po, pn = tmp_path / "old.json", tmp_path / "new.json"
+    po.write_text(json.dumps(old))
+    pn.write_text(json.dumps(new))
+    assert main(["diff", str(po), str(pn)]) == 1
+    assert f"{len(new['hazard_zones'])} appeared" in capsys.readouterr().out

@@ -45,9 +45,9 @@ def _doc(folder: Path) -> dict:
     return json.loads((folder / "assessment.json").read_text(encoding="utf-8"))
 
 
-def _diff(capsys, old: Path, new: Path, *extra: str) -> str:
+def _diff(capsys, old: Path, new: Path, *extra: str, code: int = 1) -> str:
     capsys.readouterr()
-    assert main(["diff", str(old), str(new), *extra]) == 0
+    assert main(["diff", str(old), str(new), *extra]) == code
     return capsys.readouterr().out
 
 
@@ -62,12 +62,12 @@ def test_added_rack_reshapes_the_crushing_zone(reports, capsys):
     text = _diff(
         capsys, reports["bench"], reports["rack"], "--html", str(reports["rack"] / "d.html")
     )
-    assert "0 appeared, 0 disappeared, 0 changed risk" in text
-    assert "reshaped" in text
+    assert "0 appeared, 0 disappeared, " in text and "in place or extent" in text
     (row,) = [ln for ln in text.splitlines() if "ur5-crushing-1" in ln]
-    assert row.split()[0] == "reshaped" and "extent overlap" in row
+    assert row.split()[0] == "changed" and "extent overlap" in row
+    assert "cell.objects[parts_rack]: added" in text
     html = (reports["rack"] / "d.html").read_text(encoding="utf-8")
-    assert "reshaped" in html and "ur5-crushing-1" in html
+    assert "in place or extent" in html and "ur5-crushing-1" in html
 
 
 def test_measures_to_revise_agree_with_the_documents(reports, capsys):
@@ -97,7 +97,10 @@ def test_operator_moved_next_to_the_bench_makes_hazards_appear(reports, capsys):
     assert types == {"impact", "crushing"}
     text = _diff(capsys, reports["far"], reports["near"])
     n = len(near["hazard_zones"])
-    assert f"{n} appeared, 0 disappeared, 0 changed risk, 0 unchanged" in text
+    assert (
+        f"{n} appeared, 0 disappeared, 0 changed (0 in risk, 0 in place or extent), 0 unchanged"
+        in text
+    )
     assert f"{len(near['measures'])} measures to revise" in text
     body = text.split("Measures that must change")[1]
     for m in near["measures"]:
@@ -109,6 +112,8 @@ def test_operator_moved_next_to_the_bench_makes_hazards_appear(reports, capsys):
 
 
 def test_an_assessment_against_itself_is_identical(reports, capsys):
-    text = _diff(capsys, reports["bench"], reports["bench"])
-    assert "0 appeared, 0 disappeared, 0 changed risk, 2 unchanged; 0 measures to revise" in text
-    assert "reshaped" not in text
+    text = _diff(capsys, reports["bench"], reports["bench"], code=0)
+    assert (
+        "0 appeared, 0 disappeared, 0 changed (0 in risk, 0 in place or extent), 2 unchanged; "
+        "0 measures to revise; 0 layout inputs changed" in text
+    )

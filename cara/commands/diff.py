@@ -1,7 +1,9 @@
 """``cara diff OLD NEW [--html FILE]``: compare two assessments after a reconfiguration.
 
 OLD and NEW are assessment.json files or report folders holding one. Prints which hazards
-appeared, disappeared or changed risk and which measures must change; exits 0 (2 on bad input).
+appeared, disappeared or changed (risk, or place and extent by more than one voxel), which
+measures must change and which layout inputs differ; exits 0 when the assessments are
+identical in all of these, 1 when they differ, 2 on bad input.
 """
 
 from __future__ import annotations
@@ -36,4 +38,4 @@ def run(args: argparse.Namespace) -> int:
     if args.html is not None:
         atomic_write_text(args.html, render_diff_html(diff))
         print(f"wrote {args.html}")
-    return 0
+    return 0 if diff.identical else 1

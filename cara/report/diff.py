@@ -3,9 +3,13 @@
 Hazard zones are matched across runs by robot and type first, then by how much their bounds
 overlap (intersection over union of the bounds boxes) and which body regions they share; the
 zone id only breaks ties. So a zone renamed by a re-run, or one that moved a little, is the
-same hazard; a zone whose robot or type differs is a new one. Measures are matched by id,
-else by kind. Nothing is re-assessed: levels and quantities are compared as the documents
-give them.
+same hazard; a zone whose robot or type differs is a new one. A matched zone is ``changed``
+when its risk differs, or its volume moved by more than one voxel (``s³``) or a bound by more
+than one voxel edge ``s`` (the coarser grid of the two), or its body regions or areas differ;
+else ``same``. Measures are matched by id, else by kind. The layout inputs the documents
+record (assessment options, cell floor, objects, areas, devices, tasks, and each robot's
+model, base, tool, payload, speed, stopping and joint limits) are compared entry by entry.
+Nothing is re-assessed: levels and quantities are compared as the documents give them.
 """
 
 from __future__ import annotations
@@ -26,6 +30,8 @@ __all__ = [
     "AssessmentDiff",
     "diff_assessments",
     "bounds_iou",
+    "input_changes",
+    "voxel_size_of",
 ]
 
 
@@ -33,15 +39,16 @@ __all__ = [
 class ZoneChange:
     """One hazard across the two runs.
 
-    status : ``appeared`` | ``disappeared`` | ``changed`` (risk before or after differs) |
-        ``same`` (risk unchanged; geometry may still differ, see ``details``).
+    status : ``appeared`` | ``disappeared`` | ``changed`` (risk before or after differs, or
+        the zone moved or resized by more than one voxel, or its body regions or areas
+        differ) | ``same``.
     old_id, new_id : the zone ids (None where absent); robot, type: as in the documents.
     old_before, old_after, new_before, new_after : risk levels (e.g. PLr), None if absent.
     match : how the zones were paired (``id``, ``overlap 0.83``, ``body regions``, or '').
     details : human-readable differences (risk parameters, volume, body regions, areas).
-    reshaped : the zone's volume (by more than :data:`RESHAPE_TOL`), extent, body regions or
-        areas differ: the same risk, but the hazard is not where it was (re-check the layout of
-        the measures, e.g. a scanner field drawn for the old zone).
+    reshaped : the zone's volume or bounds moved by more than one voxel, or its body regions
+        or areas differ: the hazard is not where it was (re-check the layout of the measures,
+        e.g. a scanner field drawn for the old zone). ``risk_changed``: its risk differs.
     """
 
     status: str
@@ -56,6 +63,7 @@ class ZoneChange:
     match: str
     details: tuple[str, ...]
     reshaped: bool = False
+    risk_changed: bool = False
 
     @property
     def id(self) -> str:
@@ -111,11 +119,18 @@ class AssessmentDiff:
     measures: tuple[MeasureChange, ...]
     robots_added: tuple[str, ...]
     robots_removed: tuple[str, ...]
+    inputs: tuple[str, ...] = ()
+    voxel_size: float | None = None
 
     @property
     def reshaped(self) -> tuple[ZoneChange, ...]:
-        """Zones of unchanged risk whose geometry, body regions or areas changed."""
-        return tuple(z for z in self.zones if z.status == "same" and z.reshaped)
+        """Changed zones whose geometry, body regions or areas changed."""
+        return tuple(z for z in self.zones if z.status == "changed" and z.reshaped)
+
+    @property
+    def risk_changed(self) -> tuple[ZoneChange, ...]:
+        """Changed zones whose risk (before or after measures) differs."""
+        return tuple(z for z in self.zones if z.status == "changed" and z.risk_changed)
 
     def by_status(self, status: str) -> tuple[ZoneChange, ...]:
         return tuple(z for z in self.zones if z.status == status)
@@ -134,7 +149,8 @@ class AssessmentDiff:
 
     @property
     def identical(self) -> bool:
-        """True when no hazard appeared, disappeared or changed risk and no measure changed."""
+        """True when no hazard appeared, disappeared or changed, no measure changed and no
+        layout input differs (``cara diff`` exits 0 exactly then, else 1)."""
         return not (
             self.appeared
             or self.disappeared
@@ -142,13 +158,15 @@ class AssessmentDiff:
             or self.measures
             or self.robots_added
             or self.robots_removed
+            or self.inputs
         )
 
     def to_dict(self) -> dict:
         return asdict(self) | {"identical": self.identical}
 
 
-#: Relative volume change (and 1 − bounds overlap) above which a zone counts as reshaped.
+#: Used only where a document gives no voxel size: relative volume change above which a zone
+#: counts as changed.
 RESHAPE_TOL = 0.05
 
 
@@ -222,29 +240,40 @@ def _param_changes(old: Mapping | None, new: Mapping | None, prefix: str = "") -
     return out
 
 
-def _zone_change(zo, zn, how, ro, rn) -> ZoneChange:
+def _zone_change(zo, zn, how, ro, rn, voxel: float | None) -> ZoneChange:
     z = zn or zo
     bo, ao = (ro or {}).get("before"), (ro or {}).get("after")
     bn, an = (rn or {}).get("before"), (rn or {}).get("after")
     details: list[str] = []
-    reshaped = False
+    reshaped = risk_changed = False
     if zo is None:
         status = "appeared"
     elif zn is None:
         status = "disappeared"
     else:
         details += _param_changes(bo, bn, "before: ") + _param_changes(ao, an, "after: ")
-        status = "changed" if details else "same"
+        risk_changed = bool(details)
         if zo["id"] != zn["id"]:
             details.append(f"id {zo['id']} → {zn['id']}")
         vo, vn = zo.get("volume_m3"), zn.get("volume_m3")
         if vo != vn and vo is not None and vn is not None:
-            details.append(f"volume {_n(vo)} → {_n(vn)} m³")
-            reshaped |= abs(float(vn) - float(vo)) > RESHAPE_TOL * max(abs(float(vo)), 1e-12)
+            dv = abs(float(vn) - float(vo))
+            tol = voxel**3 if voxel else RESHAPE_TOL * max(abs(float(vo)), 1e-12)
+            if dv > tol + 1e-12:
+                details.append(
+                    f"volume {_n(vo)} → {_n(vn)} m³"
+                    + (f" ({dv / voxel**3:.0f} voxels)" if voxel else "")
+                )
+                reshaped = True
         if zo.get("bounds") is not None and zn.get("bounds") is not None:
-            iou = bounds_iou(zo["bounds"], zn["bounds"])
-            if iou < 1.0 - RESHAPE_TOL:
-                details.append(f"extent overlap {iou:.2f}")
+            moved = _bounds_shift(zo["bounds"], zn["bounds"])
+            if moved is None or moved > (voxel or 0.0) + 1e-9:
+                iou = bounds_iou(zo["bounds"], zn["bounds"])
+                details.append(
+                    f"bounds moved {moved:.3g} m (extent overlap {iou:.2f})"
+                    if moved is not None
+                    else f"bounds {_short(zo['bounds'])} → {_short(zn['bounds'])}"
+                )
                 reshaped = True
         ro_, rn_ = set(zo.get("body_regions") or []), set(zn.get("body_regions") or [])
         if ro_ != rn_:
@@ -256,6 +285,7 @@ def _zone_change(zo, zn, how, ro, rn) -> ZoneChange:
             reshaped = True
         if zo.get("min_gap_m") != zn.get("min_gap_m") and "min_gap_m" in zn:
             details.append(f"min gap {_n(zo.get('min_gap_m'))} → {_n(zn.get('min_gap_m'))} m")
+        status = "changed" if risk_changed or reshaped else "same"
     return ZoneChange(
         status=status,
         old_id=zo["id"] if zo else None,
@@ -269,7 +299,100 @@ def _zone_change(zo, zn, how, ro, rn) -> ZoneChange:
         match=how,
         details=tuple(details),
         reshaped=reshaped,
+        risk_changed=risk_changed,
     )
+
+
+def _bounds_shift(a, b) -> float | None:
+    """Largest move (m) of any face of two bounds boxes ``[[lo], [hi]]``; None if unreadable."""
+    try:
+        a = np.asarray(a, dtype=float).reshape(2, 3)
+        b = np.asarray(b, dtype=float).reshape(2, 3)
+    except (TypeError, ValueError):
+        return None
+    d = np.abs(a - b)
+    return float(d.max()) if np.isfinite(d).all() else None
+
+
+def voxel_size_of(doc: Mapping) -> float | None:
+    """The voxel edge (m) of an assessment document: ``assessment.grid.voxel_size``, else
+    ``assessment.resolution``, else the robots' ``reach.voxel_size_m``; None if none is a
+    positive number."""
+    a = doc.get("assessment") if isinstance(doc.get("assessment"), Mapping) else {}
+    grid = a.get("grid") if isinstance(a.get("grid"), Mapping) else {}
+    cands = [grid.get("voxel_size"), a.get("resolution")]
+    for r in doc.get("robots") or []:
+        reach = r.get("reach") if isinstance(r, Mapping) else None
+        if isinstance(reach, Mapping):
+            cands.append(reach.get("voxel_size_m"))
+    for v in cands:
+        if isinstance(v, (int, float)) and not isinstance(v, bool) and v > 0:
+            return float(v)
+    return None
+
+
+#: The layout inputs the assessment document records, compared by ``cara diff``.
+_ROBOT_INPUTS = ("model", "base", "tool", "payload_kg", "tcp_speed", "stopping", "joint_limits")
+_ASSESSMENT_INPUTS = ("method", "resolution", "iso13855_edition")
+_CELL_INPUTS = ("floor", "objects", "areas", "devices", "tasks")
+
+
+def _keyed(items) -> dict | None:
+    """{id: item} of a list of objects that all have distinct ids, else None."""
+    if not isinstance(items, list) or not all(
+        isinstance(i, Mapping) and isinstance(i.get("id"), str) for i in items
+    ):
+        return None
+    out = {i["id"]: i for i in items}
+    return out if len(out) == len(items) else None
+
+
+def _value_changes(a, b, path: str, out: list[str]) -> None:
+    if a == b:
+        return
+    if isinstance(a, Mapping) and isinstance(b, Mapping):
+        for k in dict.fromkeys([*a, *b]):
+            _value_changes(a.get(k), b.get(k), f"{path}.{k}", out)
+        return
+    ka, kb = _keyed(a), _keyed(b)
+    if ka is not None and kb is not None:
+        for k in dict.fromkeys([*ka, *kb]):
+            if k not in ka:
+                out.append(f"{path}[{k}]: added")
+            elif k not in kb:
+                out.append(f"{path}[{k}]: removed")
+            else:
+                _value_changes(ka[k], kb[k], f"{path}[{k}]", out)
+        return
+    out.append(f"{path}: {_short(a)} → {_short(b)}")
+
+
+def _model_id(r: Mapping):
+    m = r.get("model")
+    return m.get("id") if isinstance(m, Mapping) else m
+
+
+def input_changes(old: Mapping, new: Mapping) -> tuple[str, ...]:
+    """The layout inputs that differ, each ``key.path: old → new`` (robots and list entries
+    by id, e.g. ``robots[ur5].joint_limits.shoulder_pan_joint: [-120, 120] → [-90, 90]``)."""
+    out: list[str] = []
+    ao = old.get("assessment") if isinstance(old.get("assessment"), Mapping) else {}
+    an = new.get("assessment") if isinstance(new.get("assessment"), Mapping) else {}
+    for k in _ASSESSMENT_INPUTS:
+        _value_changes(ao.get(k), an.get(k), f"assessment.{k}", out)
+    co = old.get("cell") if isinstance(old.get("cell"), Mapping) else {}
+    cn = new.get("cell") if isinstance(new.get("cell"), Mapping) else {}
+    for k in _CELL_INPUTS:
+        _value_changes(co.get(k), cn.get(k), f"cell.{k}", out)
+    ro = {r["id"]: r for r in old.get("robots") or []}
+    rn = {r["id"]: r for r in new.get("robots") or []}
+    for rid in ro.keys() & rn.keys():
+        for k in _ROBOT_INPUTS:
+            a, b = ro[rid].get(k), rn[rid].get(k)
+            if k == "model":
+                a, b = _model_id(ro[rid]), _model_id(rn[rid])
+            _value_changes(a, b, f"robots[{rid}].{k}", out)
+    return tuple(out)
 
 
 def _quantity_key(q: Mapping) -> tuple[str, str]:
@@ -368,9 +491,16 @@ def diff_assessments(old: Mapping, new: Mapping) -> AssessmentDiff:
     check_document(old, file="OLD")
     check_document(new, file="NEW")
     ro, rn = _risks(old), _risks(new)
+    vo, vn = voxel_size_of(old), voxel_size_of(new)
+    voxel = max(v for v in (vo, vn, 0.0) if v is not None) or None
     zones = [
         _zone_change(
-            zo, zn, how, ro.get(zo["id"]) if zo else None, rn.get(zn["id"]) if zn else None
+            zo,
+            zn,
+            how,
+            ro.get(zo["id"]) if zo else None,
+            rn.get(zn["id"]) if zn else None,
+            voxel,
         )
         for zo, zn, how in _match_zones(list(old["hazard_zones"]), list(new["hazard_zones"]))
     ]
@@ -392,4 +522,6 @@ def diff_assessments(old: Mapping, new: Mapping) -> AssessmentDiff:
         measures=tuple(measures),
         robots_added=tuple(r for r in ids_n if r not in ids_o),
         robots_removed=tuple(r for r in ids_o if r not in ids_n),
+        inputs=input_changes(old, new),
+        voxel_size=voxel,
     )

@@ -8,7 +8,20 @@ from cara.report.diff import AssessmentDiff, ZoneChange
 from cara.report.escape import text as t
 from cara.report.levels import level_colour
 
-__all__ = ["format_diff_text", "render_diff_html"]
+__all__ = ["format_diff_text", "render_diff_html", "summary_line"]
+
+
+def summary_line(diff: AssessmentDiff) -> str:
+    """``1 appeared, 0 disappeared, 2 changed (1 in risk, 1 in place or extent), 3 unchanged;
+    2 measures to revise; 1 layout input changed``."""
+    n_in = len(diff.inputs)
+    return (
+        f"{len(diff.appeared)} appeared, {len(diff.disappeared)} disappeared, "
+        f"{len(diff.changed)} changed ({len(diff.risk_changed)} in risk, "
+        f"{len(diff.reshaped)} in place or extent), {len(diff.by_status('same'))} unchanged; "
+        f"{len(diff.measures)} measures to revise; "
+        f"{n_in} layout input{'' if n_in == 1 else 's'} changed"
+    )
 
 
 def _lv(v: str | None) -> str:
@@ -36,14 +49,9 @@ def format_diff_text(diff: AssessmentDiff) -> str:
     lines = [
         f"old: {diff.old_layout.get('name')} (sha256 {str(diff.old_layout.get('sha256'))[:12]})",
         f"new: {diff.new_layout.get('name')} (sha256 {str(diff.new_layout.get('sha256'))[:12]})",
-        f"hazards: {len(diff.appeared)} appeared, {len(diff.disappeared)} disappeared, "
-        f"{len(diff.changed)} changed risk, {len(diff.by_status('same'))} unchanged"
-        + (
-            f" ({len(diff.reshaped)} of them reshaped: same risk, different place or extent)"
-            if diff.reshaped
-            else ""
-        )
-        + f"; {len(diff.measures)} measures to revise",
+        f"hazards: {summary_line(diff)}",
+        "verdict: "
+        + ("identical (exit 0)" if diff.identical else "the assessments differ (exit 1)"),
     ]
     if diff.robots_added or diff.robots_removed:
         lines.append(
@@ -53,9 +61,10 @@ def format_diff_text(diff: AssessmentDiff) -> str:
     rows = [["status", "zone", "robot", "type", "old risk", "new risk", "matched by", "details"]]
     for z in diff.zones:
         old, new = _risk(z)
-        status = "reshaped" if z.status == "same" and z.reshaped else z.status
-        rows.append([status, z.id, z.robot, z.type, old, new, z.match, "; ".join(z.details)])
+        rows.append([z.status, z.id, z.robot, z.type, old, new, z.match, "; ".join(z.details)])
     lines += ["", "Hazard zones (risk before→after measures)", *_table(rows)]
+    if diff.inputs:
+        lines += ["", "Layout inputs that changed"] + [f"  {c}" for c in diff.inputs]
     if diff.measures:
         lines += ["", "Measures that must change"]
         for m in diff.measures:
@@ -80,9 +89,8 @@ def render_diff_html(diff: AssessmentDiff) -> str:
     title = f"Assessment diff: {o.get('name')} → {n.get('name')}"
     rows = []
     for z in diff.zones:
-        status = "reshaped" if z.status == "same" and z.reshaped else z.status
         rows.append(
-            f"<tr><td>{t(status)}</td><td><code>{t(z.id)}</code></td><td>{t(z.robot)}</td>"
+            f"<tr><td>{t(z.status)}</td><td><code>{t(z.id)}</code></td><td>{t(z.robot)}</td>"
             f"<td>{t(z.type)}</td><td>{_level(z.old_before)} → {_level(z.old_after)}</td>"
             f"<td>{_level(z.new_before)} → {_level(z.new_after)}</td><td>{t(z.match)}</td>"
             f"<td>{'<br>'.join(t(d) for d in z.details)}</td></tr>"
@@ -108,15 +116,7 @@ def render_diff_html(diff: AssessmentDiff) -> str:
         f'<header class="top"><h1>{t(title)}</h1><div class="meta">old sha256 '
         f"<code>{t(o.get('sha256'))}</code><br>new sha256 <code>{t(n.get('sha256'))}</code>"
         "</div></header><main>"
-        f"<h2>Hazard zones</h2><p>{len(diff.appeared)} appeared, {len(diff.disappeared)} "
-        f"disappeared, {len(diff.changed)} changed risk, {len(diff.by_status('same'))} "
-        f"unchanged"
-        + (
-            f" ({len(diff.reshaped)} of them reshaped: same risk, different place or extent)"
-            if diff.reshaped
-            else ""
-        )
-        + f".</p>{robots}"
+        f"<h2>Hazard zones</h2><p>{t(summary_line(diff))}.</p>{robots}"
         "<table><tr><th>status</th><th>zone</th><th>robot</th><th>type</th><th>old risk</th>"
         "<th>new risk</th><th>matched by</th><th>details</th></tr>"
         + "".join(rows)
@@ -126,6 +126,12 @@ def render_diff_html(diff: AssessmentDiff) -> str:
             + "".join(meas)
             + "</table>"
             if meas
+            else "<p>None.</p>"
+        )
+        + "<h2>Layout inputs that changed</h2>"
+        + (
+            "<ul>" + "".join(f"<li><code>{t(c)}</code></li>" for c in diff.inputs) + "</ul>"
+            if diff.inputs
             else "<p>None.</p>"
         )
         + "</main></body></html>"
