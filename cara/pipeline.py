@@ -126,7 +126,7 @@ def assess(
             loaded, list(robots), {k: v.grid for k, v in reaches.items()}, access, spec, fixed
         )
     with progress.step("risk estimation and measures"):
-        cell_facts, robot_notes = _cell_facts(lay, robots, reaches)
+        cell_facts, robot_notes = _cell_facts(lay, robots, reaches, access)
         zone_facts = tuple(_zone_facts(z, robots[z.robot]) for z in zones)
         rule_files = tuple(Path(p) for p in (getattr(lay.assessment, "rules", None) or ()))
         # ISO 13849-1:2023 (current edition); its one-PL downgrade for a low probability of
@@ -143,6 +143,7 @@ def assess(
             )
     document = _document(loaded, res, spec, robots, reaches, access, zones, risk, robot_notes)
     _apply_axis_checks(document, axis_checks)
+    _apply_protective_fields(document, lay, zones, access)
     from cara.signoff import document_section, verify_safety_functions
 
     document["safety_functions"] = _jsonable(verify_safety_functions(lay, document))
@@ -270,7 +271,24 @@ def _tcp_speed(spec_r, robot, defaults: list[str]) -> tuple[float, str]:
     )
 
 
-def _cell_facts(lay, robots, reaches):
+def _undeclared_area(access):
+    """AreaFacts of the accessible floor outside the declared areas (None if there is none):
+    exposure unknown, so the rules see continuous presence (``WORST_EXPOSURE``), one person."""
+    from cara.rules.facts import AreaFacts
+
+    aid = getattr(access, "undeclared", None)
+    if aid is None:
+        return None
+    return AreaFacts(
+        id=aid,
+        per_hour=None,
+        duration_s=None,
+        persons=1,
+        activity="undeclared accessible floor (exposure unknown: continuous presence assumed)",
+    )
+
+
+def _cell_facts(lay, robots, reaches, access=None):
     from cara.rules.facts import AreaFacts, CellFacts, DeviceFacts, RobotFacts
 
     rfs, notes = [], {}
@@ -349,6 +367,9 @@ def _cell_facts(lay, robots, reaches):
                 activity=a.activity or "",
             )
         )
+    undeclared = _undeclared_area(access)
+    if undeclared is not None:
+        areas.append(undeclared)
     devices = []
     for d in lay.safety_devices or ():
         devices.append(
@@ -519,6 +540,108 @@ def _apply_axis_checks(document: dict, checks: dict) -> None:
         r["attention"] = att
 
 
+# --------------------------------------------------------------------------- protective fields
+
+
+def _separation_distance(measure: dict) -> float | None:
+    """D (m) an SSM measure's field is grown by: its ``field_depth_m`` (cara.measures) or, without
+    it, its S_p quantity; the larger where both are given. None when it has neither."""
+    vals = [q["value"] for q in measure.get("quantities", []) if q.get("name") == "S_p"]
+    depth = (measure.get("parameters") or {}).get("field_depth_m")
+    if depth is not None:
+        vals.append(depth)
+    vals = [float(v) for v in vals if v is not None and math.isfinite(float(v))]
+    return max(vals) if vals else None
+
+
+def _apply_protective_fields(document: dict, lay, zones, access) -> None:
+    """Replace each SSM measure's field by the geometric one of :mod:`cara.hazards.field`:
+    the zone's floor footprint grown by the separation distance, clipped to the floor people
+    can reach, with its feasibility; in the scanner's frame too when one with a pose acts on
+    the robot. ``protective_field`` stays one outline (the largest part) for drawing."""
+    from cara.hazards.field import protective_field, zone_footprint
+
+    fl = getattr(access, "floor", None)
+    if fl is None:
+        return
+    by_zone = {z.id: z for z in zones}
+    scanners = [d for d in lay.safety_devices or () if d.kind == "laser_scanner"]
+    for m in document.get("measures", []):
+        zone = by_zone.get(m.get("hazard_zone"))
+        depth = _separation_distance(m)
+        if m.get("kind") != "ssm" or zone is None or depth is None:
+            continue
+        sc = next(
+            (
+                d
+                for d in scanners
+                if d.pose is not None and (not d.robots or zone.robot in d.robots)
+            ),
+            None,
+        )
+        scanner = None
+        if sc is not None:
+            z = sc.height if sc.height is not None else sc.pose.xyz[2]
+            scanner = (sc.id, sc.pose.matrix(), float(z))
+        g = zone.grid
+        pf = protective_field(
+            zone.id,
+            zone_footprint(g.occupancy, g.spec.origin, g.spec.voxel_size),
+            depth,
+            fl,
+            scanner=scanner,
+        )
+        params = m.setdefault("parameters", {})
+        params.update(_jsonable(pf.as_dict()))
+        parts = params["protective_field_cell"]
+        params["protective_field"] = parts[0]["exterior"] if parts else []
+        params["footprint"] = "hazard zone floor footprint, clipped to the accessible floor"
+        for note in pf.notes:
+            if "not feasible" in note:
+                document.setdefault("warnings", []).append(f"measure {m['id']}: {note}")
+    _recheck_installed_fields(document)
+
+
+def _recheck_installed_fields(document: dict) -> None:
+    """An installed field's coverage is compared with the geometric field (not the old one)."""
+    from shapely.geometry import Polygon
+
+    for m in document.get("measures", []):
+        params = m.get("parameters") or {}
+        chk = params.get("installed_field_check")
+        cell = params.get("protective_field_cell")
+        if not chk or cell is None:
+            continue
+        dev = next((d for d in document["cell"]["devices"] if d["id"] == chk["device"]), None)
+        if dev is None or len(dev.get("field") or []) < 3:
+            continue
+        need = shapely_union(cell)
+        have = Polygon(dev["field"]).buffer(0)
+        share = need.intersection(have).area / need.area if need.area > 0 else 1.0
+        ok = share >= 1.0 - 1e-6
+        old = f"measure {m['id']}: {chk['text']}"
+        document["warnings"] = [w for w in document.get("warnings", []) if w != old]
+        chk["covered_share"] = round(share, 4)
+        chk["sufficient"] = ok
+        chk["text"] = (
+            f"the installed field of {dev['id']} covers the required protective field"
+            if ok
+            else f"the installed field of {dev['id']} covers only {share:.0%} of the required "
+            "protective field: enlarge it to the required polygon"
+        )
+        if not ok:
+            document.setdefault("warnings", []).append(f"measure {m['id']}: {chk['text']}")
+
+
+def shapely_union(parts: list[dict]):
+    """The shapely (Multi)Polygon of a ``polygons_dict`` list."""
+    import shapely
+    from shapely.geometry import Polygon
+
+    polys = [Polygon(p["exterior"], p["holes"]) for p in parts]
+    return shapely.union_all(polys) if polys else Polygon()
+
+
 # --------------------------------------------------------------------------- document
 
 
@@ -650,6 +773,23 @@ def _document(loaded, res, spec, robots, reaches, access, zones, risk, notes) ->
                 }
             )
     assumptions.extend(rd.get("assumptions", []))
+    if getattr(access, "undeclared", None) is not None:
+        from cara.rules.facts import WORST_EXPOSURE
+
+        per_hour, duration = WORST_EXPOSURE
+        assumptions.append(
+            {
+                "name": "undeclared_floor",
+                "title": "accessible floor outside the declared areas",
+                "text": f"Exposure of the undeclared accessible floor (area '{access.undeclared}'): unknown, "
+                f"so continuous presence is assumed ({per_hour:g} entries/h × {duration:g} s, 1 "
+                "person; cara default: the worst case of the exposure element of ISO 12100:2010 "
+                "5.5.2, F2 in the ISO 13849-1 risk graph). Declare the areas people use, with their exposure, or declare floor not "
+                "accessible with the measure that ensures it, to replace this assumption.",
+                "source": "cara default (cara.rules.facts.WORST_EXPOSURE), conservative",
+                "unverified": False,
+            }
+        )
     ha = lay.human_access
     doc = {
         "schema": "cara.assessment/1",
@@ -680,6 +820,7 @@ def _document(loaded, res, spec, robots, reaches, access, zones, risk, notes) ->
                 for a in (ha.areas if ha is not None and ha.areas else ())
             ],
             "devices": [_device_dict(d) for d in lay.safety_devices or ()],
+            **_floor_dict(access),
             "tasks": [
                 {
                     "id": t.id,
@@ -702,6 +843,23 @@ def _document(loaded, res, spec, robots, reaches, access, zones, risk, notes) ->
         "population": access.population.as_dict() | {"source": _population_source(lay)},
     }
     return _jsonable(doc)
+
+
+def _floor_dict(access) -> dict:
+    """``cell.accessible_floor`` (the floor people can walk onto), ``cell.enclosed_floor``
+    (closed off by fences), ``cell.not_accessible`` (declared), ``cell.undeclared_area``: each
+    floor a list of ``{exterior: [[x, y], ...], holes: [[[x, y], ...], ...]}`` (m, cell frame)."""
+    from cara.hazards.field import polygons_dict
+
+    fl = getattr(access, "floor", None)
+    if fl is None:
+        return {}
+    return {
+        "accessible_floor": polygons_dict(fl.standing),
+        "enclosed_floor": polygons_dict(fl.enclosed),
+        "not_accessible": polygons_dict(fl.closed),
+        "undeclared_area": access.undeclared,
+    }
 
 
 def _population_source(lay) -> str:

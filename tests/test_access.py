@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import shapely
 import trimesh
 from shapely.geometry import box as sbox
 
@@ -40,9 +41,15 @@ def spec_for(lo, hi):
     return GridSpec.covering(lo, hi, S)
 
 
-def scene(obstacles, areas, floor=(-1.0, -1.0, 3.0, 1.0), pop=POP):
+def scene(obstacles, areas, floor=None, pop=POP):
+    """A scene; with areas and no ``floor`` the cell floor is exactly the areas (so that the
+    per-area mechanisms are tested alone: every other floor would be accessible too)."""
+    if floor is None:
+        floor = shapely.union_all([p for _, p in areas]) if areas else sbox(-1.0, -1.0, 3.0, 1.0)
+    elif not hasattr(floor, "geom_type"):
+        floor = sbox(*floor)
     areas = None if areas is None else tuple(StandingArea(i, p) for i, p in areas)
-    return Scene(sbox(*floor), tuple(obstacles), areas, pop)
+    return Scene(floor, tuple(obstacles), areas, pop)
 
 
 def voxel_of(spec, p):
@@ -248,7 +255,7 @@ def test_without_areas_the_floor_enclosed_by_a_fence_is_not_standing_room():
     assert not av.grid.contains_points(np.array([[2.0, 1.0, 1.0], [1.5, 1.5, 0.1]])).any()
     assert st.contains_points(np.array([[4.0, 1.0, 1.0], [0.0, 0.0, 0.1]])).all()
     assert not st.contains_points(np.array([[-0.5, 2.5, 0.3]]))[0]  # under the table
-    assert any("enclosed by fences" in a for a in av.assumptions)
+    assert any("closed off by fences" in a for a in av.assumptions)
     # a door (the fence lets a body through) opens the enclosure
     door = [
         *walls[:3],
@@ -270,10 +277,13 @@ def test_example_layout_access():
     loaded = load_layout(ROOT / "layouts" / "ur5_workbench.yaml")
     spec = spec_for([-1.5, -1.5, 0], [2.5, 1.5, 2.8])
     av = accessible_volume(loaded, spec)
-    assert set(av.areas) == {"operator_station"}
+    # the declared station, and the rest of the floor people can walk onto
+    assert set(av.areas) == {"operator_station", "floor"} and av.undeclared == "floor"
     assert av.population.tallest == pytest.approx(1.88)
     assert av.regions["skull_forehead"].contains_points(np.array([[0.6, -0.3, 1.15]]))[0]
-    assert not av.grid.contains_points(np.array([[2.3, 1.4, 1.0]]))[0]
+    # behind the back fence: the strip still touches the cell boundary, so people stand there
+    assert av.standing["floor"].contains_points(np.array([[2.3, 1.4, 1.0]]))[0]
+    assert not av.areas["operator_station"].contains_points(np.array([[2.3, 1.4, 1.0]]))[0]
     assert len(av.assumptions) >= 8
 
 
@@ -349,7 +359,7 @@ def test_layout_without_areas_uses_the_floor_minus_objects():
     # cell boundary: accessible
     assert st.contains_points(np.array([[-1.0, 0.0, 1.0], [2.3, 0.0, 1.0]])).all()
     assert not st.contains_points(np.array([[0.6, 0.0, 0.3]]))[0]  # under the workbench
-    assert any("No access areas given" in a for a in av.assumptions)
+    assert any("Every floor people can walk onto is accessible" in a for a in av.assumptions)
 
 
 @pytest.mark.parametrize(
@@ -374,6 +384,15 @@ def test_reach_through_fence_openings_by_iso13857_table4(size, shape, s_r):
         [1.95, -1.0],
         [1.95, 1.0],
         [1.4, 1.0],
+    ]
+    # nobody behind the fence (the strip there touches the cell boundary: declared closed)
+    data["human_access"]["not_accessible"] = [
+        {
+            "id": "behind",
+            "polygon": [[2.025, -1.5], [2.5, -1.5], [2.5, 1.5], [2.025, 1.5]],
+            "ensured_by": "organisational",
+            "measure": "test: nobody walks behind the fence",
+        }
     ]
     lay = Layout.model_validate(data, context={"root": path.parent})
     spec = spec_for([-1.5, -1.5, 0], [2.5, 1.5, 2.8])

@@ -47,7 +47,15 @@ def test_assessment_json_follows_the_format(report):
         assert {"id", "robot", "type", "body_regions", "volume_m3", "bounds", "areas"} <= set(z)
         assert z["type"] in ("impact", "crushing")
         assert set(z["body_regions"]) <= set(BODY_REGIONS)
-        assert z["areas"] == ["operator_station"]
+        # the declared station and the rest of the floor people can walk onto
+        assert (
+            z["areas"]
+            == ["operator_station", doc["cell"]["undeclared_area"]]
+            == [
+                "operator_station",
+                "floor",
+            ]
+        )
     measure_ids = {m["id"] for m in doc["measures"]}
     for m in doc["measures"]:
         assert {"id", "kind", "parameters", "standard"} <= set(m)

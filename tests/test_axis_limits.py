@@ -54,8 +54,18 @@ def side_cell(tmp_path_factory):
             "region: {box: {size: [0.6, 0.5, 0.3], xyz: [0.6, 0.0, 0.95]}}",
             "region: {box: {size: [0.3, 0.3, 0.2], xyz: [-0.5, 0.0, 1.0]}}",
         )
+        # every floor people can walk onto is accessible: keep them off the other sides
+        .replace(
+            "      persons: 1\n",
+            "      persons: 1\n  not_accessible:\n"
+            "    - id: other_sides\n"
+            "      polygon: [[-1.5, -1.5], [1.6, -1.5], [1.6, 1.5], [-1.5, 1.5]]\n"
+            "      ensured_by: guard\n"
+            "      measure: test cell, fixed guards around the robot's other sides\n",
+        )
     )
     assert "1.7, -1.0" in text and "3.0, 0.0, 0.7" in text and "-0.5, 0.0, 1.0" in text
+    assert "other_sides" in text
     (d / "side.yaml").write_text(text)
     out = d / "out"
     assert main(["assess", str(d / "side.yaml"), "-o", str(out), "--resolution", "0.05", "-q"]) == 0

@@ -63,7 +63,9 @@ def test_added_rack_reshapes_the_crushing_zone(reports, capsys):
         capsys, reports["bench"], reports["rack"], "--html", str(reports["rack"] / "d.html")
     )
     assert "0 appeared, 0 disappeared, " in text and "in place or extent" in text
-    (row,) = [ln for ln in text.splitlines() if "ur5-crushing-1" in ln]
+    # the zone's row (its SSM measure, ur5-crushing-1.ssm, is listed apart: its field follows
+    # the zone's footprint)
+    (row,) = [ln for ln in text.splitlines() if "ur5-crushing-1 " in ln]
     assert row.split()[0] == "changed" and "extent overlap" in row
     assert "cell.objects[parts_rack]: added" in text
     html = (reports["rack"] / "d.html").read_text(encoding="utf-8")

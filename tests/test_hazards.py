@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import shapely
 from shapely.geometry import box as sbox
 
 from cara.access import Scene, StandingArea, accessible_volume, box_obstacle, load_anthropometry
@@ -23,8 +24,9 @@ TABLE = box_obstacle("bench", "table", [1.0, 0.8, 0.8], [0.5, 0.0, 0.4])
 
 
 def scene(areas, obstacles=(TABLE,)):
+    # the cell floor is exactly the areas: every other floor would be accessible too
     return Scene(
-        sbox(-1.0, -1.5, 4.0, 1.5),
+        shapely.union_all([p for _, p in areas]),
         tuple(obstacles),
         tuple(StandingArea(i, p) for i, p in areas),
         POP,

@@ -95,7 +95,8 @@ def test_outputs_follow_the_format(run, name):
         doc["layout"]["sha256"] == hashlib.sha256((HERE / f"{name}.yaml").read_bytes()).hexdigest()
     )
     assert [r["id"] for r in doc["robots"]] == [r.id for r in lay.robots]
-    area_ids = {a.id for a in lay.human_access.areas} if lay.human_access else {"floor"}
+    area_ids = {a.id for a in lay.human_access.areas} if lay.human_access else set()
+    area_ids.add(doc["cell"]["undeclared_area"] or "floor")  # the rest of the accessible floor
     for r in doc["robots"]:
         reach = r["reach"]
         assert reach["voxel_size_m"] == pytest.approx(RES)
@@ -249,7 +250,8 @@ def test_two_robots_each_get_zones_on_the_shared_area(run):
     by_robot = {}
     for z in doc["hazard_zones"]:
         by_robot.setdefault(z["robot"], set()).add(z["type"])
-        assert z["areas"] == ["shared_station"]
+        # the shared station, and the rest of the floor people can walk onto
+        assert z["areas"] == ["shared_station", doc["cell"]["undeclared_area"]]
     assert by_robot == {"left": {"impact", "crushing"}, "right": {"impact", "crushing"}}
     # mirrored robots (the right one turned 180° about z at x = 1.5): mirrored reach grids
     left, right = grids["left_reach"], grids["right_reach"]

@@ -1,17 +1,20 @@
-"""Standing floor: rasterising floor polygons onto voxel columns, and the accessible floor of a
-cell that gives no access areas (the cell floor minus what objects and fences close off).
+"""Standing floor: rasterising floor polygons onto voxel columns, and the floor people can walk
+onto (the cell floor minus what objects, fences and declared not-accessible floor close off).
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import shapely
-from shapely.geometry import MultiPolygon, Polygon
+from shapely.geometry import LineString, MultiPolygon, Polygon
+from shapely.geometry.base import BaseGeometry
 
-from cara.access.scene import BARRIER_KINDS, Scene
+from cara.access.scene import Scene
 from cara.geometry.grid import GridSpec
 
-__all__ = ["polygon_columns", "derived_floor", "BODY_GAP_M"]
+__all__ = ["polygon_columns", "accessible_floor", "FloorAccess", "BODY_GAP_M"]
 
 #: A full body passes gaps wider than this (standards.md §7, ISO 13857: gaps > 180 mm).
 BODY_GAP_M = 0.180
@@ -49,44 +52,88 @@ def _parts(geom) -> list[Polygon]:
     return [g for g in getattr(geom, "geoms", []) if isinstance(g, Polygon) and g.area > 0]
 
 
-def derived_floor(scene: Scene, stature: float) -> tuple[Polygon | MultiPolygon, tuple[str, ...]]:
-    """Accessible standing floor when the layout gives no access areas, and the notes made.
+@dataclass(frozen=True, eq=False)
+class FloorAccess:
+    """The floor people can walk onto (shapely geometries, metres, cell frame).
 
-    The cell floor minus the footprint of every object whose bottom is below ``stature``
-    (no standing room under or in objects), minus the floor closed off by fences and walls:
-    the free floor is opened by half of :data:`BODY_GAP_M` (narrower passages do not let a body
-    through) and only the parts connected to the cell's boundary (where people come from) are
-    accessible. If no part touches the boundary (a perimeter fence), every part is kept: doors
-    are not modelled, so the enclosure cannot be proven closed.
+    standing : where people can stand: the floor reachable on foot (from the cell boundary,
+        where people come from, or from a declared area) less the footprints of objects they
+        cannot stand in or under, plus the declared areas (on the floor).
+    enclosed : free floor closed off by fences, walls and objects (no passage of more than
+        :data:`BODY_GAP_M`): nobody stands there, reaching into it still counts.
+    closed : floor declared not accessible (``human_access.not_accessible``), on the floor.
+    entry : the part of the cell boundary along the standing floor (lines): where people walk
+        in from outside the cell; empty when nothing connects to the boundary.
+    notes : the modelling notes made (for the assumptions).
     """
-    notes = []
+
+    standing: BaseGeometry
+    enclosed: BaseGeometry
+    closed: BaseGeometry
+    entry: BaseGeometry
+    notes: tuple[str, ...]
+
+
+def _union(geoms) -> BaseGeometry:
+    geoms = [g for g in geoms if not g.is_empty]
+    return shapely.union_all(geoms) if geoms else Polygon()
+
+
+def accessible_floor(scene: Scene, stature: float) -> FloorAccess:
+    """The floor people can walk onto (a flood fill over the cell floor).
+
+    Passage: the cell floor minus the footprints of objects that stand on the floor (bottom at
+    most :data:`BODY_GAP_M` above it: a body crawls under anything higher) and that a body
+    cannot pass (doors, i.e. fences or walls named by an ``interlocked_guard``, and openings
+    over :data:`BODY_GAP_M` are passed), minus the floor declared not accessible. The passage
+    is opened by half of :data:`BODY_GAP_M` (narrower gaps do not let a body through); its
+    parts that touch the cell boundary (where people come from) or a declared area (people are
+    declared to be there) are walked onto. If no part does, every part is kept (doors are not
+    modelled, so an enclosure cannot be proven closed) and a note says so. Standing room is
+    that floor minus the footprint of every object whose bottom is below ``stature``, plus the
+    declared areas.
+    """
+    notes: list[str] = []
     floor = scene.floor
-    # a door or a fence a body passes through is walked through: its footprint stays floor
-    blocked = [o.footprint() for o in scene.obstacles if o.bottom < stature and not o.body_passes]
-    free = floor.difference(shapely.union_all(blocked)) if blocked else floor
-    barriers = [o for o in scene.obstacles if o.kind in BARRIER_KINDS and not o.body_passes]
-    if not barriers:
-        return free, tuple(notes)
+    closed = _union(c.polygon for c in scene.closed).intersection(floor)
+    walls = _union(
+        o.footprint() for o in scene.obstacles if not o.body_passes and o.bottom <= BODY_GAP_M
+    )
+    no_stand = _union(
+        o.footprint() for o in scene.obstacles if not o.body_passes and o.bottom < stature
+    )
+    declared = _union(a.polygon for a in scene.areas or ()).intersection(floor)
+    passage = floor.difference(walls).difference(closed)
     r = BODY_GAP_M / 2
-    opened = free.buffer(-r, join_style="mitre").buffer(r, join_style="mitre")
+    opened = passage.buffer(-r, join_style="mitre").buffer(r, join_style="mitre")
     parts = _parts(opened)
-    edge = floor.exterior
-    open_parts = [p for p in parts if p.distance(edge) <= r + 1e-6]
+    edge = floor.boundary
+
+    def walked_onto(p) -> bool:
+        return p.distance(edge) <= r + 1e-6 or p.intersection(declared).area > 1e-9
+
+    open_parts = [p for p in parts if walked_onto(p)]
     if not open_parts:
         notes.append(
-            "no floor region connects to the cell boundary; all enclosed floor is treated as "
-            "accessible (doors are not modelled)"
+            "no floor region connects to the cell boundary or to a declared area; all enclosed "
+            "floor is treated as accessible (doors are not modelled)"
         )
-        return free, tuple(notes)
-    closed = [p for p in parts if p.distance(edge) > r + 1e-6]
-    if closed:
-        area = sum(p.area for p in closed)
+        reached = passage
+    else:
+        opened_open = shapely.union_all(open_parts)
+        keep = opened_open.buffer(r + 1e-6, join_style="mitre")
+        # only passage connected to an open part: the buffer must not leak through a fence
+        pieces = [c for c in _parts(passage) if c.intersection(opened_open).area > 0]
+        reached = shapely.union_all(pieces).intersection(keep)
+    enclosed = passage.difference(reached)
+    enclosed = _union(p for p in _parts(enclosed) if p.area > 1e-6)
+    if not enclosed.is_empty:
         notes.append(
-            f"{len(closed)} floor region(s) of {area:.2f} m² enclosed by fences/walls without "
-            "a door are not standing room (reach over and through the fence still counts)"
+            f"{len(_parts(enclosed))} floor region(s) of {enclosed.area:.2f} m² closed off by "
+            "fences, walls or objects without a passage wider than "
+            f"{BODY_GAP_M * 1000:.0f} mm (ISO 13857) are not standing room (reaching over and "
+            "through the fence still counts)"
         )
-    opened_open = shapely.union_all(open_parts)
-    keep = opened_open.buffer(r + 1e-6, join_style="mitre")
-    # only free floor connected to an open part: the buffer must not leak through a fence
-    pieces = [c for c in _parts(free) if c.intersection(opened_open).area > 0]
-    return shapely.union_all(pieces).intersection(keep), tuple(notes)
+    standing = reached.difference(no_stand).union(declared)
+    entry = edge.intersection(standing.buffer(1e-6)) if open_parts else LineString()
+    return FloorAccess(standing, enclosed, closed, entry, tuple(notes))

@@ -18,7 +18,14 @@ from shapely.geometry import Polygon
 from cara.access.anthropometry import Anthropometry, Person, Population, load_anthropometry
 from cara.errors import GeometryError
 
-__all__ = ["Obstacle", "StandingArea", "Scene", "scene_from_layout", "box_obstacle"]
+__all__ = [
+    "Obstacle",
+    "StandingArea",
+    "ClosedFloor",
+    "Scene",
+    "scene_from_layout",
+    "box_obstacle",
+]
 
 #: Object kinds that close off floor (people cannot walk through them).
 BARRIER_KINDS = frozenset({"fence", "wall"})
@@ -75,14 +82,30 @@ class StandingArea:
 
 
 @dataclass(frozen=True, eq=False)
+class ClosedFloor:
+    """Floor the layout declares not accessible (``human_access.not_accessible``), with the
+    measure that ensures it: ``ensured_by`` guard | locked_door | organisational, ``measure``
+    (text), ``object`` (id of the guard or door, or None), ``key_path`` for messages."""
+
+    id: str
+    polygon: Polygon
+    ensured_by: str
+    measure: str
+    object: str | None = None
+    key_path: str = ""
+
+
+@dataclass(frozen=True, eq=False)
 class Scene:
     """Inputs of the access computation.
 
     floor : the cell floor polygon.
     obstacles : fixed objects.
-    areas : the layout's access areas, or None (then the floor minus what objects close off).
+    areas : the layout's declared access areas, or None (none declared). Either way every
+        floor people can walk onto is accessible (:func:`cara.access.floor.accessible_floor`).
     population : statures used.
     file : the layout file (for messages), or None.
+    closed : floor declared not accessible, each with the measure that ensures it.
     """
 
     floor: Polygon
@@ -90,6 +113,7 @@ class Scene:
     areas: tuple[StandingArea, ...] | None
     population: Population
     file: Path | None = None
+    closed: tuple[ClosedFloor, ...] = ()
 
 
 def box_obstacle(
@@ -184,13 +208,25 @@ def scene_from_layout(layout, *, anthropometry: Anthropometry | None = None) -> 
         mesh.apply_transform(obj.mesh.pose.matrix())
         obstacles.append(Obstacle(obj.id, obj.kind, mesh, None, arm, body, key, through))
     areas = None
+    closed: tuple[ClosedFloor, ...] = ()
     population = anthro.default_population
     ha = model.human_access
     if ha is not None:
         areas = tuple(StandingArea(a.id, Polygon(a.polygon)) for a in ha.areas)
+        closed = tuple(
+            ClosedFloor(
+                c.id,
+                Polygon(c.polygon),
+                c.ensured_by,
+                c.measure,
+                c.object,
+                f"human_access.not_accessible[{i}]",
+            )
+            for i, c in enumerate(getattr(ha, "not_accessible", ()))
+        )
         pop = ha.population
         population = Population(
             (Person("smallest", float(pop.stature[0])), Person("tallest", float(pop.stature[1]))),
             float(pop.shoes + pop.helmet),
         )
-    return Scene(Polygon(model.cell.floor), tuple(obstacles), areas, population, file)
+    return Scene(Polygon(model.cell.floor), tuple(obstacles), areas, population, file, closed)

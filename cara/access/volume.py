@@ -28,10 +28,11 @@ from dataclasses import dataclass
 from types import MappingProxyType
 
 import numpy as np
+import shapely
 from scipy import ndimage
 
 from cara.access.anthropometry import Anthropometry, Population, load_anthropometry
-from cara.access.floor import derived_floor, polygon_columns
+from cara.access.floor import BODY_GAP_M, FloorAccess, accessible_floor, polygon_columns
 from cara.access.geodesic import (
     euclidean_distance,
     geodesic_budget,
@@ -50,7 +51,7 @@ __all__ = ["AccessVolume", "accessible_volume", "LEANING_REGIONS", "DERIVED_AREA
 
 #: Regions that come down with the torso when a person bends over a table.
 LEANING_REGIONS = frozenset({"skull_forehead", "face", "neck", "back_shoulders", "chest"})
-#: Area id used when the layout gives no access areas.
+#: Id of the area standing for the accessible floor outside the declared areas.
 DERIVED_AREA_ID = "floor"
 
 
@@ -64,6 +65,9 @@ class AccessVolume:
     standing : {area id: VoxelGrid} the standing volume of the area (floor to stature).
     assumptions : tuple of str, the modelling choices and figures used (shown in the report).
     population : :class:`Population` used; ``bands`` {region: (low, high) m} standing bands.
+    floor : :class:`~cara.access.floor.FloorAccess`, the floor people can walk onto.
+    undeclared : id of the area standing for the accessible floor outside the declared areas
+        (a key of ``areas`` and ``standing``), None when the declared areas cover it.
     """
 
     grid: VoxelGrid
@@ -73,6 +77,8 @@ class AccessVolume:
     assumptions: tuple[str, ...]
     population: Population
     bands: MappingProxyType
+    floor: FloorAccess | None = None
+    undeclared: str | None = None
 
 
 def _z_band(spec: GridSpec, lo: float, hi: float) -> np.ndarray:
@@ -112,6 +118,7 @@ def _area_access(
     free_body: np.ndarray,
     meshed: list[tuple[np.ndarray, float]],
     barriers: list[tuple[np.ndarray, float]],
+    under: list[tuple[np.ndarray, float]],
     c_ro: CRoTable,
     anthro: Anthropometry,
     population: Population,
@@ -184,6 +191,13 @@ def _area_access(
             through |= near & below_up
     through &= ~access
     access |= through
+    # feet and legs under fences raised at most BODY_GAP_M (a body crawls under higher ones):
+    # within the ISO 13857 lower-limb distance of the gap, where the person stands at the fence
+    legs = _legs_under(
+        spec, under, body_cols, free_body, anthro.figure("lower_limb_through_gap").value
+    )
+    legs &= _z_band(spec, 0.0, bands["thighs_knees"][1])[None, None, :]
+    access |= legs
     regions = {}
     for region in BODY_REGIONS:
         lo, hi = bands[region]
@@ -194,10 +208,31 @@ def _area_access(
             m = band | (upper_arm & access)
         elif region in LEANING_REGIONS:
             m = band | (leaning & _z_band(spec, -1.0, hi)[None, None, :])
+        elif region in ("lower_legs", "thighs_knees"):
+            m = band | (legs & _z_band(spec, -1.0, hi)[None, None, :])
         else:
             m = band
         regions[region] = m
     return access, regions, standing
+
+
+def _legs_under(spec, under, body_cols, free_body, reach: float) -> np.ndarray:
+    """(nx, ny, nz) bool: voxels a foot or leg reaches under raised fences. ``under``: (fence
+    columns (nx, ny), gap height m) per fence; the gap voxels (wholly below the fence, in its
+    columns next to where the body can be) are the sources; reach + one voxel diagonal,
+    straight distance, through ``free_body`` voxels."""
+    s = spec.voxel_size
+    out = spec.empty()
+    z0 = spec.origin[2] + s * np.arange(spec.shape[2])
+    r = reach + np.sqrt(3.0) * s
+    for cols, gap in under:
+        at = cols & body_cols
+        below = (z0 > -1e-9) & (z0 + s <= gap + 1e-9)
+        if not at.any() or not below.any():
+            continue  # the gap is narrower than a voxel: closed by the voxelisation
+        src = at[:, :, None] & below[None, None, :]
+        out |= euclidean_distance(src, s, limit=r) <= r
+    return out & free_body
 
 
 def _assumptions(anthro: Anthropometry, population: Population, bands, s: float) -> list[str]:
@@ -237,6 +272,54 @@ def _assumptions(anthro: Anthropometry, population: Population, bands, s: float)
         "distance (slot length not used: 850 mm for 20-30 mm slots); where that is 850 mm or "
         "the opening exceeds 120 mm the fence is no obstacle to arms, over 180 mm none to the "
         "body.",
+        "Gaps under fences and walls: over 180 mm a body crawls under (the fence closes off no "
+        "floor); up to 180 mm feet and legs reach "
+        f"{f('lower_limb_through_gap').value:.2f} m past the gap ({f('lower_limb_through_gap').source})"
+        f"{unv(f('lower_limb_through_gap'))}; arms pass any gap of at least one voxel along "
+        "obstacle-avoiding paths.",
+    ]
+
+
+def _free_id(base: str, taken: set[str]) -> str:
+    """``base``, or ``base_2``, ``base_3``, ... if taken (ids are one namespace)."""
+    if base not in taken:
+        return base
+    n = 2
+    while f"{base}_{n}" in taken:
+        n += 1
+    return f"{base}_{n}"
+
+
+def _check_declarations(scene: Scene, areas) -> None:
+    """A declared area must not overlap floor declared not accessible (a contradiction)."""
+    for c in scene.closed:
+        for a in areas:
+            overlap = c.polygon.intersection(a.polygon).area
+            if overlap > 1e-9:
+                raise GeometryError(
+                    "floor declared not accessible overlaps a declared access area",
+                    file=scene.file,
+                    key_path=f"{c.key_path}.polygon",
+                    found=f"{overlap:.3f} m² shared with area {a.id!r}",
+                    expected="not_accessible polygons outside every human_access.areas polygon",
+                )
+
+
+def _closed_notes(scene: Scene) -> list[str]:
+    """One assumption per floor region declared not accessible, with its measure."""
+    what = {
+        "guard": "a guard",
+        "locked_door": "a locked door",
+        "organisational": "an organisational measure",
+    }
+    return [
+        f"Floor '{c.id}' ({c.polygon.intersection(scene.floor).area:.2f} m²) is declared not "
+        f"accessible, ensured by {what[c.ensured_by]}"
+        + (f" ({c.object})" if c.object else "")
+        + f": {c.measure}. Nobody is assumed to stand there (reaching into it from the "
+        "accessible floor still counts); the assessment is valid only while that measure is "
+        "in place (ISO 12100:2010 6.3, 6.4: verify it)."
+        for c in scene.closed
     ]
 
 
@@ -275,6 +358,11 @@ def accessible_volume(
     meshed = [
         (occ[o.id].occupancy, o.reach_through) for o in scene.obstacles if o.reach_through > 0
     ]
+    under = [
+        (occ[o.id].occupancy.any(axis=2), o.bottom)
+        for o in scene.obstacles
+        if o.kind in BARRIER_KINDS and not o.body_passes and 0.0 < o.bottom <= BODY_GAP_M
+    ]
     for o in scene.obstacles:
         if o.top < head_low:
             occ_low |= occ[o.id].occupancy
@@ -288,16 +376,27 @@ def accessible_volume(
     free = ~occ_arm & below_up  # where arms can be
     free_body = ~occ_body & below_up  # where a leaning or protruding body can be
 
-    if scene.areas is not None:
-        areas = scene.areas
-    else:
-        floor, more = derived_floor(scene, pop.tallest)
+    fl = accessible_floor(scene, pop.tallest)
+    areas = list(scene.areas or ())
+    _check_declarations(scene, areas)
+    notes.extend(fl.notes)
+    notes.extend(_closed_notes(scene))
+    rest = (
+        fl.standing.difference(shapely.union_all([a.polygon for a in areas]))
+        if areas
+        else fl.standing
+    )
+    undeclared = None
+    if rest.area > 1e-6:
+        undeclared = _free_id(DERIVED_AREA_ID, {a.id for a in areas})
+        areas.append(StandingArea(undeclared, rest))
         notes.append(
-            "No access areas given: the cell floor minus object footprints and floor closed off "
-            f"by fences/walls is standing room (area id '{DERIVED_AREA_ID}')."
+            f"Every floor people can walk onto is accessible: {rest.area:.2f} m² outside the "
+            f"declared areas ({'none declared' if not scene.areas else 'declared: ' + ', '.join(a.id for a in scene.areas)}) "
+            f"is assessed as area '{undeclared}' (reached from the cell boundary or a declared "
+            "area, not inside objects, not behind fences or walls without a passage; floor "
+            "declared not accessible excluded)."
         )
-        notes.extend(more)
-        areas = (StandingArea(DERIVED_AREA_ID, floor),)
 
     total = np.zeros(spec.shape, dtype=bool)
     regions = {r: np.zeros(spec.shape, dtype=bool) for r in BODY_REGIONS}
@@ -313,7 +412,7 @@ def accessible_volume(
                 expected=f"a polygon overlapping the grid {spec.origin} + {spec.upper.tolist()}",
             )
         acc, reg, stand = _area_access(
-            cols, spec, occ_low, free, free_body, meshed, barriers, c_ro, anthro, pop, bands
+            cols, spec, occ_low, free, free_body, meshed, barriers, under, c_ro, anthro, pop, bands
         )
         per_area[area.id] = VoxelGrid(spec, acc)
         standing[area.id] = VoxelGrid(spec, stand)
@@ -321,6 +420,8 @@ def accessible_volume(
         for r in BODY_REGIONS:
             regions[r] |= reg[r]
     return AccessVolume(
+        floor=fl,
+        undeclared=undeclared,
         grid=VoxelGrid(spec, total),
         regions=MappingProxyType({r: VoxelGrid(spec, m) for r, m in regions.items()}),
         areas=MappingProxyType(per_area),

@@ -129,6 +129,10 @@ def _ids(layout: Layout) -> list[Finding]:
         ("robots", layout.robots),
         ("objects", layout.objects),
         ("human_access.areas", layout.human_access.areas if layout.human_access else ()),
+        (
+            "human_access.not_accessible",
+            layout.human_access.not_accessible if layout.human_access else (),
+        ),
         ("tasks", layout.tasks),
         ("safety_devices", layout.safety_devices),
     ]
@@ -172,6 +176,16 @@ def _ids(layout: Layout) -> list[Finding]:
                     ("safety_devices", i, "object"),
                     "unknown object",
                     repr(dev.object),
+                    f"one of {object_ids}",
+                )
+            )
+    for i, na in enumerate(layout.human_access.not_accessible if layout.human_access else ()):
+        if na.object is not None and na.object not in object_ids:
+            out.append(
+                Finding(
+                    ("human_access", "not_accessible", i, "object"),
+                    "unknown object",
+                    repr(na.object),
                     f"one of {object_ids}",
                 )
             )

@@ -57,6 +57,7 @@ __all__ = [
     "Area",
     "Population",
     "HumanAccess",
+    "NotAccessible",
     "Region",
     "Task",
     "SafetyDevice",
@@ -422,11 +423,39 @@ class Population(CaraModel):
     )
 
 
+class NotAccessible(CaraModel):
+    """Extension: floor that people cannot walk onto, with the measure that ensures it.
+
+    Without such a declaration every floor people can walk onto is accessible (also outside the
+    declared areas); the declaration removes the polygon from the standing floor (reaching into
+    it from outside still counts) and becomes an assumption of the assessment.
+    """
+
+    id: Id
+    polygon: Polygon2
+    ensured_by: Literal["guard", "locked_door", "organisational"] = Field(
+        description="the measure that keeps people off this floor: guard | locked_door | "
+        "organisational"
+    )
+    measure: Annotated[str, Field(strict=True, min_length=1)] = Field(
+        description="what the measure is (e.g. 'fixed guard, removable only with a tool'; "
+        "'door locked, key held by the shift lead'); shown in the report"
+    )
+    object: Id | None = Field(
+        default=None, description="id of the guard or door object that ensures it, if any"
+    )
+
+
 class HumanAccess(CaraModel):
     """Where people are: standing areas, and who they are."""
 
     areas: tuple[Area, ...] = Field(min_length=1)
     population: Population = Field(default_factory=Population)
+    not_accessible: tuple[NotAccessible, ...] = Field(
+        default=(),
+        description="extension: floor declared not accessible, each with the measure that "
+        "ensures it (everything else people can walk onto is accessible)",
+    )
 
 
 class Region(CaraModel):
@@ -699,7 +728,8 @@ class Layout(CaraModel):
     objects: tuple[ObjectSpec, ...] = ()
     human_access: HumanAccess | None = Field(
         default=None,
-        description="standing areas; when missing, the floor minus objects is accessible",
+        description="declared standing areas (activity, exposure, persons) and floor declared "
+        "not accessible; every other floor people can walk onto is accessible too",
     )
     tasks: tuple[Task, ...] = ()
     safety_devices: tuple[SafetyDevice, ...] = ()

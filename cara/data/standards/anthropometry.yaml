@@ -84,6 +84,10 @@ reach:
     value: 0.200
     source: "cara default: how far the body of a person standing at the edge of an area protrudes past it (torso, knees, toes)"
     verified: false
+  lower_limb_through_gap:
+    value: 1.100
+    source: "ISO 13857:2019 lower limbs (standards.md section 7, zt-grassberger.at): a leg through a slot up to 180 mm, safety distance >= 1100 mm; used for every gap under a fence up to 180 mm"
+    verified: false
   bend_clearance:
     value: 0.300
     source: "standards.md section 8 rule 3: head and neck down to table height + 0.3-0.5 m (lower end used)"
