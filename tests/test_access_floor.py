@@ -346,5 +346,7 @@ def test_assessment_field_never_crosses_a_fence_and_says_when_it_does_not_fit(tm
         back = np.column_stack([0.3 - ring[:, 1], -0.3 + ring[:, 0]])
         np.testing.assert_allclose(back, cell_ring, atol=1e-5)
     # the undeclared floor's exposure is an assumption with its source
-    assert any("Exposure of the undeclared accessible floor" in a for a in doc["assumptions"])
+    assert any(
+        "Exposure of the undeclared accessible floor" in a["text"] for a in doc["assumptions"]
+    )
     assert doc["cell"]["accessible_floor"] and doc["cell"]["undeclared_area"] == "floor"
