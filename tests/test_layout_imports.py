@@ -47,11 +47,13 @@ def test_other_files_are_left_to_trimesh(tmp_path):
     assert _binary_stl_vertices(tmp_path / "missing.stl") is None
 
 
-def test_check_of_the_workbench_imports_neither_trimesh_nor_the_rule_engine():
+def test_check_of_the_workbench_imports_neither_torch_nor_the_rule_engine():
+    # `cara check` loads the robot models (meshes included, issue #14), so trimesh may be
+    # imported; the rule engine and torch are assessment/training costs it must not pay.
     probe = (
         "import sys; from cara.cli import main; "
         "rc = main(['check', 'layouts/ur5_workbench.yaml']); "
-        "print('MODS', rc, 'trimesh' in sys.modules, 'rule_engine' in sys.modules)"
+        "print('MODS', rc, 'torch' in sys.modules, 'rule_engine' in sys.modules)"
     )
     out = subprocess.run(
         [sys.executable, "-c", probe], cwd=ROOT, capture_output=True, text=True, timeout=120
