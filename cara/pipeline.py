@@ -679,6 +679,9 @@ def _device_dict(d) -> dict:
     out = {"id": d.id, "kind": d.kind, "installed": True}
     if d.pose is not None:
         out["xyz"] = [float(v) for v in d.pose.xyz]
+        out["rpy"] = [float(v) for v in (d.pose.rpy or (0, 0, 0))]
+    if d.robots:
+        out["robots"] = list(d.robots)
     for k in ("response_time", "detection_capability", "approach", "height", "performance_level"):
         v = getattr(d, k, None)
         if v is not None:
@@ -909,19 +912,23 @@ def write_outputs(result: Assessment, out_dir: str | Path) -> dict[str, Path]:
         grids["origin"],
         float(grids["voxel_size"]),
     )
+    from cara.report.fieldexport import field_files
+
+    fields = field_files(result.document)  # scanner protective fields, scanner frame (mm)
     written = write_file_set(
         out_dir,
         {
             "assessment.json": json_bytes(result.document),
             "zones.npz": npz_bytes(grids),
             "report.html": html.encode("utf-8"),
+            **fields,
         },
     )
     return {
         "assessment": written["assessment.json"],
         "zones": written["zones.npz"],
         "report": written["report.html"],
-    }
+    } | {name: written[name] for name in fields}
 
 
 def _levels(method: str) -> list[str]:

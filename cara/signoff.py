@@ -16,6 +16,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from pathlib import Path
 
+from cara.report.labels import phase_label
 from cara.risk.plverify import (
     PL_ORDER,
     SIL_ORDER,
@@ -25,20 +26,7 @@ from cara.risk.plverify import (
     verify_safety_function,
 )
 
-__all__ = ["verify_safety_functions", "document_section", "subsystems_of", "PHASE_TITLES"]
-
-#: Human titles of the life-cycle phases (ISO 12100:2010 5.4 / Table B.3 wording, [M]).
-PHASE_TITLES = {
-    "transport": "transport",
-    "assembly_installation": "assembly and installation",
-    "commissioning": "commissioning",
-    "setting": "setting, teaching/programming, process changeover",
-    "operation": "operation",
-    "cleaning": "cleaning",
-    "maintenance": "maintenance",
-    "fault_finding": "fault finding / troubleshooting",
-    "decommissioning": "decommissioning, dismantling",
-}
+__all__ = ["verify_safety_functions", "document_section", "subsystems_of"]
 
 _DATA_FIELDS = (
     "pl",
@@ -214,7 +202,10 @@ def _verify(lay, sf: Mapping, chain, method: str, risks) -> dict:
                 notes.append(f"the layout states PLr {chain.plr}, above the assessed PLr {plr}")
             plr = chain.plr
     sil_req = None
-    if method == "iec62061":
+    req = sf.get("required") if isinstance(sf.get("required"), Mapping) else {}
+    if method == "iec62061" and req.get("scheme") == "iec62061" and req.get("level") in SIL_ORDER:
+        sil_req = req["level"]
+    elif method == "iec62061":
         sil_req = _max_level(
             [(risks.get(z) or {}).get("before", {}).get("sil") for z in zones], SIL_ORDER
         )
@@ -269,7 +260,7 @@ def document_section(loaded, document: Mapping) -> dict:
         "approvals": [a.model_dump(mode="json") for a in info.approvals],
         "revisions": [r.model_dump(mode="json") for r in info.revisions],
         "phases": list(info.phases),
-        "phase_titles": {p: PHASE_TITLES[p] for p in info.phases},
+        "phase_titles": {p: phase_label(p) for p in info.phases},
         "information_for_use": list(info.information_for_use),
         "previous": None,
     }

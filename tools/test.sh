@@ -3,12 +3,13 @@
 # Used verbatim by the README and by .ci/run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-if ! command -v chromium >/dev/null 2>&1; then
-  # Browser tests load report.html in real headless Chromium (Debian package).
+if ! command -v chromium >/dev/null 2>&1 || ! command -v pdftoppm >/dev/null 2>&1; then
+  # Browser tests load report.html in real headless Chromium (Debian package); the PDF test
+  # renders report.pdf's pages with pdftoppm (poppler-utils).
   if [ "$(id -u)" = 0 ]; then
-    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium) >/dev/null
+    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium poppler-utils) >/dev/null
   else
-    echo "tools/test.sh: Debian 'chromium' is needed for the browser tests: sudo apt-get install chromium" >&2
+    echo "tools/test.sh: Debian 'chromium' and 'poppler-utils' are needed for the browser tests: sudo apt-get install chromium poppler-utils" >&2
     exit 1
   fi
 fi

@@ -1,8 +1,9 @@
-"""``cara assess LAYOUT [-o DIR] [--fail-on LEVEL] [--resolution M] [--max-memory SIZE]``.
+"""``cara assess LAYOUT [-o DIR] [--fail-on LEVEL] [--resolution M] [--max-memory SIZE] [--pdf]``.
 
 Every argument is checked before any work, then every check of :func:`cara.preflight.prepare`
 (the checks of ``cara check``) before any geometry; the three outputs are written as one set
-(:func:`cara.pipeline.write_outputs`)."""
+(:func:`cara.pipeline.write_outputs`); ``--pdf`` prints report.pdf from report.html
+through headless Chromium (:func:`cara.report.pdf.html_to_pdf`)."""
 
 from __future__ import annotations
 
@@ -43,6 +44,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         default=None,
         help="refuse grids estimated above SIZE, e.g. 8G or 512M (default: half of the "
         "machine's memory)",
+    )
+    p.add_argument(
+        "--pdf",
+        action="store_true",
+        help="also print report.pdf (A4) through headless Chromium (Debian 'chromium')",
     )
     p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
 
@@ -106,6 +112,11 @@ def run(args: argparse.Namespace) -> int:
     result = assess(prepared, progress=progress)
     with progress.step("writing report"):
         paths = write_outputs(result, out)
+    if getattr(args, "pdf", False):
+        from cara.report.pdf import html_to_pdf
+
+        with progress.step("printing report.pdf"):
+            paths["pdf"] = html_to_pdf(paths["report"], Path(out) / "report.pdf")
     if not args.quiet:
         print_summary(result, paths, stream=sys.stdout)
     if args.fail_on is not None and residual_at_or_above(result, args.fail_on):

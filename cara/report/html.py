@@ -17,12 +17,22 @@ import numpy as np
 
 from cara.body import REGION_TITLES
 from cara.io import atomic_write_text
+from cara.report import signoff_html as so
 from cara.report.document import AssessmentError, check_document
 from cara.report.escape import script_json
 from cara.report.escape import text as t
+from cara.report.labels import (
+    HIDDEN_PARAMS,
+    PARAM_LABELS,
+    class_label,
+    humanise,
+    measure_kind_label,
+)
 from cara.report.levels import level_colour, level_of, level_rank
 from cara.report.plan import OBJECT_STYLE, REACH_COLOUR, floor_plan_svg, zone_anchor
 from cara.report.scene import DEFAULT_MAX_QUADS, build_scene
+from cara.report.signoff_html import badge, justification_for
+from cara.report.static_view import static_view
 
 __all__ = ["render_report", "write_report", "check_grids"]
 
@@ -109,10 +119,7 @@ def _value(v) -> str:
     return _num(v)
 
 
-def _level(level: str | None) -> str:
-    if level is None:
-        return '<span class="level" style="background:#757575">?</span>'
-    return f'<span class="level" style="background:{level_colour(level)}">{t(level)}</span>'
+_level = badge
 
 
 def _levels(document: Mapping) -> tuple[dict[str, str | None], dict[str, str | None]]:
@@ -345,21 +352,109 @@ def _viewer(scene) -> str:
 
 
 def _justification(params: Mapping | None, key: str) -> str:
-    """The justification of one risk parameter: ``justification[key]`` of a mapping, or the
-    entries of a list that start with the parameter's value (``"S2: ..."`` for severity S2)."""
-    j = (params or {}).get("justification")
-    if isinstance(j, Mapping):
-        return t(j.get(key, ""))
-    value = (params or {}).get(key)
-    if isinstance(j, (list, tuple)) and isinstance(value, str) and value:
-        hits = [str(x)[len(value) + 1 :].strip() for x in j if str(x).startswith(f"{value}:")]
-        return "; ".join(t(h) for h in hits)
-    return ""
+    return t(justification_for(params, key))
+
+
+def _metres(v) -> str:
+    """Coordinates / lengths in metres rounded to the centimetre (what a 1-2 cm grid supports)."""
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_metres(x) for x in v) + "]"
+    if isinstance(v, (int, float)) and not isinstance(v, bool):
+        return f"{v:.2f}"
+    return _value(v)
+
+
+def _zone_rows(z: Mapping) -> str:
+    regions = ", ".join(t(REGION_TITLES.get(r, r)) for r in z.get("body_regions") or []) or "—"
+    vol = z.get("volume_m3")
+    rows = [
+        f"<tr><th>body regions</th><td>{regions}</td></tr>",
+        f"<tr><th>access areas</th><td>{_value(z.get('areas') or []) if z.get('areas') else so.dash('no access area reaches it')}</td></tr>",
+        f"<tr><th>volume</th><td>{f'{vol:.3g} m³' if isinstance(vol, (int, float)) else so.dash('not in the document')}</td></tr>",
+        f"<tr><th>bounds</th><td>{_metres(z.get('bounds')) + ' m' if z.get('bounds') else so.dash('not in the document')}</td></tr>",
+    ]
+    for key, label, why in (
+        ("height_range_m", "height range", "not in the document"),
+        (
+            "clamping_objects",
+            "clamping objects",
+            "none: no fixed object within the clamping distance",
+        ),
+        ("min_gap_m", "minimum gap", "no clamping: impact only"),
+        ("nearest_approach_m", "nearest approach", "not in the document"),
+    ):
+        if key not in z:
+            continue
+        v = z[key]
+        if v is None or v == []:
+            cell = so.dash(why)
+        elif key == "clamping_objects":
+            cell = _value(v)
+        else:
+            cell = _metres(v) + " m"
+        rows.append(f"<tr><th>{label}</th><td>{cell}</td></tr>")
+    return "".join(rows)
+
+
+def _risk_rows(b: Mapping, a: Mapping) -> str:
+    """The scheme's parameters with human labels; internal fields hidden; the graph PLr only
+    where the PLr differs from it."""
+    keys = [k for k in _RISK_PARAMS if k in b or k in a]
+    keys += [
+        k
+        for k in list(b) + list(a)
+        if k not in keys
+        and k not in HIDDEN_PARAMS
+        and not isinstance((b.get(k) if k in b else a.get(k)), (dict, list))
+    ]
+    out = [
+        "<table><tr><th>parameter</th><th>before</th><th>reason</th>"
+        "<th>after</th><th>reason</th></tr>"
+    ]
+    level_keys = ("plr", "sil", "band", "level")
+    for k in dict.fromkeys(keys):
+
+        def cell(params, k=k):
+            if not params:
+                return so.dash("no estimate")
+            v = params.get(k)
+            if v is None:
+                return so.dash("not set")
+            return _level(v) if k in level_keys else t(class_label(v))
+
+        out.append(
+            f"<tr><th>{t(PARAM_LABELS.get(k, k))}</th><td>{cell(b)}</td><td>{_justification(b, k)}</td>"
+            f"<td>{cell(a)}</td><td>{_justification(a, k)}</td></tr>"
+        )
+    out.append("</table>")
+    for params, when in ((b, "before"), (a, "after")):
+        g, plr = params.get("graph_plr"), params.get("plr")
+        if g is not None and plr is not None and g != plr:
+            out.append(
+                f"<p class=note>{when}: the risk graph gives PL {t(g)}; PLr {t(plr)} after the "
+                "adjustment stated in the reasons.</p>"
+            )
+        std = params.get("standard")
+        if std:
+            out.append(f"<p class=note>{when}: estimated by {t(std)}.</p>")
+    return "".join(out)
+
+
+def _other_reasons(params: Mapping, keys) -> list[str]:
+    """Justification entries not tied to a parameter row (rule trail, adjustments)."""
+    j = params.get("justification")
+    if isinstance(j, str):
+        return [j] if j else []
+    if not isinstance(j, (list, tuple)):
+        return []
+    values = [str(params.get(k)) for k in keys if params.get(k) is not None]
+    return [str(x) for x in j if not any(str(x).startswith(f"{v}:") for v in values)]
 
 
 def _hazards(document: Mapping, before, after) -> str:
     risks = {rk["hazard_zone"]: rk for rk in document.get("risks") or []}
     measures = {m["id"]: m for m in document.get("measures") or []}
+    sfs = so.zone_safety_functions(document)
     findings: dict[str, list] = {}
     for f in document.get("findings") or []:
         if isinstance(f, Mapping) and f.get("hazard_zone"):
@@ -368,68 +463,31 @@ def _hazards(document: Mapping, before, after) -> str:
     for i, z in enumerate(document["hazard_zones"]):
         zid = z["id"]
         lv = after.get(zid) or before.get(zid)
-        regions = ", ".join(t(REGION_TITLES.get(r, r)) for r in z.get("body_regions") or []) or "—"
+        tasks = so.hazard_tasks(document, z)
         out.append(
             f'<div class="hazard" id="hazard-{i}" style="border-left-color:{level_colour(lv)}">'
-            f"<h3>{t(zid)} — {t(z['type'])} <span class=note>robot {t(z['robot'])}</span> "
+            f"<h3>H{i + 1} {t(zid)} — {t(z['type'])} <span class=note>robot {t(z['robot'])}</span> "
             f"{_level(before.get(zid))} → {_level(after.get(zid))}</h3>"
-            f'<p><a href="#{zone_anchor(i)}">show on plan</a> · '
+            f'<p><a href="#{zone_anchor(i)}">show on plan</a> · <a href="#risk-{i}">risk table</a> · '
             f'<a href="#view3d" class="noprint" data-cara-highlight="{t(zid)}">highlight in 3D</a></p>'
             "<table>"
-            f"<tr><th>body regions</th><td>{regions}</td></tr>"
-            f"<tr><th>access areas</th><td>{_value(z.get('areas') or [])}</td></tr>"
-            f"<tr><th>volume</th><td>{_num(z.get('volume_m3'))} m³</td></tr>"
-            f"<tr><th>bounds</th><td>{_value(z.get('bounds'))} m</td></tr>"
+            f"<tr><th>task / activity</th><td>{'<br>'.join(t(x) for x in tasks) or so.dash('no task or area for this robot')}</td></tr>"
+            + _zone_rows(z)
         )
-        for key, label, unit in (
-            ("height_range_m", "height range", " m"),
-            ("clamping_objects", "clamping objects", ""),
-            ("min_gap_m", "minimum gap", " m"),
-            ("nearest_approach_m", "nearest approach", " m"),
-        ):
-            if key in z:
-                out.append(
-                    f"<tr><th>{label}</th><td>{_value(z[key])}{unit if z[key] is not None else ''}</td></tr>"
-                )
         out.append("</table>")
         rk = risks.get(zid)
         if rk is None:
             out.append("<p class=warn>No risk estimate for this zone in the document.</p>")
         else:
             b, a = rk.get("before") or {}, rk.get("after") or {}
-            keys = [k for k in _RISK_PARAMS if k in b or k in a]
-            keys += [
-                k
-                for k in list(b) + list(a)
-                if k not in keys
-                and k != "justification"
-                and not isinstance((b.get(k) if k in b else a.get(k)), (dict, list))
-            ]
-            out.append(
-                "<table><tr><th>parameter</th><th>before</th><th>justification</th>"
-                "<th>after</th><th>justification</th></tr>"
-            )
-            for k in dict.fromkeys(keys):
-                cell_b = (
-                    _level(b.get(k)) if k in ("plr", "sil", "band", "level") else _value(b.get(k))
-                )
-                cell_a = (
-                    _level(a.get(k))
-                    if k in ("plr", "sil", "band", "level") and a
-                    else _value(a.get(k))
-                )
-                out.append(
-                    f"<tr><th>{t(k)}</th><td>{cell_b}</td><td>{_justification(b, k)}</td>"
-                    f"<td>{cell_a}</td><td>{_justification(a, k)}</td></tr>"
-                )
-            out.append("</table>")
-            for j_params, when in ((b, "before"), (a, "after")):
-                j = j_params.get("justification") if isinstance(j_params, Mapping) else None
-                if isinstance(j, str) and j:
-                    out.append(f"<p><b>Justification ({when}):</b> {t(j)}</p>")
-                elif isinstance(j, (list, tuple)) and j:
-                    items = "".join(f"<li>{t(x)}</li>" for x in j)
-                    out.append(f"<p><b>Justification ({when}):</b></p><ul>{items}</ul>")
+            out.append(_risk_rows(b, a))
+            for params, when in ((b, "before"), (a, "after")):
+                rest = _other_reasons(params, _RISK_PARAMS)
+                if rest:
+                    items = "".join(f"<li>{t(humanise(x))}</li>" for x in rest)
+                    out.append(
+                        f"<p><b>Further reasons ({when}):</b></p><ul class=tight>{items}</ul>"
+                    )
             if isinstance(rk.get("clamping_ok"), Mapping):
                 out.append(
                     "<h4>Clamping (quasi-static contact)</h4>" + _quantity(rk["clamping_ok"])
@@ -440,21 +498,29 @@ def _hazards(document: Mapping, before, after) -> str:
                     f"<p><b>Residual risk</b> ({t(res.get('standard', ''))} "
                     f"{t(res.get('clause', ''))}): {t(res['text'])}</p>"
                 )
-            ids = rk.get("measures") or []
-            for mid in ids:
+            links = []
+            for mid in rk.get("measures") or []:
                 m = measures.get(mid)
                 if m is None:
-                    out.append(
-                        f"<p class=warn>Measure <code>{t(mid)}</code> is not in the document.</p>"
+                    links.append(
+                        f"<li class=warn>Measure <code>{t(mid)}</code> is not in the document.</li>"
                     )
                 else:
-                    out.append(_measure(m, anchor=False))
+                    links.append(
+                        f'<li><a href="#measure-{t(mid)}">{t(m.get("title") or measure_kind_label(m.get("kind")))}</a> '
+                        f"<span class=note>({t(mid)})</span></li>"
+                    )
+            if links:
+                out.append(f"<h4>Measures</h4><ul class=tight>{''.join(links)}</ul>")
+            out.append(so.titled_list("Needs attention", rk.get("attention") or [], "warn"))
+        if sfs.get(zid):
+            out.append("<h4>Safety functions</h4><p>" + so._sf_cell(sfs[zid]) + "</p>")
         fs = findings.get(zid, [])
         if fs:
             out.append("<h4>Findings</h4><ul class=tight>")
             for f in fs:
                 out.append(
-                    f"<li>{t(f.get('text', ''))} <span class=note>({t(f.get('rule'))}; "
+                    f"<li>{t(humanise(f.get('text', '')))} <span class=note>({t(f.get('rule'))}; "
                     f"{t(f.get('standard', ''))} {t(f.get('clause', ''))})</span></li>"
                 )
             out.append("</ul>")
@@ -470,38 +536,6 @@ def _assumption(a) -> str:
     flag = ' <span class="tag unverified">unverified</span>' if a.get("unverified") else ""
     src = f" <span class=note>(source: {t(a.get('source'))})</span>" if a.get("source") else ""
     return f"{t(a.get('text', ''))}{src}{flag}"
-
-
-def _safety_functions(document: Mapping) -> str:
-    """The rated safety functions (``safety_functions[]``): PLr from the hazard they protect."""
-    sfs = [s for s in document.get("safety_functions") or [] if isinstance(s, Mapping)]
-    out = ["</section><section id=safety-functions><h2>Safety functions</h2>"]
-    if not sfs:
-        out.append("<p>No measure of this assessment is carried out by the control system.</p>")
-        return "".join(out)
-    out.append(
-        "<p>Measures carried out by the control system are safety functions: each must achieve "
-        "the PLr of the hazards it protects against (ISO 13849-1 risk graph before the "
-        "function); it cannot lower its own PLr.</p><table><tr><th>id</th><th>function</th>"
-        "<th>hazard zones (PLr)</th><th>PLr</th><th>verification</th></tr>"
-    )
-    for s in sfs:
-        zones = ", ".join(
-            f"{t(z)} ({t(p)})" for z, p in (s.get("plr_by_zone") or {}).items()
-        ) or _value(s.get("hazard_zones"))
-        v = s.get("verification") if isinstance(s.get("verification"), Mapping) else {}
-        cond = f" <span class=note>({t(s['applies_if'])})</span>" if s.get("applies_if") else ""
-        out.append(
-            f"<tr><td><code>{t(s.get('id'))}</code></td><td>{t(s.get('function', ''))}{cond}</td>"
-            f"<td>{zones}</td><td>{_level(s.get('plr'))}</td>"
-            f"<td>{t(v.get('status', '—'))}"
-            + (f", PL {t(v['pl'])}" if v.get("pl") else "")
-            + "</td></tr>"
-        )
-    out.append(
-        f"</table><p class=note>{t(sfs[0].get('standard', ''))} {t(sfs[0].get('clause', ''))}</p>"
-    )
-    return "".join(out)
 
 
 def _lists(document: Mapping, report_notes: Sequence[str]) -> str:
@@ -520,7 +554,6 @@ def _lists(document: Mapping, report_notes: Sequence[str]) -> str:
         out.append("</table>")
     else:
         out.append("<p>No findings.</p>")
-    out.append(_safety_functions(document))
     out.append("</section><section id=measures><h2>Measures</h2>")
     for m in document["measures"]:
         out.append(_measure(m, anchor=True))
@@ -631,16 +664,25 @@ def render_report(
         '<link rel="icon" href="data:,">',
         f"<title>{t(title)}</title><style>{_asset('report.css')}</style></head><body>",
         f'<header class="top"><h1>{t(title)}</h1><div class="meta">{meta}</div></header>',
-        '<nav class="toc"><a href="#summary">Summary</a><a href="#plan">Floor plan</a>'
+        '<nav class="toc"><a href="#cover">Cover</a><a href="#revisions">Revisions</a>'
+        '<a href="#summary">Summary</a><a href="#risktable">Risk table</a>'
+        '<a href="#safetyfunctions">Safety functions</a><a href="#plan">Floor plan</a>'
         '<a href="#view3d">3D view</a><a href="#hazards">Hazards</a><a href="#findings">Findings</a>'
-        '<a href="#safety-functions">Safety functions</a>'
-        '<a href="#measures">Measures</a><a href="#assumptions">Assumptions</a>'
+        '<a href="#measures">Measures</a><a href="#validation">Validation plan</a>'
+        '<a href="#residual">Residual risks</a><a href="#assumptions">Assumptions</a>'
         '<a href="#standards">Standards</a></nav><main>',
+        so.cover(document),
+        so.revision_history(document),
         _summary(document, before, after),
+        so.risk_table(document),
+        so.safety_function_table(document),
         _plan(document, grids, o, vs, residual),
         _viewer(scene),
+        static_view(document, residual),
         _hazards(document, before, after),
         _lists(document, report_notes),
+        so.validation_plan(document),
+        so.residual_and_information(document),
         f"<footer>Layout sha256 {t(layout['sha256'])} · cara {t(document.get('cara_version', '?'))}"
         f" · assessed {t(generated)}</footer></main>",
         f"<script>{_asset('viewer.js')}</script></body></html>",
