@@ -50,11 +50,26 @@ objects:
     kind: fence
     box: {size: [0.05, 3.0, 1.4], xyz: [2.0, 0.0, 0.7]}
 human_access:
-  areas:
+  areas:                       # together they cover the whole accessible floor
     - id: operator_station
-      polygon: [[0.0, -1.4], [1.2, -1.4], [1.2, -0.4], [0.0, -0.4]]
+      polygon: [[-1.5, -1.5], [2.5, -1.5], [2.5, -0.4], [-1.5, -0.4]]
       activity: loading parts
       exposure: {per_hour: 30, duration_s: 20}   # 30 entries/h: F2, the PLr rises to e
+      persons: 1
+    - id: rear_aisle
+      polygon: [[-1.5, 0.4], [2.5, 0.4], [2.5, 1.5], [-1.5, 1.5]]
+      activity: passing by (material supply)
+      exposure: {per_hour: 0.5, duration_s: 30}
+      persons: 1
+    - id: left_side
+      polygon: [[-1.5, -0.4], [0.0, -0.4], [0.0, 0.4], [-1.5, 0.4]]
+      activity: passing by
+      exposure: {per_hour: 0.5, duration_s: 30}
+      persons: 1
+    - id: right_side
+      polygon: [[1.2, -0.4], [2.5, -0.4], [2.5, 0.4], [1.2, 0.4]]
+      activity: maintenance access to the jig
+      exposure: {per_hour: 0.25, duration_s: 60}
       persons: 1
 tasks:
   - id: screw_driving

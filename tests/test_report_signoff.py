@@ -164,7 +164,7 @@ def test_field_export_in_the_scanner_frame_never_smaller():
     }
     files = field_files(_doc_with_field(field, [1.0, 2.0, 0.3], [0, 0, 90]))
     rows = list(csv.DictReader(io.StringIO(files["scanner_field_z.ssm_sc.csv"].decode())))
-    assert [[int(r["x_mm"]), int(r["y_mm"])] for r in rows] == pts
+    assert [[int(r["x_mm"]), int(r["y_mm"])] for r in rows if r["ring"] == "exterior"] == pts
     assert json.loads(files["scanner_fields.json"])["fields"][0]["points_mm"] == pts
 
 
@@ -186,8 +186,22 @@ def test_field_export_without_scanner_says_cell_frame(assessed):
 
 
 def test_assess_writes_the_field_files(assessed):
+    """The assessment's own scanner-frame field is exported, grown by 1 mm, holes shrunk."""
+    import shapely
+
     out, doc, _, _ = assessed
     data = json.loads((out / "scanner_fields.json").read_text())
     assert data["fields"] and all(f["scanner"] == "scanner" for f in data["fields"])
+    by_id = {m["id"]: m for m in doc["measures"]}
     for f in data["fields"]:
         assert (out / f"scanner_field_{f['measure']}_scanner.csv").is_file()
+        given = by_id[f["measure"]]["parameters"]["protective_field_scanner"]["polygons"]
+        field = shapely.MultiPolygon(
+            [shapely.Polygon(p["exterior"], p["holes"]) for p in given]
+        ).buffer(0)
+        exported = shapely.MultiPolygon(
+            [shapely.Polygon(p["exterior"], p["holes"]) for p in f["polygons_mm"]]
+        ).buffer(0)
+        scaled = shapely.affinity.scale(field, 1000, 1000, origin=(0, 0))
+        assert exported.contains(scaled)  # never smaller
+        assert exported.area - scaled.area < 2.5 * scaled.length  # and only ~1 mm larger
