@@ -350,3 +350,33 @@ def test_assessment_field_never_crosses_a_fence_and_says_when_it_does_not_fit(tm
         "Exposure of the undeclared accessible floor" in a["text"] for a in doc["assumptions"]
     )
     assert doc["cell"]["accessible_floor"] and doc["cell"]["undeclared_area"] == "floor"
+
+
+def test_a_field_inside_an_enclosure_with_a_declared_area_is_not_demonstrated():
+    """People are declared inside a closed fence: that floor is accessible, but its doors are
+    not modelled, so where they enter is unknown and SSM feasibility is not claimed."""
+    from cara.access import StandingArea, load_anthropometry
+
+    pop = load_anthropometry().default_population
+    inside = sbox(-1.0, -1.0, 1.0, -0.6)
+    sc = Scene(sbox(-2, -2, 2, 2), tuple(walls_closed()), None, pop)
+    sc = Scene(sc.floor, sc.obstacles, (StandingArea("op", inside),), pop)
+    fl = accessible_floor(sc, pop.tallest)
+    assert fl.standing.contains(Point(0.0, 0.0))  # walked onto: someone is declared there
+    assert fl.unknown_entry.contains(Point(0.0, 0.0))
+    assert not fl.unknown_entry.contains(Point(1.8, 0.0))  # outside: from the boundary
+    pf = protective_field("z", sbox(-0.2, -0.2, 0.2, 0.2), 0.5, fl)
+    assert not pf.entry_known and not pf.feasible and pf.shortfall_m == 0.0
+    assert any("not demonstrated" in n for n in pf.notes)
+    # a zone outside the fence, fed only from the boundary side: known entries
+    out = protective_field("z", sbox(1.6, -0.2, 1.7, 0.2), 0.1, fl)
+    assert out.entry_known and out.feasible
+
+
+def walls_closed():
+    return [
+        box_obstacle("e", "fence", [0.05, 2.95, 2.8], [F, 0, 1.4]),
+        box_obstacle("w", "fence", [0.05, 2.95, 2.8], [-F, 0, 1.4]),
+        box_obstacle("n", "fence", [2.95, 0.05, 2.8], [0, F, 1.4]),
+        box_obstacle("s", "fence", [2.95, 0.05, 2.8], [0, -F, 1.4]),
+    ]

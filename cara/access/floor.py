@@ -64,6 +64,9 @@ class FloorAccess:
     closed : floor declared not accessible (``human_access.not_accessible``), on the floor.
     entry : the part of the cell boundary along the standing floor (lines): where people walk
         in from outside the cell; empty when nothing connects to the boundary.
+    unknown_entry : standing floor that does not connect to the cell boundary (reached only
+        because a declared area lies in it, or everything when nothing connects): people enter
+        it by doors that are not modelled, so where they come in is not known.
     notes : the modelling notes made (for the assumptions).
     """
 
@@ -72,6 +75,7 @@ class FloorAccess:
     closed: BaseGeometry
     entry: BaseGeometry
     notes: tuple[str, ...]
+    unknown_entry: BaseGeometry = Polygon()
 
 
 def _union(geoms) -> BaseGeometry:
@@ -113,18 +117,28 @@ def accessible_floor(scene: Scene, stature: float) -> FloorAccess:
         return p.distance(edge) <= r + 1e-6 or p.intersection(declared).area > 1e-9
 
     open_parts = [p for p in parts if walked_onto(p)]
+    inner_parts = [p for p in open_parts if p.distance(edge) > r + 1e-6]
     if not open_parts:
         notes.append(
             "no floor region connects to the cell boundary or to a declared area; all enclosed "
             "floor is treated as accessible (doors are not modelled)"
         )
         reached = passage
+        unknown = passage
     else:
         opened_open = shapely.union_all(open_parts)
         keep = opened_open.buffer(r + 1e-6, join_style="mitre")
         # only passage connected to an open part: the buffer must not leak through a fence
         pieces = [c for c in _parts(passage) if c.intersection(opened_open).area > 0]
         reached = shapely.union_all(pieces).intersection(keep)
+        # the reached floor connected to those parts (not a buffer: it would leak through a fence)
+        inner = shapely.union_all(inner_parts) if inner_parts else Polygon()
+        unknown = _union(c for c in _parts(reached) if c.intersection(inner).area > 0)
+    if inner_parts:
+        notes.append(
+            f"{len(inner_parts)} enclosed floor region(s) hold a declared area and are "
+            "accessible; their entrances (doors) are not modelled"
+        )
     enclosed = passage.difference(reached)
     enclosed = _union(p for p in _parts(enclosed) if p.area > 1e-6)
     if not enclosed.is_empty:
@@ -136,4 +150,4 @@ def accessible_floor(scene: Scene, stature: float) -> FloorAccess:
         )
     standing = reached.difference(no_stand).union(declared)
     entry = edge.intersection(standing.buffer(1e-6)) if open_parts else LineString()
-    return FloorAccess(standing, enclosed, closed, entry, tuple(notes))
+    return FloorAccess(standing, enclosed, closed, entry, tuple(notes), unknown)

@@ -105,7 +105,10 @@ class ProtectiveField:
     field : shapely geometry (cell frame, m), possibly several parts with holes.
     footprint : the zone's floor footprint F.
     entry_distance_m : distance from F to where people walk onto the floor (inf if nowhere).
-    shortfall_m : by how much D does not fit (0 when feasible).
+    shortfall_m : by how much D does not fit the known entries (0 when it fits them).
+    entry_known : False when the field reaches floor whose entrances are not modelled (an
+        enclosure holding a declared area, or no floor connected to the cell boundary): then
+        feasibility is not demonstrated.
     scanner : (device id, field in the device frame) or None.
     notes : what the report must say about it.
     """
@@ -118,10 +121,12 @@ class ProtectiveField:
     shortfall_m: float
     scanner: tuple[str, BaseGeometry] | None
     notes: tuple[str, ...]
+    entry_known: bool = True
 
     @property
     def feasible(self) -> bool:
-        return self.shortfall_m <= 0.0
+        """Demonstrated feasible: D fits every known entry and no entry is unknown."""
+        return self.shortfall_m <= 0.0 and self.entry_known
 
     def as_dict(self) -> dict:
         """JSON-able record (``assessment.json``: the SSM measure's parameters)."""
@@ -133,6 +138,7 @@ class ProtectiveField:
                 round(self.entry_distance_m, 4) if math.isfinite(self.entry_distance_m) else None
             ),
             "feasible": self.feasible,
+            "entry_known": self.entry_known,
             "shortfall_m": round(self.shortfall_m, 4),
             "field_notes": list(self.notes),
         }
@@ -174,10 +180,14 @@ def protective_field(
         float(footprint.distance(entry)) if not (entry.is_empty or footprint.is_empty) else math.inf
     )
     shortfall = max(0.0, depth_m - d_entry) if math.isfinite(d_entry) else 0.0
-    if entry.is_empty:
+    unknown = getattr(floor, "unknown_entry", Polygon())
+    entry_known = not (entry.is_empty or field.intersection(unknown).area > 1e-9)
+    if not entry_known:
         notes.append(
-            "no floor connects to the cell boundary: where people enter is not known (doors are "
-            "not modelled); check that every entrance is at least the separation distance away"
+            "the field reaches floor that does not connect to the cell boundary: where people "
+            "enter it is not known (doors are not modelled), so separation monitoring is not "
+            f"demonstrated; check that every entrance is at least {depth_m:.2f} m from the "
+            "hazard zone"
         )
     if shortfall > 0:
         notes.append(
@@ -202,5 +212,5 @@ def protective_field(
                 "plane (approximate)"
             )
     return ProtectiveField(
-        zone_id, float(depth_m), field, footprint, d_entry, shortfall, sc, tuple(notes)
+        zone_id, float(depth_m), field, footprint, d_entry, shortfall, sc, tuple(notes), entry_known
     )
