@@ -897,11 +897,13 @@ def _jsonable(obj):
 # --------------------------------------------------------------------------- outputs
 
 
-def write_outputs(result: Assessment, out_dir: str | Path) -> dict[str, Path]:
+def write_outputs(result: Assessment, out_dir: str | Path, *, pdf: bool = False) -> dict[str, Path]:
     """Render the report, then write ``report.html``, ``assessment.json`` and ``zones.npz`` to
     ``out_dir`` as one set (:func:`cara.io.write_file_set`: written into a fresh sibling folder
     that replaces ``out_dir`` in one step, so a reader, or a run killed at any point, never
-    leaves files of two runs together). Returns {name: path}."""
+    leaves files of two runs together). The scanner fields (``scanner_fields.json``, CSV) and,
+    with ``pdf``, ``report.pdf`` (headless Chromium, :func:`cara.report.pdf.html_to_pdf`) are
+    part of the set. Returns {name: path}."""
     from cara.io import json_bytes, npz_bytes, write_file_set
     from cara.report import render_report
 
@@ -915,6 +917,10 @@ def write_outputs(result: Assessment, out_dir: str | Path) -> dict[str, Path]:
     from cara.report.fieldexport import field_files
 
     fields = field_files(result.document)  # scanner protective fields, scanner frame (mm)
+    if pdf:
+        from cara.report.pdf import pdf_bytes
+
+        fields["report.pdf"] = pdf_bytes(html)
     written = write_file_set(
         out_dir,
         {
@@ -928,7 +934,7 @@ def write_outputs(result: Assessment, out_dir: str | Path) -> dict[str, Path]:
         "assessment": written["assessment.json"],
         "zones": written["zones.npz"],
         "report": written["report.html"],
-    } | {name: written[name] for name in fields}
+    } | {("pdf" if name == "report.pdf" else name): written[name] for name in fields}
 
 
 def _levels(method: str) -> list[str]:

@@ -192,3 +192,33 @@ def test_bad_safety_function_data_names_the_key(extra, key):
     with pytest.raises(CaraError) as e:
         parse_layout(_BASE + "safety_functions:\n" + extra, "t.yaml")
     assert key in str(e.value)
+
+
+def test_iec62061_scheme_gives_the_sil_against_the_required_sil():
+    lay = parse_layout(
+        _BASE
+        + """safety_functions:
+  - id: sf
+    implements: [ssm]
+    subsystems:
+      - {role: sensor, device: curtain}
+      - {role: logic, builtin: pilz_pnoz_s4_1}
+      - {role: robot, robot: arm, pl: d, category: 3, pfh: 5.0e-8, sil: SIL 2, source: manual}
+""",
+        "t.yaml",
+    ).layout
+    doc = _doc() | {"assessment": {"method": "iec62061"}}
+    doc["risks"][0]["before"] = {"sil": "SIL 3"}
+    (sf,) = verify_safety_functions(lay, doc)
+    v = sf["verification"]
+    assert v["scheme"] == "iec62061" and v["sil_required"] == "SIL 3"
+    # PFH 6.6e-9 + 2.31e-9 + 5e-8 = 5.9e-8 is in the SIL 3 band, but the robot claims SIL 2
+    assert v["pfh"] == pytest.approx(5.891e-8) and v["sil"] == "SIL 2" and v["status"] == "fail"
+
+
+def test_previous_assessment_must_exist_inside_the_layout_folder(tmp_path):
+    path = tmp_path / "l.yaml"
+    path.write_text(_BASE + "document: {previous_assessment: old/assessment.json}\n")
+    with pytest.raises(CaraError) as e:
+        parse_layout(path.read_text(), str(path))
+    assert "document.previous_assessment" in str(e.value) and "file not found" in str(e.value)

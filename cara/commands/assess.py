@@ -2,8 +2,8 @@
 
 Every argument is checked before any work, then every check of :func:`cara.preflight.prepare`
 (the checks of ``cara check``) before any geometry; the three outputs are written as one set
-(:func:`cara.pipeline.write_outputs`); ``--pdf`` prints report.pdf from report.html
-through headless Chromium (:func:`cara.report.pdf.html_to_pdf`)."""
+(:func:`cara.pipeline.write_outputs`); ``--pdf`` adds report.pdf, printed from the report by
+headless Chromium (:func:`cara.report.pdf.pdf_bytes`), to that set."""
 
 from __future__ import annotations
 
@@ -111,12 +111,7 @@ def run(args: argparse.Namespace) -> int:
         prepared = prepare(loaded, resolution=args.resolution, max_memory=max_memory)
     result = assess(prepared, progress=progress)
     with progress.step("writing report"):
-        paths = write_outputs(result, out)
-    if getattr(args, "pdf", False):
-        from cara.report.pdf import html_to_pdf
-
-        with progress.step("printing report.pdf"):
-            paths["pdf"] = html_to_pdf(paths["report"], Path(out) / "report.pdf")
+        paths = write_outputs(result, out, pdf=bool(getattr(args, "pdf", False)))
     if not args.quiet:
         print_summary(result, paths, stream=sys.stdout)
     if args.fail_on is not None and residual_at_or_above(result, args.fail_on):

@@ -92,8 +92,13 @@ def _num(v) -> str:
     if isinstance(v, bool):
         return "yes" if v else "no"
     if isinstance(v, float):
-        return f"{v:.6g}"
+        return f"{v:.4g}"  # 4 significant digits: more than any input of a cell layout supports
     return t(v)
+
+
+def _sig3(v) -> str:
+    """A volume to 3 significant digits (a voxel grid supports no more)."""
+    return f"{v:.3g}" if isinstance(v, (int, float)) and not isinstance(v, bool) else "—"
 
 
 def _mm(v) -> str:
@@ -234,7 +239,7 @@ def _summary(document: Mapping, before: Mapping, after: Mapping) -> str:
         reach = r.get("reach") or {}
         out.append(
             f"<p>base xyz {_value(base.get('xyz'))} m, rpy {_value(base.get('rpy', [0, 0, 0]))}°; "
-            f"reach volume {_num(reach.get('volume_m3'))} m³, bounds {_value(reach.get('bounds'))} m"
+            f"reach volume {_sig3(reach.get('volume_m3'))} m³, bounds {_metres(reach.get('bounds'))} m"
             f"{', proven dilation bound ' + _mm(reach.get('dilation_m')) if 'dilation_m' in reach else ''}</p>"
         )
         sheet = (

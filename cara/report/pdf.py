@@ -15,7 +15,7 @@ from pathlib import Path
 
 from cara.errors import CaraError
 
-__all__ = ["PdfError", "find_chromium", "html_to_pdf", "CHROMIUM_NAMES"]
+__all__ = ["PdfError", "find_chromium", "html_to_pdf", "pdf_bytes", "CHROMIUM_NAMES"]
 
 #: Executables tried, in order (Debian ``chromium``, then other common names).
 CHROMIUM_NAMES = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")
@@ -93,3 +93,11 @@ def html_to_pdf(html: str | Path, pdf: str | Path, *, timeout_s: float = 180.0) 
             os.unlink(tmp)
         shutil.rmtree(profile, ignore_errors=True)
     return pdf
+
+
+def pdf_bytes(html_text: str, *, timeout_s: float = 180.0) -> bytes:
+    """The PDF of a report page given as HTML text (printed from a temporary file)."""
+    with tempfile.TemporaryDirectory(prefix="cara-pdf-") as d:
+        src = Path(d) / "report.html"
+        src.write_text(html_text, encoding="utf-8")
+        return html_to_pdf(src, Path(d) / "report.pdf", timeout_s=timeout_s).read_bytes()

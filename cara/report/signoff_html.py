@@ -45,6 +45,13 @@ _STATUS = {
 }
 
 
+_METHODS = {
+    "iso13849": "ISO 13849-1 risk graph (PLr)",
+    "iec62061": "IEC 62061 Annex A (SIL)",
+    "hrn": "hazard rating number (HRN)",
+}
+
+
 def badge(level: str | None) -> str:
     """A coloured level (PLr, SIL, band); '?' in grey when None."""
     if level is None:
@@ -121,7 +128,7 @@ def cover(document: Mapping) -> str:
         ),
         (
             "risk estimation",
-            t((document.get("assessment") or {}).get("method", "—")),
+            t(_METHODS.get(str((document.get("assessment") or {}).get("method")), "—")),
         ),
         ("layout file", f"<code>{t(layout.get('path', '—'))}</code>"),
         ("layout sha256", f"<code class=wrap>{t(layout['sha256'])}</code>"),
@@ -425,7 +432,7 @@ def _sf_card(sf: Mapping) -> str:
             + "".join(f'<span class="tag unverified">{t(u)}</span>' for u in unv)
             + "</p>"
         )
-    meas = sf.get("measure")
+    meas = sf.get("measure_ids") or sf.get("measure")
     meas = meas if isinstance(meas, list) else ([meas] if meas else [])
     mlinks = ", ".join(f'<a href="#measure-{t(m)}">{t(m)}</a>' for m in meas) or "—"
     return (
@@ -516,8 +523,8 @@ def validation_plan(document: Mapping) -> str:
             f"Specification: {_what(sf, v)}; PLr "
             f"{v.get('plr') or '—'}; hazards {', '.join(sf.get('hazard_zones') or []) or '—'}.",
             "Analysis: check each subsystem's PL, PFH, category, MTTFd, DCavg and CCF against "
-            "its datasheet or calculation: "
-            + "; ".join(f"{s.get('label')} ({s.get('source') or 'no source yet'})" for s in subs)
+            "its datasheet or calculation (sources in the safety-function table): "
+            + "; ".join(str(s.get("label")) for s in subs)
             + ".",
         ]
         cats = {s.get("category") for s in subs}

@@ -1,7 +1,8 @@
 """The static picture that replaces the WebGL view in print: an axonometric SVG of the cell.
 
-Objects are drawn as their boxes (or bounds), hazard zones as their bounding boxes coloured
-by the residual level, each robot's reach bounds as a dashed wireframe, the floor polygon at
+Objects are drawn as their boxes (or bounds), hazard zones as their floor footprint (the
+convex hull of the occupied columns) extruded over their height range (else their bounding
+boxes), coloured by the residual level, each robot's reach bounds as a dashed wireframe, the floor polygon at
 z = 0. View from (+x, −y, +z) (front right, above); painter's order by depth, back faces
 culled. Display only: the boxes over-approximate the zones, which the caption says.
 """
@@ -96,12 +97,45 @@ def static_view(document: Mapping, residual: Mapping[str, str | None]) -> str:
             continue
         fill, stroke = OBJECT_STYLE.get(str(o.get("kind")), ("#b0b8c1", "#4b5560"))
         box(corners, fill, stroke, 0.9)
+
+    def prism(poly, z0, z1, fill, opacity):
+        """A floor polygon (n, 2) extruded from z0 to z1: sides facing the viewer and top."""
+        a = np.asarray(poly, dtype=float)
+        if 0.5 * np.sum(a[:, 0] * np.roll(a[:, 1], -1) - np.roll(a[:, 0], -1) * a[:, 1]) < 0:
+            a = a[::-1]  # counter-clockwise: the outward normal of edge i is (dy, -dx)
+        for i in range(len(a)):
+            p0, p1 = a[i], a[(i + 1) % len(a)]
+            n = np.array([p1[1] - p0[1], p0[0] - p1[0], 0.0])
+            if float(n @ _V) <= 1e-12:
+                continue
+            q = np.array([[*p0, z0], [*p1, z0], [*p1, z1], [*p0, z1]])
+            faces.append(
+                (
+                    float(q.mean(axis=0) @ _V),
+                    f'<polygon points="{_fmt(project(q))}" fill="{fill}" '
+                    f'fill-opacity="{opacity}" stroke="none"/>',
+                )
+            )
+        top = np.c_[a, np.full(len(a), z1)]
+        faces.append(
+            (
+                float(top.mean(axis=0) @ _V),
+                f'<polygon points="{_fmt(project(top))}" fill="{fill}" fill-opacity="{opacity}" '
+                f'stroke="{fill}" stroke-width="0.004"/>',
+            )
+        )
+        allpts.append(np.r_[np.c_[a, np.full(len(a), z0)], top])
+
     for z in document.get("hazard_zones") or []:
-        corners = _bounds_corners(z.get("bounds")) if z.get("bounds") else None
-        if corners is None:
-            continue
         colour = level_colour(residual.get(z["id"]))
-        box(corners, colour, colour, 0.45)
+        hr = z.get("height_range_m")
+        fp = z.get("footprint")
+        if fp and len(fp) >= 3 and isinstance(hr, (list, tuple)) and len(hr) == 2:
+            prism(fp, float(hr[0]), float(hr[1]), colour, 0.4)
+            continue
+        corners = _bounds_corners(z.get("bounds")) if z.get("bounds") else None
+        if corners is not None:
+            box(corners, colour, colour, 0.4)
     for r in document.get("robots") or []:
         b = (r.get("reach") or {}).get("bounds")
         corners = _bounds_corners(b) if b else None
@@ -134,7 +168,8 @@ def static_view(document: Mapping, residual: Mapping[str, str | None]) -> str:
     return (
         '<section id=view-static class="print-only static-view"><h2>Cell view (static)</h2>'
         f"{svg}<p class=note>Axonometric view from the front right (+x, −y, above). Objects "
-        "as boxes; hazard zones as their bounding boxes (a superset of the zone voxels), coloured "
+        "as boxes; hazard zones as their floor footprint extended over their height range (a "
+        "superset of the zone voxels), coloured "
         "by the residual risk; reach bounds dashed; robot bases as dots. The interactive "
         "3D view of report.html shows the voxels.</p></section>"
     )
