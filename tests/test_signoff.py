@@ -110,19 +110,20 @@ def _doc(plr="d"):
     }
 
 
-def test_unknown_robot_data_is_asked_for_never_assumed():
-    lay = parse_layout(
+def _curtain_relay_robot(robot: str):
+    """A layout whose one safety function is curtain → PNOZ s4.1 → the robot ``robot`` entry."""
+    text = (
         _BASE
-        + """safety_functions:
-  - id: sf
-    implements: [ssm]
-    subsystems:
-      - {role: sensor, device: curtain}
-      - {role: logic, builtin: pilz_pnoz_s4_1}
-      - {role: robot, robot: arm, function: protective stop}
-""",
-        "t.yaml",
-    ).layout
+        + "safety_functions:\n  - id: sf\n    implements: [ssm]\n    subsystems:\n"
+        + "      - {role: sensor, device: curtain}\n"
+        + "      - {role: logic, builtin: pilz_pnoz_s4_1}\n"
+        + f"      - {{role: robot, robot: arm, {robot}}}\n"
+    )
+    return parse_layout(text, "t.yaml").layout
+
+
+def test_unknown_robot_data_is_asked_for_never_assumed():
+    lay = _curtain_relay_robot("function: protective stop")
     (sf,) = verify_safety_functions(lay, _doc())
     v = sf["verification"]
     assert sf["hazard_zones"] == ["z1"] and v["status"] == "incomplete" and v["pl"] is None
@@ -195,18 +196,7 @@ def test_bad_safety_function_data_names_the_key(extra, key):
 
 
 def test_iec62061_scheme_gives_the_sil_against_the_required_sil():
-    lay = parse_layout(
-        _BASE
-        + """safety_functions:
-  - id: sf
-    implements: [ssm]
-    subsystems:
-      - {role: sensor, device: curtain}
-      - {role: logic, builtin: pilz_pnoz_s4_1}
-      - {role: robot, robot: arm, pl: d, category: 3, pfh: 5.0e-8, sil: SIL 2, source: manual}
-""",
-        "t.yaml",
-    ).layout
+    lay = _curtain_relay_robot("pl: d, category: 3, pfh: 5.0e-8, sil: SIL 2, source: manual")
     doc = _doc() | {"assessment": {"method": "iec62061"}}
     doc["risks"][0]["before"] = {"sil": "SIL 3"}
     (sf,) = verify_safety_functions(lay, doc)
