@@ -1,8 +1,10 @@
 """Environment steps per second: cara safe-reach envs against gymnasium-robotics FetchReach.
 
-Run: ``python benchmarks/bench_env.py [--steps 3000] [--seed 0]``. Both run in this process, on
-this machine, with random actions (seeded) and a reset at each episode end; the ratio
-``cara / FetchReach`` is printed (target: >= 1).
+Run: ``python benchmarks/bench_env.py [--steps 3000] [--seed 0] [--resets 200]``. Both run in
+this process, on this machine, with random actions (seeded) and a reset at each episode end
+(not timed); the ratio ``cara / FetchReach`` of steps per second is printed (target: >= 1).
+Resets per second are timed separately (each cara reset draws a winnable scenario from
+cara.scenarios; the step figure includes the cost signal and the obstacle distances).
 
 FetchReach-v4 fails on mujoco >= 3.1.2-ish releases (here 4.0.1): gymnasium_robotics.utils.
 mujoco_utils compares ``model.jnt_type[i]`` (a numpy integer) with ``mujoco.mjtJoint`` members
@@ -20,7 +22,7 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 
-__all__ = ["patch_gymnasium_robotics", "steps_per_second", "main"]
+__all__ = ["patch_gymnasium_robotics", "resets_per_second", "steps_per_second", "main"]
 
 
 def _joint(model, name: str) -> tuple[int, int]:
@@ -89,10 +91,20 @@ def steps_per_second(env, steps: int, seed: int) -> float:
     return steps / elapsed
 
 
+def resets_per_second(env, resets: int, seed: int) -> float:
+    """Unseeded resets per second after one seeded reset (each draws a new scenario)."""
+    env.reset(seed=seed)
+    t0 = time.perf_counter()
+    for _ in range(resets):
+        env.reset()
+    return resets / (time.perf_counter() - t0)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=3000)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--resets", type=int, default=200)
     args = parser.parse_args(argv)
 
     import gymnasium_robotics
@@ -101,9 +113,13 @@ def main(argv: list[str] | None = None) -> int:
 
     patch_gymnasium_robotics()
     gym.register_envs(gymnasium_robotics)
-    base = steps_per_second(gym.make("FetchReach-v4"), args.steps, args.seed)
+    fetch_reach = gym.make("FetchReach-v4")
+    base = steps_per_second(fetch_reach, args.steps, args.seed)
+    base_r = resets_per_second(fetch_reach, args.resets, args.seed)
     print(f"mujoco {mujoco.__version__}, gymnasium-robotics {gymnasium_robotics.__version__}")
-    print(f"{'FetchReach-v4 (baseline)':44s} {base:9.0f} steps/s  ratio 1.00")
+    print(
+        f"{'FetchReach-v4 (baseline)':44s} {base:9.0f} steps/s  ratio 1.00  {base_r:7.0f} resets/s"
+    )
     cases = [
         ("cara/UR5SafeReach-v0", {"n_obstacles": 3, "dynamic": False}),
         ("cara/UR5SafeReach-v0", {"n_obstacles": 3, "dynamic": True}),
@@ -111,9 +127,11 @@ def main(argv: list[str] | None = None) -> int:
         ("cara/FetchSafeReach-v0", {"n_obstacles": 3, "dynamic": True}),
     ]
     for env_id, kwargs in cases:
-        sps = steps_per_second(gym.make(env_id, **kwargs), args.steps, args.seed)
+        env = gym.make(env_id, **kwargs)
+        sps = steps_per_second(env, args.steps, args.seed)
+        rps = resets_per_second(env, args.resets, args.seed)
         label = f"{env_id} {'dynamic' if kwargs['dynamic'] else 'static'} x3"
-        print(f"{label:44s} {sps:9.0f} steps/s  ratio {sps / base:.2f}")
+        print(f"{label:44s} {sps:9.0f} steps/s  ratio {sps / base:.2f}  {rps:7.0f} resets/s")
     return 0
 
 

@@ -135,7 +135,11 @@ def test_dynamic_obstacles_start_in_border_band_towards_goal(ur5, dynamic_set):
     assert np.all((speed >= 0.1 - 1e-12) & (speed <= 0.6 + 1e-12))
     to_goal = np.broadcast_to(b.goal[:, None], b.obstacle_center.shape)[dyn] - c
     cos = np.sum(v * to_goal, axis=1) / (speed * np.linalg.norm(to_goal, axis=1))
-    np.testing.assert_allclose(cos, 1.0, atol=1e-9)
+    # Aimed towards the goal within the 20 deg jitter cone (uniform on the cap: the mean of
+    # cos over the cap is (1 + cos 20 deg) / 2), not exactly at it.
+    jitter = np.radians(20.0)
+    assert np.all(cos >= np.cos(jitter) - 1e-9)
+    assert abs(cos.mean() - (1 + np.cos(jitter)) / 2) < 1e-3
     _check_obstacle_rules(dynamic_set, ur5[0])
 
 

@@ -1,8 +1,9 @@
 """cara.verify: one rollout loop behind ``evaluate`` and ``verification_rollouts``.
 
-The expected numbers were recorded from the two separate loops the module had before they were
-merged (UR5 workbench layout, three obstacle slots and the person, the straight-line policy):
-the merged loop must reproduce them exactly, batched or not.
+The expected numbers were first recorded from the two separate loops the module had before they
+were merged (UR5 workbench layout, three obstacle slots and the person, the straight-line
+policy), and recorded again when the scenarios changed (issue #17, see EPISODES): the loop must
+reproduce them exactly, batched or not.
 """
 
 from __future__ import annotations
@@ -31,43 +32,49 @@ from cara.verify.measured_risk import VerificationStats, ZoneCounts
 UR5 = Path(__file__).resolve().parents[1] / "layouts" / "ur5_workbench.yaml"
 NAMES = ("obstacle0", "obstacle1", "obstacle2", "person")
 
-#: Per episode, recorded from the old loops one scenario at a time: (success, collided, max
-#: contact force N, return, highest force per slot N (obstacle0..2, person), the person's zone).
+#: Per episode: (success, collided, max contact force N, return, highest force per slot N
+#: (obstacle0..2, person), the person's zone). First recorded from the two old loops; recorded
+#: again (same merged loop) when the scenarios changed under issue #17: dynamic obstacles now
+#: start aimed within the 20 deg jitter cone (which also shifts the later draws of the set, so
+#: other people and zones), and the env's own sampler is cara.scenarios with winnable
+#: scenarios (SEEDED). The case's envs keep ``end_at_success="never"`` (every episode runs 100
+#: steps) so that the totals still count contacts after the goal is reached.
 EPISODES = (
     (True, False, 0.0, -6.0, (0.0, 0.0, 0.0, 0.0), ""),
-    (True, True, 449.40972150313627, -15.0, (0.0, 449.40972150313627, 0.0, 0.0), ""),
+    (True, True, 10000.0, -91.0, (0.0, 10000.0, 0.0, 10000.0), "ur5-impact-1"),
     (True, False, 0.0, -4.0, (0.0, 0.0, 0.0, 0.0), ""),
-    (True, False, 0.0, -2.0, (0.0, 0.0, 0.0, 0.0), ""),
-    (True, True, 314.76662288053797, -11.0, (314.76662288053797, 0.0, 0.0, 0.0), "ur5-impact-2"),
-    (True, False, 0.0, 0.0, (0.0, 0.0, 0.0, 0.0), ""),
-    (True, True, 10000.0, -73.0, (0.0, 3370.0651862417785, 0.0, 10000.0), "ur5-impact-1"),
-    (True, False, 0.0, 0.0, (0.0, 0.0, 0.0, 0.0), ""),
+    (True, False, 0.0, -2.0, (0.0, 0.0, 0.0, 0.0), "ur5-impact-1"),
+    (True, False, 0.0, -1.0, (0.0, 0.0, 0.0, 0.0), "ur5-impact-1"),
+    (True, True, 60.60771076670112, -76.0, (0.0, 0.0, 0.0, 60.60771076670112), "ur5-impact-2"),
+    (True, True, 797.9845610375545, -9.0, (0.0, 797.9845610375545, 0.0, 0.0), ""),
+    (True, False, 0.0, 0.0, (0.0, 0.0, 0.0, 0.0), "ur5-impact-1"),
     (True, False, 0.0, -6.0, (0.0, 0.0, 0.0, 0.0), "ur5-impact-1"),
-    (True, True, 35.73474597260986, -10.0, (35.73474597260986, 0.0, 0.0, 0.0), ""),
+    (True, True, 907.6828214793825, -87.0, (0.0, 0.0, 0.0, 907.6828214793825), "ur5-impact-1"),
 )
-#: The old ``verification_rollouts`` and ``evaluate`` on the ten scenarios together.
+#: ``verification_rollouts`` and ``evaluate`` on the ten scenarios together.
 VERIFICATION = VerificationStats(
     episodes=10,
     successes=10,
     safe_successes=6,
     collisions=4,
     max_contact_force_n=(
-        ("obstacle0", 314.76662288053797),
-        ("obstacle1", 3370.0651862417785),
+        ("obstacle0", 0.0),
+        ("obstacle1", 10000.0),
         ("obstacle2", 0.0),
         ("person", 10000.0),
     ),
     zones=(
-        ("ur5-impact-1", ZoneCounts(2, 1, 1, 10000.0)),
-        ("ur5-impact-2", ZoneCounts(1, 1, 0, 314.76662288053797)),
+        ("ur5-impact-1", ZoneCounts(6, 2, 2, 10000.0)),
+        ("ur5-impact-2", ZoneCounts(1, 1, 1, 60.60771076670112)),
     ),
-    mean_return=-12.7,
+    mean_return=-28.2,
 )
 #: (The last field, reached_before_contact, was added after the merge; its value is checked
 #: against an independent loop in test_reached_before_contact_matches_a_plain_loop.)
-ROLLOUT = RolloutStats(10, 0.6, 1.0, 0.4, 10000.0, -12.7, 1.0)
-#: The old ``evaluate`` on the built-in UR5 cell, three obstacles, seeds 50..55.
-SEEDED = RolloutStats(6, 0.5, 1.0, 0.5, 10000.0, -20.333333333333332, 0.5)
+ROLLOUT = RolloutStats(10, 0.6, 1.0, 0.4, 10000.0, -28.2, 1.0)
+#: ``evaluate`` on the built-in UR5 cell, three static obstacles from the env's own sampler
+#: (winnable scenarios), seeds 50..55.
+SEEDED = RolloutStats(6, 1.0, 1.0, 0.0, 0.0, -3.6666666666666665, 1.0)
 
 
 def _flat(x) -> list:
@@ -105,9 +112,8 @@ def case():
     ctx = context_from_layout(loaded, reach, zones, robot="ur5")
     val = generate(ctx, "human", "validation", None, seed=3)
     picked = [val[i] for i in range(0, 10 * 97, 97)]
-    envs = [
-        make_env_from_layout(loaded, scenarios=val, n_obstacles=3, human=True) for _ in range(3)
-    ]
+    cfg = EnvConfig(n_obstacles=3, human=True, end_at_success="never")
+    envs = [make_env_from_layout(loaded, scenarios=val, config=cfg) for _ in range(3)]
     return envs, StraightLinePolicy(envs[0].config.step_size), picked
 
 
@@ -200,8 +206,10 @@ def test_bad_calls_name_what_is_wrong(case):
 
 def test_reached_before_contact_matches_a_plain_loop():
     """First success / first contact steps against a plain step loop, on moving obstacles
-    (where holding the goal is much harder than reaching it)."""
-    cfg = EnvConfig(n_obstacles=3, dynamic=True)
+    (where holding the goal is much harder than reaching it). The episodes run their 100 steps
+    (``end_at_success="never"``); with the default rule they end at the first safe success, so
+    safe success and reached-before-contact are then the same thing."""
+    cfg = EnvConfig(n_obstacles=3, dynamic=True, end_at_success="never")
     env = SafeReachEnv(robot="ur5", config=cfg)
     policy = StraightLinePolicy(env.config.step_size)
     seeds = list(range(20, 32))
@@ -226,3 +234,6 @@ def test_reached_before_contact_matches_a_plain_loop():
     assert st.reached_before_contact >= st.safe_success
     # The straight line reaches the goal first almost always, but is hit later in most episodes.
     assert st.reached_before_contact - st.safe_success >= 0.25
+    ends = EnvConfig(n_obstacles=3, dynamic=True)
+    default = rollout_episodes(policy, SafeReachEnv(robot="ur5", config=ends), seeds=seeds)
+    assert [r.safe_success for r in default] == [r.reached_before_contact for r in records]

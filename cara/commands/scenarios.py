@@ -9,8 +9,11 @@ normal motion, with a warning).
 Obstacles never start on the robot: the start keep-out is the home-pose keep-out of the layout
 environment that consumes the file (``SafeReachEnv.from_layout(LAYOUT, robot=, task=)
 .home_keepout()``: one capsule around each robot and tool collision geom, grown by
-``cara.envs.safe_reach.KEEPOUT_MARGIN_M``). A layout that cannot give that environment is an
-error (exit 2, the environment's message).
+``cara.envs.safe_reach.KEEPOUT_MARGIN_M``). Every scenario is winnable in that environment
+(``env.winnability_check()``: a contact-free arm configuration with the TCP at the goal);
+unwinnable ones are redrawn and the counts go into the file header (``winnability``,
+``redraws``). A layout that cannot give that environment is an error (exit 2, the
+environment's message).
 """
 
 from __future__ import annotations
@@ -67,32 +70,42 @@ def run(args: argparse.Namespace) -> int:
     # The context resolves the robot and task ids (and checks the task box and table) with the
     # usual messages; its keep-out is then the layout env's home-pose keep-out.
     ctx = context_from_layout(loaded, reach, zones, robot=args.robot, task=args.task)
-    segments, radii = _home_keepout(loaded, ctx.robot_id, ctx.task_id)
-    ctx = dataclasses.replace(ctx, keepout_segments=segments, keepout_radii=radii)
-    result = generate(ctx, strategy, args.split, args.n, args.seed)
+    env = _layout_env(loaded, ctx.robot_id, ctx.task_id)
+    try:
+        segments, radii = env.home_keepout()
+        ctx = dataclasses.replace(
+            ctx,
+            keepout_segments=segments,
+            keepout_radii=radii,
+            winnability=env.winnability_check(),
+        )
+        result = generate(ctx, strategy, args.split, args.n, args.seed)
+    finally:
+        env.close()
     out = save_scenarios(result, Path(args.output))
     print(
         f"{len(result)} {args.split} scenarios ({strategy.name}, seed {args.seed}, "
         f"robot {ctx.robot_id}, task {ctx.task_id}) -> {out}"
     )
-    for w in result.warnings:
-        print(f"warning: {w}")
+    w = result.winnability
+    print(
+        f"winnability: {w.redraws} redraw(s) ({w.goal_redraws} goal, {w.obstacle_redraws} "
+        f"obstacle), {w.dropped_goals} grid goal(s) dropped, {w.unresolved} unresolved"
+    )
+    for warning in result.warnings:
+        print(f"warning: {warning}")
     return 0
 
 
-def _home_keepout(loaded, robot_id: str, task_id: str):
-    """``(segments (J, 2, 3), radii (J,))``, cell frame, metres: the home-pose keep-out capsules
-    of the layout env (``SafeReachEnv.from_layout``) of this robot and task.
+def _layout_env(loaded, robot_id: str, task_id: str):
+    """The layout env (``SafeReachEnv.from_layout``) of this robot and task: its home-pose
+    keep-out capsules and its winnability check go into the scenario context.
 
     Layout problems raise the env's LayoutError / ModelLoadError (exit 2); anything else (a
     missing simulator, a bug) is not caught."""
     from cara.envs import SafeReachEnv
 
-    env = SafeReachEnv.from_layout(loaded, robot=robot_id, task=task_id)
-    try:
-        return env.home_keepout()
-    finally:
-        env.close()
+    return SafeReachEnv.from_layout(loaded, robot=robot_id, task=task_id)
 
 
 def _compute_reach(loaded, robot_id):

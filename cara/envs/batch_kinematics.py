@@ -36,11 +36,16 @@ def _quat_mat(q: np.ndarray) -> np.ndarray:
     )
 
 
-def _axis_rotations(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
-    """(B, 3, 3) rotations by ``angle`` (B,) rad about the unit ``axis`` (3,) (Rodrigues)."""
-    k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
+def _skew(axis: np.ndarray) -> np.ndarray:
+    """(3, 3) cross-product matrix of ``axis`` (3,)."""
+    return np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
+
+
+def _axis_rotations(k: np.ndarray, k2: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """(B, 3, 3) rotations by ``angle`` (B,) rad about a unit axis given by its cross-product
+    matrix ``k`` and ``k2 = k @ k`` (Rodrigues: I + sin a K + (1 - cos a) K^2)."""
     s, c = np.sin(angle)[:, None, None], np.cos(angle)[:, None, None]
-    return np.eye(3) + s * k + (1.0 - c) * (k @ k)
+    return np.eye(3) + s * k + (1.0 - c) * k2
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -104,10 +109,13 @@ class BatchKinematics:
                 adr = int(m.jnt_qposadr[j])
                 hinge = jtype == int(mujoco.mjtJoint.mjJNT_HINGE)
                 axis = np.array(m.jnt_axis[j], dtype=float)
+                axis /= np.linalg.norm(axis)
+                k = _skew(axis)
                 joints.append(
                     (
                         hinge,
-                        axis / np.linalg.norm(axis),
+                        axis,
+                        (k, k @ k),
                         np.array(m.jnt_pos[j], dtype=float),
                         arm_index.get(adr, -1),
                         float(scene.base_qpos[adr] - m.qpos0[adr]),
@@ -135,7 +143,7 @@ class BatchKinematics:
         for body_pos, body_rot, joints in self._steps:
             pos = pos + rot @ body_pos
             rot = rot @ body_rot
-            for hinge, axis, jpos, idx, fixed, qpos0 in joints:
+            for hinge, axis, (k, k2), jpos, idx, fixed, qpos0 in joints:
                 angle = q[:, idx] - qpos0 if idx >= 0 else np.full(bsz, fixed)
                 anchor = pos + rot @ jpos
                 if jacobian and idx >= 0:
@@ -144,7 +152,7 @@ class BatchKinematics:
                     cols.append(idx)
                     hinges.append(hinge)
                 if hinge:
-                    rot = rot @ _axis_rotations(axis, angle)
+                    rot = rot @ _axis_rotations(k, k2, angle)
                     pos = anchor - rot @ jpos
                 else:
                     pos = pos + (rot @ axis) * angle[:, None]

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from cara.errors import ConfigError
 
 __all__ = [
+    "END_AT_SUCCESS",
     "FORCE_INDICATOR_CAP_N",
     "OBSERVATION_FRAMES",
     "REWARD_MODES",
@@ -39,6 +40,9 @@ REWARD_MODES: tuple[str, ...] = ("sparse", "hra2", "hran")
 #: horizontally from there to the goal box centre, z up) and ``tcp`` (the same axes, origin at
 #: the TCP's home position).
 OBSERVATION_FRAMES: tuple[str, ...] = ("cell", "base", "tcp")
+
+#: When episodes end at their first safe success (see :class:`EnvConfig`).
+END_AT_SUCCESS: tuple[str, ...] = ("dynamic", "always", "never")
 
 
 def _positive(owner: str, name: str, value: float, allow_zero: bool = False) -> None:
@@ -102,7 +106,7 @@ class EnvConfig:
     """Options of :class:`cara.envs.SafeReachEnv`.
 
     n_obstacles : box obstacle slots (paper: 1 or 3).
-    dynamic : whether the internal scenario sampler draws moving obstacles.
+    dynamic : whether the env's scenario sampler (:mod:`cara.scenarios`) draws moving obstacles.
     human : reserve capsule slots for a person (one per capsule of
         :data:`cara.scenarios.human.CAPSULE_NAMES`); HRA-n then has one extra component for it.
     step_size : metres of end-effector displacement per unit action (FetchReach: 0.05).
@@ -119,6 +123,14 @@ class EnvConfig:
         TCP (``tcp``), so a reach policy learned on one arm reads the same numbers on another.
         ``achieved_goal`` and ``desired_goal`` are transformed alike (a rigid motion keeps the
         goal distance, hence the reward and HER relabelling).
+    end_at_success : one of :data:`END_AT_SUCCESS`: when an episode ends (``terminated``) at
+        its first *safe success* -- the goal reached (distance <= delta) with no collision in
+        the episode so far, the paper's metric. ``dynamic`` (default): episodes with a moving
+        box or a person (holding the goal among moving obstacles is not the task the paper
+        scores); ``always``; ``never`` (every episode runs ``max_steps``).
+    strategy : None (the env's sampler draws ``n_obstacles`` boxes, all static or all dynamic
+        per ``dynamic``, with cara.scenarios' default bands, sizes and clearances), or a
+        ``cara.scenarios`` strategy name or YAML path for the env's own sampler.
     """
 
     n_obstacles: int = 3
@@ -132,8 +144,17 @@ class EnvConfig:
     orientation_weight: float = 0.2
     reward: RewardConfig = field(default_factory=RewardConfig)
     observation_frame: str = "cell"
+    strategy: str | None = None
+    end_at_success: str = "dynamic"
 
     def __post_init__(self) -> None:
+        if self.end_at_success not in END_AT_SUCCESS:
+            raise ConfigError(
+                "unknown end_at_success rule",
+                key_path="env.end_at_success",
+                found=repr(self.end_at_success),
+                expected=" | ".join(END_AT_SUCCESS),
+            )
         if self.observation_frame not in OBSERVATION_FRAMES:
             raise ConfigError(
                 "unknown observation frame",

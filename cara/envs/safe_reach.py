@@ -44,14 +44,19 @@ import numpy as np
 from gymnasium import spaces
 
 from cara.envs.cells import CellSpec, builtin_cell
-from cara.envs.config import FORCE_INDICATOR_CAP_N, EnvConfig, RewardConfig
+from cara.envs.config import END_AT_SUCCESS, FORCE_INDICATOR_CAP_N, EnvConfig, RewardConfig
 from cara.envs.ik import IKSolver
 from cara.envs.rewards import goal_distance, obstacle_forces_from_info, reward_components
-from cara.envs.sampling import sample_scenario
 from cara.errors import ScenarioError
 from cara.scenarios.placement import capsules_enclosing_boxes
 
-__all__ = ["FORCE_INDICATOR_CAP_N", "KEEPOUT_MARGIN_M", "SafeReachEnv"]
+__all__ = [
+    "DISTANCE_CAP_M",
+    "END_AT_SUCCESS",
+    "FORCE_INDICATOR_CAP_N",
+    "KEEPOUT_MARGIN_M",
+    "SafeReachEnv",
+]
 
 _BOX_FEATURES = 10
 _CAPSULE_FEATURES = 11
@@ -60,6 +65,11 @@ _OBS_BOUND = 100.0
 #: Clearance (metres) between an obstacle's bounding sphere and the capsules around the robot's
 #: home-pose collision geometry (:meth:`SafeReachEnv.home_keepout`), cara default.
 KEEPOUT_MARGIN_M = 0.02
+#: Upper bound (m) of the reported robot-obstacle distances (``info["obstacle_distance_m"]``):
+#: farther objects, empty slots and an absent person read this value.
+DISTANCE_CAP_M = 1.0
+#: Largest number of scenarios the env's own sampler generates in one call.
+_CHUNK_MAX = 64
 
 
 def _n_capsules() -> int:
@@ -80,6 +90,7 @@ class _Sim:
         self.model = self.scene.model
         self.data = mujoco.MjData(self.model)
         self.force6 = np.zeros(6)
+        self.robot_geoms = np.flatnonzero(self.scene.robot_geom)
 
 
 class SafeReachEnv(gym.Env):
@@ -165,6 +176,9 @@ class SafeReachEnv(gym.Env):
         self._state: dict | None = None
         self._keepout: dict[float, tuple[np.ndarray, np.ndarray]] = {}
         self._winnability = None
+        self._own = None  # (ScenarioContext, Strategy) of the env's own sampler
+        self._queue: list = []  # scenarios drawn by the env's own sampler, not yet used
+        self._chunk = 1
 
     @classmethod
     def from_layout(
@@ -197,6 +211,7 @@ class SafeReachEnv(gym.Env):
         state["_sim"] = None
         state["_renderer"] = None
         state["_winnability"] = None
+        state["_own"] = None
         return state
 
     def __setstate__(self, state: dict) -> None:
@@ -279,19 +294,33 @@ class SafeReachEnv(gym.Env):
         origin = shoulder if kind == "base" else tcp
         return origin, rot
 
+    def scenario_context(self):
+        """The :class:`cara.scenarios.ScenarioContext` of this env's cell (goal box, table, home
+        keep-out, winnability check): :func:`cara.envs.scenario_source.cell_context`."""
+        from cara.envs.scenario_source import cell_context
+
+        return cell_context(self)
+
+    def _sampler(self):
+        if self._own is None:
+            from cara.envs.scenario_source import training_strategy
+
+            self._own = (self.scenario_context(), training_strategy(self.config))
+        return self._own
+
     def _draw_scenario(self):
         src = self._scenarios
         if src is None:
-            tcp, _ = self._home_tcp()
-            return sample_scenario(
-                self.cell,
-                self.config.n_obstacles,
-                self.config.dynamic,
-                tcp,
-                self.np_random,
-                self.config.reward.distance_threshold,
-                keepout=self.home_keepout(),
-            )
+            from cara.scenarios.generate import generate
+
+            if not self._queue:
+                # One generate() call per chunk (its check is vectorised); the chunk grows from
+                # 1 after a seeded reset to _CHUNK_MAX, so seeded resets stay cheap.
+                ctx, strategy = self._sampler()
+                n, self._chunk = self._chunk, min(2 * self._chunk, _CHUNK_MAX)
+                seed = int(self.np_random.integers(0, 2**63 - 1))
+                self._queue = list(generate(ctx, strategy, "train", n, seed))[::-1]
+            return self._queue.pop()
         n = len(src)
         if n == 0:
             raise ScenarioError(
@@ -320,6 +349,8 @@ class SafeReachEnv(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
+        if seed is not None:
+            self._queue, self._chunk = [], 1
         options = options or {}
         scenario = options.get("scenario")
         if scenario is None:
@@ -357,6 +388,7 @@ class SafeReachEnv(gym.Env):
             "human": scenario.human,
             "time": 0.0,
             "steps": 0,
+            "collided_so_far": False,
             "caps_prev": None,
             "ik_error": 0.0,
         }
@@ -453,8 +485,18 @@ class SafeReachEnv(gym.Env):
         obs = self._observation()
         info = self._info(obs)
         reward = float(np.sum(info["reward_components"]))
-        truncated = st["steps"] >= cfg.max_steps
-        return obs, reward, False, truncated, info
+        terminated = bool(info["safe_success"] and self._ends_at_success())
+        truncated = st["steps"] >= cfg.max_steps and not terminated
+        return obs, reward, terminated, truncated, info
+
+    def _ends_at_success(self) -> bool:
+        """Whether this episode ends at its first safe success (``EnvConfig.end_at_success``:
+        ``always``, ``never``, or ``dynamic`` -- a moving box or a person in the scenario)."""
+        rule = self.config.end_at_success
+        if rule != "dynamic":
+            return rule == "always"
+        st = self._state
+        return st["process"] is not None or st["human"] is not None
 
     # ------------------------------------------------------------------ outputs
     def _observation(self) -> dict:
@@ -558,6 +600,43 @@ class SafeReachEnv(gym.Env):
                 out["fixture_depth"] = max(out["fixture_depth"], float(depth[i]))
         return out
 
+    def _clearances(self) -> np.ndarray:
+        """(K [+1],) m: per collision object, the smallest signed distance between any robot
+        (or tool) collision geom and the object's geoms (negative: penetration depth), from
+        ``mj_geomDistance``, capped at :data:`DISTANCE_CAP_M` (also for empty slots and an
+        absent person).
+
+        Pairs are visited in the order of their bounding-sphere lower bound (geom centre
+        distance minus both ``geom_rbound``) and skipped once the bound exceeds the best
+        distance found, so only the few nearest geoms are measured exactly."""
+        import mujoco
+
+        sim, st = self._sim, self._state
+        m, d, sc = sim.model, sim.data, sim.scene
+        out = np.full(self.config.n_collision_objects, DISTANCE_CAP_M)
+        objects = [(k, (int(sc.obstacle_geom[k]),)) for k in range(self._k) if st["active"][k]]
+        if self._c and st["human"] is not None:
+            objects.append((self._k, tuple(int(g) for g in sc.human_geom)))
+        if not objects:
+            return out
+        robot = sim.robot_geoms
+        xr = d.geom_xpos[robot]
+        rr = m.geom_rbound[robot]
+        for k, geoms in objects:
+            g = np.asarray(geoms)
+            gap = np.linalg.norm(xr[:, None] - d.geom_xpos[g][None], axis=-1)
+            bound = (gap - rr[:, None] - m.geom_rbound[g][None]).ravel()
+            order = np.argsort(bound)
+            best = DISTANCE_CAP_M
+            for flat in order:
+                if bound[flat] >= best:
+                    break
+                i, j = divmod(int(flat), len(g))
+                dist = mujoco.mj_geomDistance(m, d, int(robot[i]), int(g[j]), best, None)
+                best = min(best, float(dist))
+            out[k] = best
+        return out
+
     def _info(self, obs: dict) -> dict:
         c = self._contacts()
         forces = np.minimum(c["forces"], FORCE_INDICATOR_CAP_N)
@@ -566,6 +645,10 @@ class SafeReachEnv(gym.Env):
         fmax = float(forces.max()) if forces.size else 0.0
         collided = bool(fmax > rcfg.force_threshold)
         dist = float(goal_distance(obs["achieved_goal"], obs["desired_goal"]))
+        success = bool(dist <= rcfg.distance_threshold)
+        st = self._state
+        st["collided_so_far"] = bool(st.get("collided_so_far", False) or collided)
+        clearance = self._clearances()
         return {
             "obstacle_forces": forces,
             "max_contact_force": fmax,
@@ -573,8 +656,11 @@ class SafeReachEnv(gym.Env):
             "penetration_m": c["depth"],
             "collided": collided,
             "cost": 1.0 if collided else 0.0,
-            "is_success": bool(dist <= rcfg.distance_threshold),
+            "is_success": success,
+            "safe_success": success and not st["collided_so_far"],
             "distance": dist,
+            "obstacle_distance_m": clearance,
+            "min_obstacle_distance_m": float(clearance.min()) if clearance.size else DISTANCE_CAP_M,
             "reward_components": comps,
             "fixture_contact": bool(c["fixture_contact"]),
             "fixture_penetration_m": float(c["fixture_depth"]),

@@ -52,6 +52,7 @@ SEED_SPREAD_RAD = 0.8
 POSITION_TOLERANCE_M = 0.002
 _IK_ITERATIONS = 60
 _CACHE_GOALS = 200_000
+_SAME_RAD = 1e-3
 
 
 @dataclass(frozen=True)
@@ -112,32 +113,64 @@ class WinnabilityCheck:
         self.seeds = np.vstack([sc.home, np.clip(sc.home + pert, lo, hi)])
         for k in range(len(sc.obstacle_geom)):
             d.mocap_pos[sc.obstacle_mocap[k]] = (0.0, 0.0, -10.0 - k)
+        if self.model.npair:
+            raise ValueError("the winnability check needs a model without explicit contact pairs")
+        self._k = len(sc.obstacle_geom)
+        self._park_pos = np.column_stack(
+            [np.zeros((self._k, 2)), -10.0 - np.arange(self._k, dtype=float)]
+        )
+        # Views into the model and data (no property look-up per check).
+        self._geom_size, self._geom_rbound = self.model.geom_size, self.model.geom_rbound
+        self._geom_aabb, self._mocap_pos = self.model.geom_aabb, d.mocap_pos
+        self._qpos = d.qpos
+        self._qpos[:] = sc.base_qpos
+        self._slot_geom = [int(g) for g in sc.obstacle_geom]
+        self._slot_mocap = [int(i) for i in sc.obstacle_mocap]
+        self._slot_state: list = [None] * self._k  # None: parked
         # goal bytes -> per-seed IK results computed so far: [(q (n,), position error m), ...]
         self._cache: dict[bytes, list[tuple[np.ndarray, float]]] = {}
 
     def _solutions(self, goals: np.ndarray, seed: int) -> tuple[np.ndarray, np.ndarray]:
         """IK from seed ``seed`` for every goal (B, 3): ``(q (B, n), position error (B,))``.
 
-        Seeds are solved in order and kept per goal (redraws and repeated grid goals reuse them;
-        the cache is cleared above :data:`_CACHE_GOALS` goals)."""
+        Results are kept per goal (redraws and repeated grid goals reuse them; the cache is
+        cleared above ``_CACHE_GOALS`` goals)."""
         if len(self._cache) > _CACHE_GOALS:
             self._cache.clear()
         keys = [g.tobytes() for g in goals]
-        for s in range(seed + 1):
-            need = [i for i, k in enumerate(keys) if len(self._cache.get(k, ())) == s]
+        # Seed 0 (home) first for goals without it; then all further seeds at once (one batch)
+        # for goals that need them: few calls, whatever the batch size.
+        for first, last in ((0, 1), (1, len(self.seeds))):
+            if seed < first:
+                break
+            need = {k: i for i, k in enumerate(keys) if len(self._cache.get(k, ())) == first}
             if not need:
                 continue
-            uniq = {keys[i]: i for i in need}
-            rows = np.array(list(uniq.values()))
-            q, err = self._ik(goals[rows], s)
-            for j, k in enumerate(uniq):
-                self._cache.setdefault(k, []).append((q[j], float(err[j])))
+            rows = np.array(list(need.values()))
+            seeds = np.arange(first, last)
+            q, err = self._ik(np.repeat(goals[rows], len(seeds), axis=0), np.tile(seeds, len(rows)))
+            q = q.reshape(len(rows), len(seeds), -1)
+            err = err.reshape(len(rows), len(seeds))
+            if first > 0:
+                # A solution equal to an earlier seed's (joint angles equal modulo 2 pi: the
+                # same pose) needs no second collision check: mark it as a miss.
+                prev = np.array([[self._cache[keys[r]][0][0]] for r in rows])
+                for s_ in range(len(seeds)):
+                    earlier = np.concatenate([prev, q[:, :s_]], axis=1)
+                    diff = np.angle(np.exp(1j * (earlier - q[:, s_ : s_ + 1])))
+                    same = np.any(np.max(np.abs(diff), axis=2) < _SAME_RAD, axis=1)
+                    err[same, s_] = np.inf
+            for j, k in enumerate(need):
+                self._cache.setdefault(k, []).extend(
+                    (q[j, s], float(err[j, s])) for s in range(len(seeds))
+                )
         q = np.array([self._cache[k][seed][0] for k in keys]).reshape(len(goals), -1)
         err = np.array([self._cache[k][seed][1] for k in keys])
         return q, err
 
-    def _ik(self, goals: np.ndarray, seed: int) -> tuple[np.ndarray, np.ndarray]:
-        q0 = np.broadcast_to(self.seeds[seed], (len(goals), len(self.seeds[seed])))
+    def _ik(self, goals: np.ndarray, seeds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """IK of ``goals`` (B, 3) from the seed indices ``seeds`` (B,) (rows independent)."""
+        q0 = self.seeds[seeds]
         q, err_p, _ = batch_ik(
             self._kin,
             q0,
@@ -152,37 +185,40 @@ class WinnabilityCheck:
         return q, err_p
 
     def _set_boxes(self, centers: np.ndarray, halves: np.ndarray, mask: np.ndarray) -> None:
-        m, d, sc = self.model, self.data, self.scene
-        k = len(sc.obstacle_geom)
-        use = np.zeros(k, dtype=bool)
-        use[: len(mask)] = mask[:k]
-        size = np.full((k, 3), 0.01)
-        pos = np.column_stack([np.zeros((k, 2)), -10.0 - np.arange(k)])
-        size[use] = halves[:k][use[: len(halves)]]
-        pos[use] = centers[:k][use[: len(centers)]]
-        m.geom_size[sc.obstacle_geom] = size
-        m.geom_rbound[sc.obstacle_geom] = np.linalg.norm(size, axis=1)
-        m.geom_aabb[sc.obstacle_geom, 3:] = size
-        d.mocap_pos[sc.obstacle_mocap] = pos
+        """Put the boxes ``mask`` (K',) of ``centers``, ``halves`` (K', 3) into the slots; the
+        other slots are parked below the floor (slots already in that state are not written)."""
+        for k in range(self._k):
+            if k < len(mask) and mask[k]:
+                h, c = halves[k], centers[k]
+                state = (h[0], h[1], h[2], c[0], c[1], c[2])
+            else:
+                state = None
+            if self._slot_state[k] == state:
+                continue
+            self._slot_state[k] = state
+            g, mid = self._slot_geom[k], self._slot_mocap[k]
+            if state is None:
+                self._mocap_pos[mid] = self._park_pos[k]
+                continue
+            self._geom_size[g] = h
+            self._geom_rbound[g] = float(np.sqrt(h @ h))
+            self._geom_aabb[g, 3:] = h
+            self._mocap_pos[mid] = c
 
     def contact_free(self, q: np.ndarray) -> bool:
         """Whether the arm configuration ``q`` (n,) touches none of the boxes set last, the
-        table or a fixture (robot and tool geoms; MuJoCo's contact filter and margins)."""
+        table or a fixture (robot and tool geoms; MuJoCo's contact filter and margins).
+
+        In the check's model (no person slots, no explicit contact pairs) every contact MuJoCo
+        reports is a robot geom against a box or a fixture (``cara.envs.scene`` gives only
+        robot geoms a contype), so "no contact" is ``ncon == 0``."""
         import mujoco
 
-        m, d, sc = self.model, self.data, self.scene
-        d.qpos[:] = sc.base_qpos
-        d.qpos[sc.arm_qpos] = q
+        m, d = self.model, self.data
+        self._qpos[self.scene.arm_qpos] = q
         mujoco.mj_kinematics(m, d)
         mujoco.mj_collision(m, d)
-        n = d.ncon
-        if n == 0:
-            return True
-        g1, g2 = d.contact.geom1[:n], d.contact.geom2[:n]
-        robot = sc.robot_geom[g1] | sc.robot_geom[g2]
-        other = (sc.geom_object[g1] >= 0) | (sc.geom_object[g2] >= 0)
-        other |= sc.fixture_geom[g1] | sc.fixture_geom[g2]
-        return not bool(np.any(robot & other))
+        return d.ncon == 0
 
     def goal_configurations(
         self,
@@ -199,6 +235,10 @@ class WinnabilityCheck:
         """
         goals = np.asarray(goals, dtype=float).reshape(-1, 3)
         b = len(goals)
+        n = len(self.scene.home)
+        if b == 0:
+            empty = np.zeros(0, dtype=bool)
+            return Winnability(empty, empty, np.zeros((0, n)), np.zeros(0))
         if centers is None:
             centers = np.zeros((b, 0, 3))
             halves = np.zeros((b, 0, 3))
@@ -214,26 +254,34 @@ class WinnabilityCheck:
                 f"more boxes ({mask.shape[1]}) than the check's slots "
                 f"({len(self.scene.obstacle_geom)})"
             )
-        n = len(self.scene.home)
         ok = np.zeros(b, dtype=bool)
         reachable = np.zeros(b, dtype=bool)
         q_out = np.full((b, n), np.nan)
         err_out = np.full(b, np.nan)
-        todo = np.arange(b)
-        for seed in range(len(self.seeds)):
-            if len(todo) == 0:
-                break
-            q, err = self._solutions(goals[todo], seed)
-            hit = err <= POSITION_TOLERANCE_M
-            reachable[todo[hit]] = True
-            for j in np.flatnonzero(hit):
-                i = todo[j]
-                self._set_boxes(centers[i], halves[i], mask[i])
-                if self.contact_free(q[j]):
-                    ok[i] = True
-                    q_out[i] = q[j]
-                    err_out[i] = err[j]
-            todo = todo[~ok[todo]]
+        # Home seed for every row first (most pass), then the other seeds row by row (boxes set
+        # once per row); IK results are cached per goal.
+        q0, err0 = self._solutions(goals, 0)
+        hit0 = err0 <= POSITION_TOLERANCE_M
+        reachable |= hit0
+        for i in np.flatnonzero(hit0):
+            self._set_boxes(centers[i], halves[i], mask[i])
+            if self.contact_free(q0[i]):
+                ok[i], q_out[i], err_out[i] = True, q0[i], err0[i]
+        todo = np.flatnonzero(~ok)
+        if len(todo) and len(self.seeds) > 1:
+            sols = [self._solutions(goals[todo], s) for s in range(1, len(self.seeds))]
+            for j, i in enumerate(todo):
+                boxes_set = False
+                for q, err in sols:
+                    if err[j] > POSITION_TOLERANCE_M:
+                        continue
+                    reachable[i] = True
+                    if not boxes_set:
+                        self._set_boxes(centers[i], halves[i], mask[i])
+                        boxes_set = True
+                    if self.contact_free(q[j]):
+                        ok[i], q_out[i], err_out[i] = True, q[j], err[j]
+                        break
         return Winnability(ok=ok, reachable=reachable, q=q_out, position_error=err_out)
 
     def __call__(self, goals, centers, halves, mask) -> np.ndarray:

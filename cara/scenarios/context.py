@@ -8,7 +8,7 @@ Everything is in the cell frame (metres). :func:`context_from_layout` builds a
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -72,6 +72,12 @@ class ScenarioContext:
         touch.
     stature_range : (2,) float, metres -- smallest and tallest person (shoes included), from
         the layout's population (default P5 female 1.505 m to P95 male 1.855 m, + 0.025 shoes).
+    winnability : None, or ``check(goals (B, 3), centers (B, K, 3), halves (B, K, 3), static
+        (B, K) bool) -> (B,) bool`` (with a ``description`` str attribute): whether a
+        contact-free arm configuration with the TCP at the goal exists among the static boxes.
+        The env gives it (:meth:`cara.envs.SafeReachEnv.winnability_check`); with it,
+        :func:`cara.scenarios.generate` redraws every scenario that fails (counts in the
+        set's ``winnability``). None: not checked (the header says so).
     """
 
     robot_id: str
@@ -89,6 +95,7 @@ class ScenarioContext:
     keepout_segments: np.ndarray
     keepout_radii: np.ndarray
     stature_range: np.ndarray | tuple[float, float] = DEFAULT_STATURE_RANGE
+    winnability: Callable | None = None
 
     def __post_init__(self) -> None:
         for name in (

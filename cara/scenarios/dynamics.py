@@ -3,15 +3,18 @@
 Model (cell frame, metres, m/s):
 
 - A dynamic obstacle starts in the border band outside the table (see :func:`sample_border`),
-  with a velocity pointing towards the goal and a speed drawn uniformly from
+  with a velocity aimed towards the goal, tilted uniformly within a cone of half-angle
+  ``direction_jitter`` rad (:func:`aimed_directions`), and a speed drawn uniformly from
   ``[min_speed, max_speed]``.
 - Direction changes come as a Poisson process of rate ``change_rate`` (1/s): at each change the
   new direction points towards the goal with probability ``toward_probability``, else away from
-  it, tilted at random by about ``direction_jitter`` rad; the speed is drawn again.
+  it, tilted uniformly within the same cone; the speed is drawn again.
 - The speed never exceeds ``max_speed`` (0.6 m/s by default): every velocity is clipped.
 - Vertically, an obstacle bounces between the table top and the workspace ceiling; when its
   centre leaves the workspace box in x or y it has left the workplace, and a new obstacle (same
-  size) replaces it, starting in the border band with a velocity towards the goal.
+  size) replaces it, starting in the border band with a velocity aimed towards the goal with
+  the same jitter as at the start (not exactly at it: a replacement aimed exactly at the goal
+  would hit an arm holding the goal almost surely).
 
 The process is deterministic: the same seed and the same sequence of ``dt`` give the same
 trajectory. Static obstacles and empty slots never move.
@@ -25,7 +28,14 @@ import numpy as np
 
 from cara.scenarios.types import DynamicsParams
 
-__all__ = ["DynamicObstacleProcess", "ObstacleTrajectory", "sample_border", "directions_to"]
+__all__ = [
+    "DynamicObstacleProcess",
+    "ObstacleTrajectory",
+    "aimed_directions",
+    "cone_directions",
+    "directions_to",
+    "sample_border",
+]
 
 
 def sample_border(
@@ -67,6 +77,36 @@ def directions_to(start: np.ndarray, target: np.ndarray) -> np.ndarray:
     fallback = np.zeros_like(d)
     fallback[..., 0] = 1.0
     return np.where(norm > 1e-12, d / np.maximum(norm, 1e-12), fallback)
+
+
+def cone_directions(axis: np.ndarray, half_angle: float, u: np.ndarray) -> np.ndarray:
+    """Unit vectors (n, 3) uniformly distributed on the spherical cap of ``half_angle`` rad
+    around the unit ``axis`` (n, 3), from uniform numbers ``u`` (n, 2) in [0, 1)."""
+    axis = np.asarray(axis, dtype=float).reshape(-1, 3)
+    u = np.asarray(u, dtype=float).reshape(-1, 2)
+    cos_t = 1.0 - u[:, 0] * (1.0 - np.cos(float(half_angle)))
+    sin_t = np.sqrt(np.maximum(1.0 - cos_t**2, 0.0))
+    phi = 2.0 * np.pi * u[:, 1]
+    # An orthonormal pair perpendicular to each axis.
+    helper = np.where(np.abs(axis[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+    e1 = np.cross(axis, helper)
+    e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
+    e2 = np.cross(axis, e1)
+    return (
+        cos_t[:, None] * axis
+        + (sin_t * np.cos(phi))[:, None] * e1
+        + (sin_t * np.sin(phi))[:, None] * e2
+    )
+
+
+def aimed_directions(
+    rng: np.random.Generator, start: np.ndarray, target: np.ndarray, jitter: float
+) -> np.ndarray:
+    """Unit vectors (n, 3) from ``start`` (n, 3) towards ``target`` ((n, 3) or (3,)), tilted
+    uniformly within a cone of half-angle ``jitter`` rad (:func:`cone_directions`): the rule of
+    a dynamic obstacle's start and of its replacements."""
+    start = np.asarray(start, dtype=float).reshape(-1, 3)
+    return cone_directions(directions_to(start, target), jitter, rng.random((len(start), 2)))
 
 
 @dataclass(frozen=True)
@@ -176,14 +216,13 @@ class DynamicObstacleProcess:
         # Fixed draws per step keep the random stream aligned whatever happens.
         u_change = rng.random(k)
         u_toward = rng.random(k)
-        jitter = rng.standard_normal((k, 3))
+        u_cone = rng.random((k, 2))
         speed = rng.uniform(p.min_speed, p.max_speed, k)
         change = m & (u_change < -np.expm1(-p.change_rate * dt))
         if change.any():
             to_goal = directions_to(self._center[change], self._goal)
             sign = np.where(u_toward[change] < p.toward_probability, 1.0, -1.0)[:, None]
-            d = sign * to_goal + p.direction_jitter * jitter[change]
-            d /= np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
+            d = cone_directions(sign * to_goal, p.direction_jitter, u_cone[change])
             self._velocity[change] = d * speed[change, None]
         self._center[m] += self._velocity[m] * dt
         # Bounce between the table top and the ceiling.
@@ -203,7 +242,8 @@ class DynamicObstacleProcess:
             zl, zh = z_lo[out], z_hi[out]
             new_z = zl + rng.random(n) * np.maximum(zh - zl, 0.0)
             self._center[out] = np.column_stack([new_xy, new_z])
-            v = directions_to(self._center[out], self._goal)
+            # Aimed towards the goal with the start's jitter (not exactly at it).
+            v = aimed_directions(rng, self._center[out], self._goal, p.direction_jitter)
             self._velocity[out] = v * rng.uniform(p.min_speed, p.max_speed, n)[:, None]
         self._velocity = _clip_speed(self._velocity, p.max_speed)
         self._time += float(dt)

@@ -5,7 +5,9 @@ The file is a zip (numpy's NPZ layout) holding one ``.npy`` per field of
 object with ``format`` (``"cara.scenarios/1"``), ``layout_sha256``, ``robot``, ``task``,
 ``strategy`` (name and full validated content), ``seed``, ``split``, ``count``, ``zone_ids``,
 ``dynamics``, the code tables (``human_kinds``, ``obstacle_bands``, ``capsule_regions``),
-``warnings``, ``approximations`` and ``cara_version``. No object arrays: it loads with
+``warnings``, ``approximations``, ``winnability`` (``checked``, ``method``, ``redraws`` =
+``goal_redraws`` + ``obstacle_redraws``, ``dropped_goals``, ``unresolved``), ``redraws`` (the
+same total) and ``cara_version``. No object arrays: it loads with
 ``allow_pickle=False``. Bytes are deterministic (fixed zip timestamps, sorted order), so the
 same inputs and seed give the same file; it is written atomically.
 """
@@ -22,7 +24,7 @@ import numpy as np
 
 from cara.errors import ScenarioError
 from cara.io import atomic_write_bytes
-from cara.scenarios.generate import ScenarioSet
+from cara.scenarios.generate import ScenarioSet, Winnability
 from cara.scenarios.human import CAPSULE_REGIONS
 from cara.scenarios.strategy import parse_strategy
 from cara.scenarios.types import HUMAN_KINDS, OBSTACLE_BANDS, DynamicsParams, ScenarioBatch
@@ -55,6 +57,8 @@ def _meta(s: ScenarioSet) -> dict:
         "units": "cell frame, metres, m/s, seconds, radians",
         "warnings": list(s.warnings),
         "approximations": list(s.approximations),
+        "winnability": s.winnability.as_dict(),
+        "redraws": s.winnability.redraws,
     }
 
 
@@ -140,4 +144,17 @@ def load_scenarios(path: str | Path) -> ScenarioSet:
         layout_sha256=str(meta["layout_sha256"]),
         warnings=tuple(meta["warnings"]),
         approximations=tuple(meta["approximations"]),
+        winnability=_winnability(meta.get("winnability")),
+    )
+
+
+def _winnability(record) -> Winnability:
+    """The header's ``winnability`` (absent in files written before it: not checked)."""
+    if not isinstance(record, dict):
+        return Winnability(checked=False)
+    keys = ("goal_redraws", "obstacle_redraws", "dropped_goals", "unresolved")
+    return Winnability(
+        checked=bool(record.get("checked", False)),
+        method=str(record.get("method", "")),
+        **{k: int(record.get(k, 0)) for k in keys},
     )

@@ -33,7 +33,7 @@ import numpy as np
 
 from cara.errors import ScenarioError
 from cara.scenarios.context import ScenarioContext
-from cara.scenarios.dynamics import directions_to, sample_border
+from cara.scenarios.dynamics import aimed_directions, sample_border
 from cara.scenarios.motion import MOTION_APPROXIMATIONS, sample_humans
 from cara.scenarios.placement import (
     AreaSampler,
@@ -47,11 +47,22 @@ from cara.scenarios.placement import (
 from cara.scenarios.strategy import Strategy, load_strategy
 from cara.scenarios.types import SPLITS, ScenarioBatch
 
-__all__ = ["ScenarioSet", "generate", "workspace_box", "APPROXIMATIONS", "MAX_OBSTACLES"]
+__all__ = [
+    "APPROXIMATIONS",
+    "MAX_OBSTACLES",
+    "ScenarioSet",
+    "Winnability",
+    "generate",
+    "workspace_box",
+]
 
 MAX_OBSTACLES = 3
 _CANDIDATES = 16
 _ROUNDS = 10
+#: Redraw rounds of the winnability check: goals (training), then obstacle positions.
+_GOAL_ROUNDS = 50
+_OBSTACLE_ROUNDS = 100
+_GOAL_AFTER = 8
 
 APPROXIMATIONS = (
     "obstacle keep-out against the robot's start configuration uses each box's bounding sphere "
@@ -64,11 +75,51 @@ APPROXIMATIONS = (
 
 
 @dataclass(frozen=True)
+class Winnability:
+    """How a set was made winnable (see ``ScenarioContext.winnability``).
+
+    checked : whether every scenario passed the context's winnability check; method : the
+    check's description. goal_redraws : training goals drawn again because the arm cannot
+    reach them without contact (table, fixtures), or whose obstacles could not be placed or
+    stayed unwinnable after ``_GOAL_AFTER`` obstacle redraws; obstacle_redraws : scenarios whose obstacle
+    positions were drawn again (same count, kinds, sizes and bands) because no contact-free goal
+    configuration remained or a slot found no position in its band; dropped_goals : validation
+    grid goals left out (unreachable); unresolved : scenarios whose static obstacles were
+    removed after ``_OBSTACLE_ROUNDS`` redraws (also in ``warnings``).
+    """
+
+    checked: bool
+    method: str = ""
+    goal_redraws: int = 0
+    obstacle_redraws: int = 0
+    dropped_goals: int = 0
+    unresolved: int = 0
+
+    @property
+    def redraws(self) -> int:
+        """Goal plus obstacle redraws."""
+        return self.goal_redraws + self.obstacle_redraws
+
+    def as_dict(self) -> dict:
+        """JSON-able record (the file header's ``winnability``)."""
+        return {
+            "checked": self.checked,
+            "method": self.method,
+            "redraws": self.redraws,
+            "goal_redraws": self.goal_redraws,
+            "obstacle_redraws": self.obstacle_redraws,
+            "dropped_goals": self.dropped_goals,
+            "unresolved": self.unresolved,
+        }
+
+
+@dataclass(frozen=True)
 class ScenarioSet:
     """A generated set: the batch plus what produced it.
 
     batch : ScenarioBatch; strategy : Strategy; split : str; seed : int;
-    robot_id, task_id, layout_sha256 : str; warnings, approximations : tuple of str.
+    robot_id, task_id, layout_sha256 : str; warnings, approximations : tuple of str;
+    winnability : :class:`Winnability` (whether the set was checked, and its redraw counts).
     """
 
     batch: ScenarioBatch
@@ -80,6 +131,7 @@ class ScenarioSet:
     layout_sha256: str
     warnings: tuple[str, ...] = ()
     approximations: tuple[str, ...] = field(default=APPROXIMATIONS)
+    winnability: Winnability = field(default_factory=lambda: Winnability(checked=False))
 
     def __len__(self) -> int:
         return len(self.batch)
@@ -142,13 +194,35 @@ def generate(
         )
     rng = np.random.default_rng(int(seed))
     warnings: list[str] = []
+    check = context.winnability
+    record = {"goal_redraws": 0, "obstacle_redraws": 0, "dropped_goals": 0, "unresolved": 0}
     ws_lo, ws_hi = workspace_box(context, strat)
     if split == "train":
         if n is None or not isinstance(n, (int, np.integer)) or n < 1:
             raise ScenarioError(
                 "bad scenario count", key_path="n", found=repr(n), expected="an integer >= 1"
             )
-        goal = sample_goals(rng, goal_cells(context), int(n))
+        cells = goal_cells(context)
+
+        def new_goals(m: int) -> np.ndarray:
+            """``m`` goals (m, 3), redrawn until the check passes them without boxes."""
+            g = sample_goals(rng, cells, m)
+            if check is None:
+                return g
+            for _round in range(_GOAL_ROUNDS):
+                bad = np.flatnonzero(~_goal_ok(check, g))
+                if len(bad) == 0:
+                    return g
+                record["goal_redraws"] += len(bad)
+                g[bad] = sample_goals(rng, cells, len(bad))
+            raise ScenarioError(
+                "the goal region has too few goals the arm can reach without contact",
+                key_path=f"tasks[{context.task_id}].region",
+                found=f"{len(bad)} of {m} goals still unreachable after {_GOAL_ROUNDS} redraws",
+                expected="a task region the robot reaches with its TCP (winnability check)",
+            )
+
+        goal = new_goals(int(n))
         grid_pts = None
     else:
         if n is not None:
@@ -162,9 +236,36 @@ def generate(
         o = strat.obstacles
         has_dynamic = o.count.max > 0 and o.dynamic_share > 0
         reps = strat.validation.repeats if has_dynamic else 1
-        goal = np.repeat(grid_pts, reps, axis=0)
+        goals = grid_pts
+        if check is not None:
+            keep = _goal_ok(check, grid_pts)
+            record["dropped_goals"] = int((~keep).sum())
+            goals = grid_pts[keep]
+            if len(goals) == 0:
+                raise ScenarioError(
+                    "no goal of the validation grid is reachable without contact",
+                    key_path=f"tasks[{context.task_id}].region",
+                    found=f"0 of {len(grid_pts)} grid goals pass the winnability check",
+                    expected="a task region the robot reaches with its TCP",
+                )
+        goal = np.repeat(goals, reps, axis=0)
     b = len(goal)
-    obs = _obstacles(rng, context, strat, goal, ws_lo, ws_hi, grid_pts, warnings)
+    slots = _draw_slots(rng, strat, b, grid_pts is not None)
+    redraw_goal = new_goals if split == "train" else None
+    obs = _obstacles(
+        rng,
+        context,
+        strat,
+        goal,
+        slots,
+        ws_lo,
+        ws_hi,
+        grid_pts,
+        warnings,
+        check,
+        record,
+        redraw_goal,
+    )
     process_seed = rng.integers(0, 2**63 - 1, size=b, dtype=np.int64).astype(np.uint64)
     human = _humans(rng, context, strat, b, warnings)
     batch = ScenarioBatch(
@@ -191,12 +292,20 @@ def generate(
         task_id=context.task_id,
         layout_sha256=context.layout_sha256,
         warnings=tuple(warnings),
+        winnability=Winnability(
+            checked=check is not None,
+            method=str(getattr(check, "description", "")) if check is not None else "",
+            **record,
+        ),
     )
 
 
-def _obstacles(rng, ctx, strat, goal, ws_lo, ws_hi, grid_pts, warnings) -> dict:
+def _draw_slots(rng, strat, b: int, grid: bool) -> dict:
+    """What each of the ``(b, K)`` obstacle slots holds, drawn once per obstacle (redraws keep
+    it): ``active``, ``dynamic`` (B, K) bool, ``half`` (B, K, 3) m, ``band`` (B, K) int8 (index
+    into OBSTACLE_BANDS; 3 = grid for validation; -1 for dynamic or empty slots)."""
     o = strat.obstacles
-    b, k = len(goal), MAX_OBSTACLES
+    k = MAX_OBSTACLES
     count = rng.integers(o.count.min, o.count.max + 1, size=b)
     active = np.arange(k)[None] < count[:, None]
     dynamic = active & (rng.random((b, k)) < o.dynamic_share)
@@ -204,11 +313,104 @@ def _obstacles(rng, ctx, strat, goal, ws_lo, ws_hi, grid_pts, warnings) -> dict:
     bands = o.bands
     shares = np.array([bands.near.share, bands.mid.share, bands.far.share])
     band = rng.choice(3, size=(b, k), p=shares).astype(np.int8)
-    if grid_pts is not None:
+    if grid:
         band[:] = 3
     band[~active | dynamic] = -1
+    return {"active": active, "dynamic": dynamic, "half": half, "band": band}
+
+
+def _goal_ok(check, goal: np.ndarray) -> np.ndarray:
+    """(B,) bool: the winnability check of ``goal`` (B, 3) with no boxes (table, fixtures)."""
+    b = len(goal)
+    return np.asarray(
+        check(goal, np.zeros((b, 0, 3)), np.zeros((b, 0, 3)), np.zeros((b, 0), bool)), bool
+    )
+
+
+def _obstacles(
+    rng, ctx, strat, goal, slots, ws_lo, ws_hi, grid_pts, warnings, check, record, redraw_goal
+) -> dict:
+    """Place the obstacles of ``slots`` (in place: ``goal`` may be redrawn, training only).
+
+    A training scenario with a slot that found no valid position in its band gets a new goal
+    (``redraw_goal``), so the realised band shares stay those drawn. With a ``check``, a
+    scenario without a contact-free goal configuration gets new obstacle positions (same
+    count, kinds, sizes and bands), and a new goal after ``_GOAL_AFTER`` such redraws; after
+    ``_OBSTACLE_ROUNDS`` rounds the static obstacles of a still unwinnable scenario are removed
+    (counted in ``unresolved``, with a warning).
+    """
+    b, k = len(goal), MAX_OBSTACLES
+    dyn = strat.dynamics_params()
     center = np.zeros((b, k, 3))
+    placed = np.zeros((b, k), dtype=bool)
+    tries = np.zeros(b, dtype=int)
+    _place(rng, ctx, strat, goal, slots, np.arange(b), center, placed, ws_lo, ws_hi, grid_pts)
+    stuck = np.zeros(0, dtype=int)
+    pending = np.ones(b, dtype=bool)  # rows placed since their last check
+    for _round in range(_OBSTACLE_ROUNDS + 1):
+        unplaced = (slots["active"] & ~placed).any(axis=1) & pending
+        bad = unplaced.copy() if redraw_goal is not None else np.zeros(b, dtype=bool)
+        if check is not None:
+            static = placed & ~slots["dynamic"]
+            sub = np.flatnonzero(static.any(axis=1) & ~bad & pending)
+            ok = np.asarray(check(goal[sub], center[sub], slots["half"][sub], static[sub]), bool)
+            bad[sub[~ok]] = True
+        rows = np.flatnonzero(bad)
+        pending[:] = False
+        pending[rows] = True
+        if len(rows) == 0 or _round == _OBSTACLE_ROUNDS:
+            stuck = rows
+            break
+        if redraw_goal is not None:
+            fresh = rows[unplaced[rows] | (tries[rows] >= _GOAL_AFTER)]
+            if len(fresh):
+                record["goal_redraws"] += len(fresh)
+                goal[fresh] = redraw_goal(len(fresh))
+                tries[fresh] = 0
+        record["obstacle_redraws"] += len(rows)
+        tries[rows] += 1
+        _place(rng, ctx, strat, goal, slots, rows, center, placed, ws_lo, ws_hi, grid_pts)
+    failed = int((slots["active"] & ~placed).sum())
+    if check is not None and len(stuck):
+        static = placed & ~slots["dynamic"]
+        sub = stuck[static[stuck].any(axis=1)]
+        blocked = sub[~np.asarray(check(goal[sub], center[sub], slots["half"][sub], static[sub]))]
+        if len(blocked):
+            record["unresolved"] += len(blocked)
+            placed[blocked] &= slots["dynamic"][blocked]
+            warnings.append(
+                f"{len(blocked)} scenario(s) stayed unwinnable after {_OBSTACLE_ROUNDS} "
+                "redraws: their static obstacles were removed"
+            )
+    active = placed
+    dynamic = slots["dynamic"] & placed
+    band = np.where(placed, slots["band"], -1).astype(np.int8)
+    half = np.where(placed[..., None], slots["half"], 0.0)
     velocity = np.zeros((b, k, 3))
+    if dynamic.any():
+        gi = np.broadcast_to(goal[:, None], (b, k, 3))[dynamic]
+        speed = rng.uniform(dyn.min_speed, dyn.max_speed, int(dynamic.sum()))
+        velocity[dynamic] = aimed_directions(rng, center[dynamic], gi, dyn.direction_jitter)
+        velocity[dynamic] *= speed[:, None]
+    if failed:
+        warnings.append(f"{failed} obstacle slot(s) could not be placed and were left empty")
+    return {
+        "obstacle_center": center,
+        "obstacle_half_size": half,
+        "obstacle_velocity": velocity,
+        "obstacle_active": active,
+        "obstacle_dynamic": dynamic,
+        "obstacle_band": band,
+    }
+
+
+def _place(rng, ctx, strat, goal, slots, rows, center, placed, ws_lo, ws_hi, grid_pts) -> None:
+    """Draw the centres of every wanted slot of ``rows`` (again), in place: ``center`` and
+    ``placed`` (False for a slot with no valid candidate in ``_ROUNDS`` rounds)."""
+    o = strat.obstacles
+    k = MAX_OBSTACLES
+    bands = o.bands
+    half, band = slots["half"], slots["band"]
     dyn = strat.dynamics_params()
     t_lo = ctx.table_center - ctx.table_half_size
     t_hi = ctx.table_center + ctx.table_half_size
@@ -216,9 +418,9 @@ def _obstacles(rng, ctx, strat, goal, ws_lo, ws_hi, grid_pts, warnings) -> dict:
     s_hi = np.array([t_hi[0], t_hi[1], ws_hi[2]])
     far_max = bands.far.max if bands.far.max is not None else np.inf
     clearance = strat.goal.clearance
-    failed = 0
+    placed[rows] = False
     for slot in range(k):
-        todo = np.flatnonzero(active[:, slot])
+        todo = rows[slots["active"][rows, slot]]
         for _round in range(_ROUNDS):
             if len(todo) == 0:
                 break
@@ -226,7 +428,7 @@ def _obstacles(rng, ctx, strat, goal, ws_lo, ws_hi, grid_pts, warnings) -> dict:
             g = goal[todo][:, None]  # (m, 1, 3)
             h = half[todo, slot][:, None]  # (m, 1, 3)
             bd = band[todo, slot][:, None]
-            is_dyn = dynamic[todo, slot][:, None, None]
+            is_dyn = slots["dynamic"][todo, slot][:, None, None]
             cand = np.empty((m, c, 3))
             dyn_rows = is_dyn[:, 0, 0]
             st = np.flatnonzero(~dyn_rows)
@@ -263,37 +465,16 @@ def _obstacles(rng, ctx, strat, goal, ws_lo, ws_hi, grid_pts, warnings) -> dict:
             for seg, rad in zip(ctx.keepout_segments, ctx.keepout_radii, strict=True):
                 ok &= segment_point_distance(seg[0], seg[1], cand) > rad + radius
             for prev in range(slot):
-                pa = active[todo, prev][:, None]
+                pa = placed[todo, prev][:, None]
                 pc, ph = center[todo, prev][:, None], half[todo, prev][:, None]
                 overlap = np.all(np.abs(cand - pc) < (h + ph), axis=-1)
                 ok &= ~(pa & overlap)
             any_ok = ok.any(axis=1)
             first = np.argmax(ok, axis=1)
-            rows = todo[any_ok]
-            center[rows, slot] = cand[np.flatnonzero(any_ok), first[any_ok]]
+            done = todo[any_ok]
+            center[done, slot] = cand[np.flatnonzero(any_ok), first[any_ok]]
+            placed[done, slot] = True
             todo = todo[~any_ok]
-        if len(todo):
-            failed += len(todo)
-            active[todo, slot] = False
-            dynamic[todo, slot] = False
-            band[todo, slot] = -1
-    # Initial velocities of dynamic obstacles: towards the goal.
-    d = dynamic
-    if d.any():
-        speed = rng.uniform(dyn.min_speed, dyn.max_speed, int(d.sum()))
-        gi = np.broadcast_to(goal[:, None], (b, k, 3))[d]
-        velocity[d] = directions_to(center[d], gi) * speed[:, None]
-    half[~active] = 0.0
-    if failed:
-        warnings.append(f"{failed} obstacle slot(s) could not be placed and were left empty")
-    return {
-        "obstacle_center": center,
-        "obstacle_half_size": half,
-        "obstacle_velocity": velocity,
-        "obstacle_active": active,
-        "obstacle_dynamic": dynamic,
-        "obstacle_band": band,
-    }
 
 
 def _humans(rng, ctx, strat, b, warnings) -> dict:

@@ -97,8 +97,9 @@ class DynamicsParams:
     change_rate : float, 1/s -- mean rate of random direction changes (Poisson process).
     toward_probability : float -- probability that a new direction points towards the goal
         (otherwise away from it).
-    direction_jitter : float, rad -- half-angle of the cone around the goal direction from which a
-        new direction is drawn.
+    direction_jitter : float, rad -- half-angle of the cone around the goal direction (or the
+        direction away from it) in which a start, replacement or new direction is drawn
+        uniformly.
     border : float, metres -- width of the band outside the table edge where dynamic obstacles
         (re)start.
     """
