@@ -38,6 +38,7 @@ _DATA_FIELDS = (
     "operations_per_year",
     "dcavg",
     "ccf",
+    "ccf_measures",
     "source",
 )
 
@@ -111,6 +112,7 @@ def subsystems_of(lay, sf) -> list[Subsystem]:
                 n_op=data.get("operations_per_year"),
                 dcavg=data.get("dcavg"),
                 ccf=data.get("ccf"),
+                ccf_measures=tuple(data.get("ccf_measures") or ()),
                 source=data.get("source", ""),
                 unverified=bool(data.get("unverified", False)),
                 notes=tuple(data.get("notes", ())),

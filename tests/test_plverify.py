@@ -263,3 +263,43 @@ def test_iec62061_sil_from_the_pfh_sum():
 def test_stated_pl_better_than_its_pfh_is_corrected():
     r = verify_subsystem(Subsystem("x", "sensor", pl="e", pfh=5e-7, source="x"))
     assert r.pl == "d" and r.problems
+
+
+def test_ccf_measures_sum_their_points_and_flag_the_unverified_ones():
+    from cara.risk.plverify import ccf_score
+
+    score, text, unv = ccf_score(
+        ["separation", "diversity", "emc_contamination", "overvoltage_protection", "competence"]
+    )
+    assert score == 15 + 20 + 25 + 15 + 5 and "= 80" in text
+    assert "CCF points of separation" not in unv and "CCF points of diversity" in unv
+    low = verify_subsystem(
+        Subsystem(
+            "l",
+            "logic",
+            category="3",
+            mttfd=50,
+            dcavg=0.95,
+            ccf_measures=(
+                "separation",
+                "well_tried_components",
+                "fmea",
+                "competence",
+                "other_environment",
+            ),
+        )
+    )
+    assert low.pl is None and any("CCF score 40 < 65" in p for p in low.problems)
+    with pytest.raises(ValueError, match="unknown CCF measure"):
+        ccf_score(["prayer"])
+
+
+def test_layout_ccf_measure_names_are_the_tables():
+    import typing
+
+    from cara.layout.schema import SafetyData
+    from cara.risk.plverify import ccf_measures
+
+    ann = SafetyData.model_fields["ccf_measures"].annotation
+    (lit,) = typing.get_args(ann)[:1]
+    assert set(typing.get_args(lit)) == set(ccf_measures())

@@ -539,6 +539,22 @@ class SafetyData(CaraModel):
     ccf: Annotated[int, Field(strict=True, ge=0, le=100)] | None = Field(
         default=None, description="CCF score, points of ISO 13849-1 Annex F (0..100)"
     )
+    ccf_measures: tuple[
+        Literal[
+            "separation",
+            "diversity",
+            "overvoltage_protection",
+            "well_tried_components",
+            "fmea",
+            "competence",
+            "emc_contamination",
+            "other_environment",
+        ],
+        ...,
+    ] = Field(
+        default=(),
+        description="ISO 13849-1 Annex F measures taken (cara sums their points when ccf is not given)",
+    )
     source: Text = Field(default="", description="datasheet, certificate or calculation")
 
 

@@ -55,6 +55,8 @@ __all__ = [
     "mttfd_from_b10d",
     "mttfd_channel",
     "table11",
+    "ccf_score",
+    "ccf_measures",
     "figure5",
     "verify_subsystem",
     "verify_safety_function",
@@ -152,6 +154,25 @@ def mttfd_channel(mttfds: list[float] | tuple[float, ...]) -> float:
     return 1.0 / sum(1.0 / m for m in mttfds)
 
 
+def ccf_measures() -> tuple[str, ...]:
+    """Names of the ISO 13849-1 Annex F measures cara knows (``iso13849-1-pl.yaml``)."""
+    return tuple(_t()["ccf_measures"])
+
+
+def ccf_score(measures) -> tuple[int, str, list[str]]:
+    """(score, explanation, unverified) of the Annex F measures taken (all-or-nothing points,
+    at most 100). The points of most measures are [M] and flagged."""
+    table = _t()["ccf_measures"]
+    unknown = [m for m in measures if m not in table]
+    if unknown:
+        raise ValueError(f"unknown CCF measure(s) {unknown}; known: {list(table)}")
+    chosen = list(dict.fromkeys(measures))
+    score = min(100, sum(int(table[m]["points"]) for m in chosen))
+    text = "CCF score " + " + ".join(f"{table[m]['points']} ({m})" for m in chosen) + f" = {score}"
+    unv = [f"CCF points of {m}" for m in chosen if table[m]["mark"] == "M"]
+    return score, text, unv
+
+
 def table11(pls: list[str] | tuple[str, ...]) -> tuple[str | None, str]:
     """ISO 13849-1:2015 Table 11 [V]: (resulting PL, explanation) for subsystem PLs in series.
     ``None`` = not allowed (more than 3 subsystems at PL a)."""
@@ -234,6 +255,7 @@ class Subsystem:
     n_op: float | None = None
     dcavg: float | None = None
     ccf: int | None = None
+    ccf_measures: tuple[str, ...] = ()
     source: str = ""
     unverified: bool = False
     notes: tuple[str, ...] = ()
@@ -283,6 +305,7 @@ class SubsystemResult:
             "dcavg": s.dcavg,
             "dc_band": self.dc_band,
             "ccf": s.ccf,
+            "ccf_measures": list(s.ccf_measures),
             "t10d_years": None if self.t10d is None else round(self.t10d, 1),
             "steps": list(self.steps),
             "missing": list(self.missing),
@@ -475,10 +498,15 @@ def _simplified(s: Subsystem, unv: list[str], edition: str) -> SubsystemResult:
     if order.index(dband) < order.index(dmin):
         problems.append(f"Category {cat} needs DCavg ≥ {dmin} (found {dband}, {100 * dcv:.3g} %)")
     ccf_min = marked(t["ccf_min_score"]).value
-    if s.ccf is None:
+    ccf = s.ccf
+    if ccf is None and s.ccf_measures:
+        ccf, text, u = ccf_score(s.ccf_measures)
+        steps.append(text)
+        unv.extend(u)
+    if ccf is None:
         missing.append(f"{s.label or s.id}: enter the CCF score (Annex F, ≥ {ccf_min} needed)")
-    elif s.ccf < ccf_min:
-        problems.append(f"CCF score {s.ccf} < {ccf_min}: Category {cat} not achieved")
+    elif ccf < ccf_min:
+        problems.append(f"CCF score {ccf} < {ccf_min}: Category {cat} not achieved")
     if s.dcavg is None:
         missing.append(f"{s.label or s.id}: enter DCavg (Annex E)")
     if problems or missing:
