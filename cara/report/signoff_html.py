@@ -416,9 +416,18 @@ def _sf_card(sf: Mapping) -> str:
             + (f"<ul class=tight>{probs}</ul>" if probs else "")
             + "</td></tr>"
         )
-    lists = []
+    lists = [
+        titled_list(
+            "How each subsystem's PL was found",
+            [
+                f"{sub.get('label')}: {step}"
+                for sub in v.get("subsystems") or []
+                for step in sub.get("steps") or []
+            ],
+        )
+    ]
     for key, title, cls in (
-        ("steps", "How the PL was found", ""),
+        ("steps", "How the safety function's PL was found", ""),
         ("shortfall", "Shortfall", "warn"),
         ("remedies", "What would close it", ""),
         ("missing", "Data to enter", "warn"),

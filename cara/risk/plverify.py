@@ -392,7 +392,7 @@ def _manufacturer(s: Subsystem, unv: list[str]) -> SubsystemResult:
     steps.insert(
         0,
         f"manufacturer data: PL {s.pl or '—'}, Category {s.category or '—'}, "
-        f"PFH {format_pfh(s.pfh, s.pfh_bound)}" + (f" ({s.source})" if s.source else ""),
+        f"PFH {format_pfh(s.pfh, s.pfh_bound)}",
     )
     missing = () if s.source else (f"{s.label or s.id}: enter the source of the datasheet values",)
     return SubsystemResult(
