@@ -761,7 +761,10 @@ def _document(loaded, res, spec, robots, reaches, access, zones, risk, notes) ->
         assumptions.extend(f"Robot {rid} model: {n}" for n in (getattr(ds, "notes", ()) or ()))
     for rid, note in notes.items():
         assumptions.append(f"Effective mass of {rid} for PFL: {note['effective_mass']['source']}.")
-    assumptions = [{"text": a, "source": "cara model", "unverified": False} for a in assumptions]
+    assumptions = [
+        {"text": a, "source": "cara model", "unverified": "[unverified]" in a or "[M]" in a}
+        for a in assumptions
+    ]
     for rid, note in notes.items():
         if note.get("tcp_speed_note"):
             assumptions.append(
