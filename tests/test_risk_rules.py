@@ -312,7 +312,9 @@ def test_every_default_used_is_an_assumption_with_source_and_mark():
     for a in res["assumptions"]:
         d = DEFAULTS[a["name"]]
         assert a["source"] == d.source and a["unverified"] == d.unverified and a["text"]
-    assert next(a for a in res["assumptions"] if a["name"] == "human_speed_m_s")["unverified"]
+    vh = next(a for a in res["assumptions"] if a["name"] == "human_speed_m_s")
+    assert vh["unverified"] and vh["value"] == 1.6 and "1.6 m/s" in vh["text"]
+    assert all(a["value"] is not None for a in res["assumptions"])
 
 
 def test_pressure_is_checked_with_the_tool_contact_area():

@@ -252,7 +252,7 @@ def _measure(kind, mid, cell, zone, options, lim: _PflLimits, speed_after: float
             "governs": fd.governs,
             "protective_field": [list(p) for p in poly],
             "times_s": dict(fd.times),
-            "T_s": sum(fd.times.values()),
+            "T_iso13855_s": sum(fd.times.values()),  # sensor response + robot reaction + stop
             "edition": edition,
             "scanner": fd.scanner,
             "defaults_used": list(fd.defaults_used),
@@ -507,7 +507,7 @@ def evaluate(cell_facts: CellFacts, zone_facts, options: Options = _DEFAULT_OPTI
     for r in cell_facts.robots:
         if r.defaults_used:
             warnings.append(f"robot {r.id}: defaults used for {', '.join(r.defaults_used)}")
-    zone_data, used_defaults = [], {}
+    zone_data, used_defaults, areas_used = [], {}, {}
     pending = []
     for zone in zone_facts:
         if not isinstance(zone, ZoneFacts):
@@ -543,10 +543,11 @@ def evaluate(cell_facts: CellFacts, zone_facts, options: Options = _DEFAULT_OPTI
                 f"{mid}: {q.name} ({q.standard})" for q in m.quantities if q.unverified
             )
             if kind == "ssm":
+                v_h = m.quantities[1].input("v_h").value  # (S, S_p): from the standards table
                 for n in m.parameters["defaults_used"]:
-                    used_defaults[n] = getattr(options, n, None)
+                    used_defaults[n] = v_h if n == "human_speed_m_s" else getattr(options, n)
             if kind in ("pfl", "reduced_speed") and options.contact_area_cm2 is None:
-                used_defaults["contact_area_cm2"] = f"{lim.area:g} ({robot.tool_edges} tool)"
+                areas_used[robot.id] = f"{lim.area:g} cm² for {robot.id} ({robot.tool_edges} tool)"
         exposed = "guard" not in kinds
         rec_after, f_after, _, after = _after(
             cell_facts, zone, rules, kinds, speed, options, warnings, exposed
@@ -577,6 +578,8 @@ def evaluate(cell_facts: CellFacts, zone_facts, options: Options = _DEFAULT_OPTI
         risks.append(
             ZoneRisk(zone.id, before, mids, after, attention, MappingProxyType(res), clamp)
         )
+    if areas_used:
+        used_defaults["contact_area_cm2"] = "; ".join(areas_used.values())
     assumptions = tuple(_assumption(n, v) for n, v in used_defaults.items())
     for dd in installed_device_distances(cell_facts, tuple(zone_facts), options.robot_reaction_s):
         mid = f"{dd.device}.{dd.robot}.espe_distance"
