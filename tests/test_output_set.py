@@ -26,8 +26,14 @@ UR5 = ROOT / "layouts" / "ur5_workbench.yaml"
 NAMES = ("assessment.json", "zones.npz", "report.html")
 
 
+def _outputs(folder: Path) -> list[str]:
+    """The files of the run in ``folder``: the three above plus the scanner-field exports the
+    run writes in the same set (everything but the engineer's notes)."""
+    return sorted(p.name for p in folder.iterdir() if p.name != "notes.txt")
+
+
 def _digests(folder: Path) -> dict[str, str]:
-    return {n: hashlib.sha256((folder / n).read_bytes()).hexdigest() for n in NAMES}
+    return {n: hashlib.sha256((folder / n).read_bytes()).hexdigest() for n in _outputs(folder)}
 
 
 @pytest.fixture(scope="module")
@@ -47,11 +53,13 @@ def runs(tmp_path_factory):
 
 def _which_run(folder: Path, digests) -> str:
     """'A' or 'B' when the folder holds exactly that run's three files; fails otherwise."""
-    visible = sorted(p.name for p in folder.iterdir())
-    assert visible == sorted([*NAMES, "notes.txt"]), visible
+    visible = _outputs(folder)
+    assert set(NAMES) <= set(visible) and (folder / "notes.txt").is_file(), visible
     got = _digests(folder)
     matches = [k for k, d in digests.items() if d == got]
-    assert len(matches) == 1, {n: [k for k, d in digests.items() if d[n] == got[n]] for n in NAMES}
+    assert len(matches) == 1, {
+        n: [k for k, d in digests.items() if d.get(n) == got[n]] for n in got
+    }
     assert (folder / "notes.txt").read_text() == "the engineer's notes\n"
     return matches[0]
 
@@ -113,8 +121,8 @@ def test_stale_work_folders_of_dead_runs_are_removed(tmp_path):
 def _consistent(folder: Path) -> float:
     """The resolution of the one run whose three files the folder holds: the document's
     resolution is the grids' voxel size and its time stamp is the report's."""
-    visible = sorted(p.name for p in folder.iterdir())
-    assert visible == sorted([*NAMES, "notes.txt"]), visible
+    visible = _outputs(folder)
+    assert set(NAMES) <= set(visible) and (folder / "notes.txt").is_file(), visible
     doc = json.loads((folder / "assessment.json").read_text())
     with np.load(folder / "zones.npz", allow_pickle=False) as z:
         voxel = float(z["voxel_size"])
