@@ -824,7 +824,8 @@ def _document(loaded, res, spec, robots, reaches, access, zones, risk, notes) ->
                     "exposure": a.exposure.model_dump(mode="json") if a.exposure else None,
                 }
                 for a in (ha.areas if ha is not None and ha.areas else ())
-            ],
+            ]
+            + _undeclared_area_dict(access),
             "devices": [_device_dict(d) for d in lay.safety_devices or ()],
             **_floor_dict(access),
             "tasks": [
@@ -849,6 +850,25 @@ def _document(loaded, res, spec, robots, reaches, access, zones, risk, notes) ->
         "population": access.population.as_dict() | {"source": _population_source(lay)},
     }
     return _jsonable(doc)
+
+
+def _undeclared_area_dict(access) -> list[dict]:
+    """The undeclared accessible floor as one more ``cell.areas`` entry (``declared: false``;
+    no polygon, it has holes: its floor is ``cell.accessible_floor`` less the declared areas)."""
+    aid = getattr(access, "undeclared", None)
+    if aid is None:
+        return []
+    area = _undeclared_area(access)
+    return [
+        {
+            "id": aid,
+            "polygon": [],
+            "activity": area.activity,
+            "persons": area.persons,
+            "exposure": None,
+            "declared": False,
+        }
+    ]
 
 
 def _floor_dict(access) -> dict:
