@@ -144,9 +144,10 @@ def assess(
     document = _document(loaded, res, spec, robots, reaches, access, zones, risk, robot_notes)
     _apply_axis_checks(document, axis_checks)
     _apply_protective_fields(document, lay, zones, access)
-    from cara.signoff import document_section, verify_safety_functions
+    from cara.signoff import document_section, record_unverified, verify_safety_functions
 
     document["safety_functions"] = _jsonable(verify_safety_functions(lay, document))
+    record_unverified(document, document["safety_functions"])
     document["document"] = _jsonable(document_section(loaded, document))
     return Assessment(loaded, spec, robots, reaches, access, tuple(zones), risk, document)
 

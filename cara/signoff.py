@@ -26,7 +26,12 @@ from cara.risk.plverify import (
     verify_safety_function,
 )
 
-__all__ = ["verify_safety_functions", "document_section", "subsystems_of"]
+__all__ = [
+    "verify_safety_functions",
+    "document_section",
+    "subsystems_of",
+    "record_unverified",
+]
 
 _DATA_FIELDS = (
     "pl",
@@ -239,6 +244,26 @@ def _verify(lay, sf: Mapping, chain, method: str, risks) -> dict:
     v["layout_id"] = chain.id
     v["notes"] = notes
     return v
+
+
+def record_unverified(document: dict, safety_functions: list[dict]) -> None:
+    """Add the [M] values the verification used to ``unverified[]`` (as
+    ``"<safety function>: <value>"``) and one ``standards[]`` entry for the PL verification."""
+    used: dict[str, None] = {}
+    for sf in safety_functions:
+        for u in (sf.get("verification") or {}).get("unverified") or []:
+            used.setdefault(str(u))
+            line = f"{sf['id']}: {u} (ISO 13849-1 PL verification)"
+            if line not in document.setdefault("unverified", []):
+                document["unverified"].append(line)
+    if safety_functions:
+        document.setdefault("standards", []).append(
+            {
+                "id": "ISO 13849-1 PL verification",
+                "edition": "2023 (simplified method; Table 11 of 2015); IEC 62061:2021 SIL bands",
+                "unverified_values": list(used),
+            }
+        )
 
 
 # --------------------------------------------------------------------------- document block

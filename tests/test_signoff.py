@@ -212,3 +212,12 @@ def test_previous_assessment_must_exist_inside_the_layout_folder(tmp_path):
     with pytest.raises(CaraError) as e:
         parse_layout(path.read_text(), str(path))
     assert "document.previous_assessment" in str(e.value) and "file not found" in str(e.value)
+
+
+def test_unverified_values_of_the_verification_are_listed(failing):
+    (std,) = [s for s in failing["standards"] if s["id"] == "ISO 13849-1 PL verification"]
+    used = {u for sf in failing["safety_functions"] for u in sf["verification"]["unverified"]}
+    assert used and set(std["unverified_values"]) == used
+    for sf in failing["safety_functions"]:
+        for u in sf["verification"]["unverified"]:
+            assert f"{sf['id']}: {u} (ISO 13849-1 PL verification)" in failing["unverified"]
