@@ -343,6 +343,7 @@ def _cell_facts(lay, robots, reaches, access=None):
                     (n, float(a), float(b))
                     for n, a, b in zip(robot.joint_names, robot.lower, robot.upper, strict=True)
                 ),
+                max_force=None if spec_r.max_force is None else float(spec_r.max_force),
                 stopping_is_default=any(d.startswith("stopping") for d in defaults),
                 defaults_used=tuple(defaults),
             )

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -358,3 +359,19 @@ def test_faster_robot_never_gets_a_smaller_field_or_lower_plr():
         da = next(m for m in a.measures if m.kind == "ssm").parameters["field_depth_m"]
         db = next(m for m in b.measures if m.kind == "ssm").parameters["field_depth_m"]
         assert db >= da and b.risks[0].before.rank >= a.risks[0].before.rank
+
+
+def test_layout_max_force_reaches_the_clamping_check():
+    """``robots[].max_force`` enters the robot facts (the clamping check's steady force)."""
+    from cara.layout import parse_layout
+    from cara.pipeline import _cell_facts
+    from cara.robots import load_builtin
+
+    root = Path(__file__).resolve().parents[1] / "layouts"
+    text = (root / "ur5_workbench.yaml").read_text()
+    text = text.replace("    tcp_speed: 1.0 ", "    max_force: 120\n    tcp_speed: 1.0 ")
+    lay = parse_layout(text, root / "ur5_workbench.yaml").layout
+    robot = load_builtin("ur5", payload=0.5)
+    reach = SimpleNamespace(grid=SimpleNamespace(bounds=lambda: [[-1, -1, 0], [1, 1, 2]]))
+    cell, _ = _cell_facts(lay, {"ur5": robot}, {"ur5": reach})
+    assert cell.robot("ur5").max_force == 120.0

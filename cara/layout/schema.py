@@ -332,6 +332,11 @@ class RobotSpec(CaraModel):
         default=None, description="highest programmed TCP speed, m/s"
     )
     stopping: Stopping | None = None
+    max_force: Positive | None = Field(
+        default=None,
+        description="highest quasi-static force the robot can exert at the TCP (its "
+        "safety-rated force limit), N; checked against ISO/TS 15066 Table A.2 for clamping",
+    )
 
     @model_validator(mode="after")
     def _one_source(self) -> RobotSpec:
