@@ -427,9 +427,15 @@ def _risk_rows(b: Mapping, a: Mapping) -> str:
                 return so.dash("not set")
             return _level(v) if k in level_keys else t(class_label(v))
 
+        def why(params, k=k):
+            text = _justification(params, k)
+            if text or not params or k not in level_keys:
+                return text
+            return '<span class="note">from the parameters above</span>'
+
         out.append(
-            f"<tr><th>{t(PARAM_LABELS.get(k, k))}</th><td>{cell(b)}</td><td>{_justification(b, k)}</td>"
-            f"<td>{cell(a)}</td><td>{_justification(a, k)}</td></tr>"
+            f"<tr><th>{t(PARAM_LABELS.get(k, k))}</th><td>{cell(b)}</td><td>{why(b)}</td>"
+            f"<td>{cell(a)}</td><td>{why(a)}</td></tr>"
         )
     out.append("</table>")
     for params, when in ((b, "before"), (a, "after")):
