@@ -328,6 +328,35 @@ def hostile_document() -> dict:
     doc["warnings"].append(a)
     doc["assumptions"].append(b)
     doc["standards"][0]["edition"] = a
+    doc["document"] = {
+        "title": a,
+        "cell_id": b,
+        "machine": {"manufacturer": a, "intended_use": b},
+        "revision": a,
+        "approvals": [{"role": a, "name": b, "date": a}],
+        "revisions": [{"revision": b, "text": a}],
+        "phases": ["operation", b],
+        "information_for_use": [a],
+        "previous": {"path": b, "summary": [a], "revision": b},
+    }
+    doc["safety_functions"] = [
+        {
+            "id": a,
+            "function": b,
+            "hazard_zones": [a],
+            "measure_ids": [b],
+            "verification": {
+                "status": a,
+                "title": b,
+                "pl": a,
+                "plr": b,
+                "method": a,
+                "steps": [b],
+                "remedies": [a],
+                "subsystems": [{"role": a, "label": b, "source": a, "steps": [b], "pl": b}],
+            },
+        }
+    ]
     return doc
 
 
