@@ -303,3 +303,12 @@ def test_layout_ccf_measure_names_are_the_tables():
     ann = SafetyData.model_fields["ccf_measures"].annotation
     (lit,) = typing.get_args(ann)[:1]
     assert set(typing.get_args(lit)) == set(ccf_measures())
+
+
+def test_pfh_sum_step_reads_as_a_bound_or_a_value():
+    one = verify_safety_function("sf", _chain()[2:], plr="d")
+    assert one.steps == ("PFH < 1.8e-07 /h → PL d",)
+    three = verify_safety_function("sf", _chain(), plr="d")
+    assert three.steps == ("PFH = 6.6e-09 + 2.31e-09 + < 1.8e-07 < 1.89e-07 /h → PL d",)
+    exact = verify_safety_function("sf", _chain()[:2], plr="e")
+    assert exact.steps == ("PFH = 6.6e-09 + 2.31e-09 = 8.91e-09 /h → PL e",)

@@ -646,14 +646,15 @@ def verify_safety_function(
             pfh = sum(r.pfh for r in results)
             bound = any(r.pfh_bound for r in results)
             terms = " + ".join(format_pfh(r.pfh, r.pfh_bound) for r in results)
-            terms = terms + " = " if len(results) > 1 else ""
+            lhs = f"PFH = {terms} " if len(results) > 1 else "PFH "
+            lhs += "" if bound else "= "  # a bound reads "PFH ... < x"
             by_sum, u = pl_from_pfh(pfh)
             if u:
                 unv.append("PFH below 1e-8 reported as PL e")
             lowest = _pl_min(*(r.pl for r in results))
             pl = _pl_min(by_sum, lowest) if by_sum is not None else None
             steps.append(
-                f"PFH = {terms}{format_pfh(pfh, bound)} /h → PL {by_sum or 'none'}"
+                f"{lhs}{format_pfh(pfh, bound)} /h → PL {by_sum or 'none'}"
                 + (f"; capped at the lowest subsystem PL {lowest}" if pl != by_sum else "")
             )
             s_sum, _ = sil_from_pfh(pfh)
