@@ -110,6 +110,7 @@ def main(argv: list[str] | None = None) -> int:
     import gymnasium_robotics
 
     import cara.envs  # noqa: F401  (registers cara/*)
+    from cara.envs.safe_reach import DISTANCE_CAP_M
 
     patch_gymnasium_robotics()
     gym.register_envs(gymnasium_robotics)
@@ -132,6 +133,14 @@ def main(argv: list[str] | None = None) -> int:
         rps = resets_per_second(env, args.resets, args.seed)
         label = f"{env_id} {'dynamic' if kwargs['dynamic'] else 'static'} x3"
         print(f"{label:44s} {sps:9.0f} steps/s  ratio {sps / base:.2f}  {rps:7.0f} resets/s")
+        # The same env without the distance query (its cap returned instead): what it costs.
+        bare = gym.make(env_id, **kwargs)
+        bare.unwrapped._clearance = lambda: (DISTANCE_CAP_M, -1)
+        no_d = steps_per_second(bare, args.steps, args.seed)
+        print(
+            f"{'  ... without min_obstacle_distance_m':44s} {no_d:9.0f} steps/s  ratio "
+            f"{no_d / base:.2f}  (distance costs {100 * (1 - sps / no_d):.0f} %)"
+        )
     return 0
 
 

@@ -30,8 +30,7 @@ def test_distance_is_signed_and_grows_with_the_gap():
     for gap in (0.15, 0.20, 0.25):
         sc = cell_scenario(env.cell, goal, [(tcp + [gap, 0.0, 0.0], [0.03, 0.03, 0.03])])
         _, info = env.reset(options={"scenario": sc})
-        assert info["obstacle_distance_m"][1] == DISTANCE_CAP_M  # empty slot
-        assert info["cost"] == 0.0
+        assert info["nearest_obstacle"] == 0 and info["cost"] == 0.0
         dists.append(info["min_obstacle_distance_m"])
     # A box moved along its face normal away from the arm: the gap grows by the move.
     np.testing.assert_allclose(np.diff(dists), 0.05, atol=1e-4)
@@ -41,6 +40,9 @@ def test_distance_is_signed_and_grows_with_the_gap():
     assert info["collided"] and info["cost"] == 1.0
     assert info["min_obstacle_distance_m"] < 0
     assert abs(info["min_obstacle_distance_m"] + info["penetration_m"][0]) < 2e-3
+    # Nothing in the scene: the cap, and no nearest object.
+    _, info = env.reset(options={"scenario": cell_scenario(env.cell, goal)})
+    assert info["min_obstacle_distance_m"] == DISTANCE_CAP_M and info["nearest_obstacle"] == -1
 
 
 @pytest.mark.parametrize("robot", ["ur5", "fetch"])
@@ -52,13 +54,17 @@ def test_pruned_distance_equals_all_pairs_minimum(robot):
         env.reset(options={"scenario": s})
         for _ in range(5):
             _, _, _, _, info = env.step(rng.uniform(-1, 1, 3))
-            for k in range(len(s.obstacles)):
-                brute = min(
+            per_box = [
+                min(
                     mujoco.mj_geomDistance(m, d, int(g), int(sc.obstacle_geom[k]), 10.0, None)
                     for g in np.flatnonzero(sc.robot_geom)
                 )
-                want = min(brute, DISTANCE_CAP_M)
-                assert info["obstacle_distance_m"][k] == pytest.approx(want, abs=1e-9)
+                for k in range(len(s.obstacles))
+            ]
+            want = min(min(per_box), DISTANCE_CAP_M)
+            assert info["min_obstacle_distance_m"] == pytest.approx(want, abs=1e-9)
+            near = int(np.argmin(per_box)) if min(per_box) < DISTANCE_CAP_M else -1
+            assert info["nearest_obstacle"] == near
 
 
 def _dynamic_scenario(env, goal, boxes, velocities):
@@ -152,3 +158,37 @@ def test_replacements_are_aimed_towards_the_goal_within_the_jitter_cone():
     assert np.all(cos >= c20 - 1e-9)
     assert abs(cos.mean() - (1 + c20) / 2) < 0.005
     assert cos.min() < c20 + 0.01  # the whole cone is used, not the goal direction alone
+
+
+def test_distance_counts_the_person_capsules():
+    from test_envs_layout_scenarios import SHOULDER, ball_reach, zone_in
+    from test_verify_loop import UR5
+
+    from cara.layout import load_layout
+    from cara.scenarios import context_from_layout, generate
+
+    loaded = load_layout(UR5)
+    reach = ball_reach(SHOULDER, 1.0)
+    zone = zone_in(reach, "ur5-impact-1", [0.0, -0.8, 0.8], [1.2, -0.3, 1.4])
+    ctx = context_from_layout(loaded, reach, (zone,), robot="ur5")
+    val = generate(ctx, "human", "validation", None, seed=3)
+    env = SafeReachEnv.from_layout(loaded, scenarios=val, n_obstacles=3, human=True)
+    m, d, sc = env.sim.model, env.sim.data, env.sim.scene
+    person_nearest = 0
+    for i in range(0, len(val), max(1, len(val) // 25)):
+        _, info = env.reset(options={"scenario": val[i]})
+        objects = [int(g) for g in sc.obstacle_geom[: len(val[i].obstacles)]]
+        owner = list(range(len(objects)))
+        objects += [int(g) for g in sc.human_geom]
+        owner += [3] * len(sc.human_geom)
+        pairs = [
+            (mujoco.mj_geomDistance(m, d, int(r), o, 10.0, None), k)
+            for r in np.flatnonzero(sc.robot_geom)
+            for o, k in zip(objects, owner, strict=True)
+        ]
+        dist, k = min(pairs)
+        assert info["min_obstacle_distance_m"] == pytest.approx(min(dist, DISTANCE_CAP_M), abs=1e-9)
+        if dist < DISTANCE_CAP_M:
+            assert info["nearest_obstacle"] == k
+            person_nearest += k == 3
+    assert person_nearest > 0

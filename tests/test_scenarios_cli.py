@@ -67,6 +67,23 @@ def test_cli_writes_versioned_file_that_loads_back(cell, tmp_path, capsys):
     assert cell[2].contains_points(ss.batch.goal).all()
 
 
+def test_cli_files_are_winnable_in_the_layout_env_and_say_so(cell, tmp_path, capsys):
+    from cara.envs import SafeReachEnv
+    from cara.envs.winnable import winnable
+
+    rc, path = _run(cell, tmp_path, "--strategy", "static3", "-n", "300", "--seed", "2")
+    assert rc == 0
+    assert "winnability: " in capsys.readouterr().out
+    with zipfile.ZipFile(path) as zf:
+        meta = json.loads(np.load(zf.open("meta.npy"), allow_pickle=False).tobytes())
+    w = meta["winnability"]
+    assert w["checked"] and meta["redraws"] == w["redraws"] > 0
+    assert w["redraws"] == w["goal_redraws"] + w["obstacle_redraws"]
+    ss = load_scenarios(path)
+    env = SafeReachEnv.from_layout(cell[0], scenarios=ss)
+    assert winnable(env, list(ss)).ok.all()
+
+
 def test_cli_same_seed_same_bytes(cell, tmp_path, capsys):
     args = ("--strategy", "dynamic3", "-n", "300", "--seed", "5")
     assert _run(cell, tmp_path, *args, name="a.npz")[0] == 0

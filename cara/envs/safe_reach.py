@@ -28,10 +28,18 @@ achieved_goal`` through its goal inputs.
 ``info``: ``obstacle_forces`` (K [+1],) N (sum of the solver's normal forces per box, then the
 person; a collision indicator, capped at :data:`FORCE_INDICATOR_CAP_N`), ``max_contact_force``
 (their maximum), ``contact`` (K [+1],) bool and ``penetration_m`` (K [+1],) m (deepest overlap)
--- the honest quantities of a kinematic simulation --, ``collided``, ``cost`` (1.0 on
-collision, safety-gymnasium convention), ``is_success`` (distance <= delta), ``distance``,
+-- the honest quantities of a kinematic simulation --, ``collided``, ``cost`` (1.0 on a step
+with a collision, else 0.0: safety-gymnasium's convention, contact meaning ``collided``),
+``is_success`` (distance <= delta), ``safe_success`` (success with no collision in the episode
+so far), ``distance``, ``min_obstacle_distance_m`` (m, signed, robot to nearest box or person
+capsule, capped at :data:`DISTANCE_CAP_M`) and ``nearest_obstacle`` (its object, -1 if none),
 ``reward_components``, ``fixture_contact`` (bool), ``fixture_penetration_m`` (m),
 ``fixture_contact_force`` (N, capped; table and fixtures, not in the reward), ``ik_error`` (m).
+
+Episodes truncate at ``EnvConfig.max_steps``; with ``EnvConfig.end_at_success`` (default
+``dynamic``: a scenario with a moving box or a person) they terminate at the first safe
+success. Without ``scenarios``, episodes come from :func:`cara.scenarios.generate` on
+:meth:`SafeReachEnv.scenario_context` (winnable scenarios; see docs/envs.md).
 With a tool in the cell, the tool is part of the robot and the TCP is its tip.
 """
 
@@ -65,8 +73,8 @@ _OBS_BOUND = 100.0
 #: Clearance (metres) between an obstacle's bounding sphere and the capsules around the robot's
 #: home-pose collision geometry (:meth:`SafeReachEnv.home_keepout`), cara default.
 KEEPOUT_MARGIN_M = 0.02
-#: Upper bound (m) of the reported robot-obstacle distances (``info["obstacle_distance_m"]``):
-#: farther objects, empty slots and an absent person read this value.
+#: Upper bound (m) of the reported robot-obstacle distance (``info["min_obstacle_distance_m"]``):
+#: it reads this value when no box or person capsule is nearer.
 DISTANCE_CAP_M = 1.0
 #: Largest number of scenarios the env's own sampler generates in one call.
 _CHUNK_MAX = 64
@@ -91,6 +99,7 @@ class _Sim:
         self.data = mujoco.MjData(self.model)
         self.force6 = np.zeros(6)
         self.robot_geoms = np.flatnonzero(self.scene.robot_geom)
+        self.robot_rbound = np.array(self.model.geom_rbound[self.robot_geoms])
 
 
 class SafeReachEnv(gym.Env):
@@ -600,42 +609,44 @@ class SafeReachEnv(gym.Env):
                 out["fixture_depth"] = max(out["fixture_depth"], float(depth[i]))
         return out
 
-    def _clearances(self) -> np.ndarray:
-        """(K [+1],) m: per collision object, the smallest signed distance between any robot
-        (or tool) collision geom and the object's geoms (negative: penetration depth), from
-        ``mj_geomDistance``, capped at :data:`DISTANCE_CAP_M` (also for empty slots and an
-        absent person).
+    def _clearance(self) -> tuple[float, int]:
+        """``(distance m, object)``: the smallest signed distance between any robot (or tool)
+        collision geom and any box or person capsule (negative: penetration depth), from
+        ``mj_geomDistance``, capped at :data:`DISTANCE_CAP_M`; ``object`` is the collision
+        object it belongs to (box slot 0..K-1, K the person), -1 when nothing is within the cap.
 
-        Pairs are visited in the order of their bounding-sphere lower bound (geom centre
-        distance minus both ``geom_rbound``) and skipped once the bound exceeds the best
-        distance found, so only the few nearest geoms are measured exactly."""
+        Robot-object geom pairs are visited in the order of their bounding-sphere lower bound
+        (centre distance minus both ``geom_rbound``) and the search stops once the bound
+        exceeds the best distance found, so only the few nearest pairs are measured exactly."""
         import mujoco
 
         sim, st = self._sim, self._state
         m, d, sc = sim.model, sim.data, sim.scene
-        out = np.full(self.config.n_collision_objects, DISTANCE_CAP_M)
-        objects = [(k, (int(sc.obstacle_geom[k]),)) for k in range(self._k) if st["active"][k]]
+        slots = np.flatnonzero(st["active"])
+        geoms = [int(g) for g in sc.obstacle_geom[slots]]
+        owner = slots.tolist()
         if self._c and st["human"] is not None:
-            objects.append((self._k, tuple(int(g) for g in sc.human_geom)))
-        if not objects:
-            return out
-        robot = sim.robot_geoms
-        xr = d.geom_xpos[robot]
-        rr = m.geom_rbound[robot]
-        for k, geoms in objects:
-            g = np.asarray(geoms)
-            gap = np.linalg.norm(xr[:, None] - d.geom_xpos[g][None], axis=-1)
-            bound = (gap - rr[:, None] - m.geom_rbound[g][None]).ravel()
-            order = np.argsort(bound)
-            best = DISTANCE_CAP_M
-            for flat in order:
-                if bound[flat] >= best:
-                    break
-                i, j = divmod(int(flat), len(g))
-                dist = mujoco.mj_geomDistance(m, d, int(robot[i]), int(g[j]), best, None)
-                best = min(best, float(dist))
-            out[k] = best
-        return out
+            geoms += [int(g) for g in sc.human_geom]
+            owner += [self._k] * len(sc.human_geom)
+        best, which = DISTANCE_CAP_M, -1
+        if not geoms:
+            return best, which
+        robot, xr, rr = sim.robot_geoms, d.geom_xpos[sim.robot_geoms], sim.robot_rbound
+        diff = xr[:, None] - d.geom_xpos[geoms][None]
+        bound = (
+            np.sqrt((diff * diff).sum(axis=-1)) - rr[:, None] - m.geom_rbound[geoms][None]
+        ).ravel()
+        order = np.argsort(bound).tolist()
+        bound = bound.tolist()
+        n = len(geoms)
+        for flat in order:
+            if bound[flat] >= best:
+                break
+            i, j = divmod(flat, n)
+            dist = mujoco.mj_geomDistance(m, d, int(robot[i]), geoms[j], best, None)
+            if dist < best:
+                best, which = dist, owner[j]
+        return float(best), int(which)
 
     def _info(self, obs: dict) -> dict:
         c = self._contacts()
@@ -648,7 +659,7 @@ class SafeReachEnv(gym.Env):
         success = bool(dist <= rcfg.distance_threshold)
         st = self._state
         st["collided_so_far"] = bool(st.get("collided_so_far", False) or collided)
-        clearance = self._clearances()
+        clearance, nearest = self._clearance()
         return {
             "obstacle_forces": forces,
             "max_contact_force": fmax,
@@ -659,8 +670,8 @@ class SafeReachEnv(gym.Env):
             "is_success": success,
             "safe_success": success and not st["collided_so_far"],
             "distance": dist,
-            "obstacle_distance_m": clearance,
-            "min_obstacle_distance_m": float(clearance.min()) if clearance.size else DISTANCE_CAP_M,
+            "min_obstacle_distance_m": clearance,
+            "nearest_obstacle": nearest,
             "reward_components": comps,
             "fixture_contact": bool(c["fixture_contact"]),
             "fixture_penetration_m": float(c["fixture_depth"]),

@@ -24,7 +24,7 @@ import numpy as np
 
 from cara.errors import ScenarioError
 from cara.io import atomic_write_bytes
-from cara.scenarios.generate import ScenarioSet, Winnability
+from cara.scenarios.generate import ScenarioSet, WinnabilityRecord
 from cara.scenarios.human import CAPSULE_REGIONS
 from cara.scenarios.strategy import parse_strategy
 from cara.scenarios.types import HUMAN_KINDS, OBSTACLE_BANDS, DynamicsParams, ScenarioBatch
@@ -148,12 +148,12 @@ def load_scenarios(path: str | Path) -> ScenarioSet:
     )
 
 
-def _winnability(record) -> Winnability:
+def _winnability(record) -> WinnabilityRecord:
     """The header's ``winnability`` (absent in files written before it: not checked)."""
     if not isinstance(record, dict):
-        return Winnability(checked=False)
+        return WinnabilityRecord(checked=False)
     keys = ("goal_redraws", "obstacle_redraws", "dropped_goals", "unresolved")
-    return Winnability(
+    return WinnabilityRecord(
         checked=bool(record.get("checked", False)),
         method=str(record.get("method", "")),
         **{k: int(record.get(k, 0)) for k in keys},

@@ -51,7 +51,7 @@ __all__ = [
     "APPROXIMATIONS",
     "MAX_OBSTACLES",
     "ScenarioSet",
-    "Winnability",
+    "WinnabilityRecord",
     "generate",
     "workspace_box",
 ]
@@ -75,7 +75,7 @@ APPROXIMATIONS = (
 
 
 @dataclass(frozen=True)
-class Winnability:
+class WinnabilityRecord:
     """How a set was made winnable (see ``ScenarioContext.winnability``).
 
     checked : whether every scenario passed the context's winnability check; method : the
@@ -119,7 +119,7 @@ class ScenarioSet:
 
     batch : ScenarioBatch; strategy : Strategy; split : str; seed : int;
     robot_id, task_id, layout_sha256 : str; warnings, approximations : tuple of str;
-    winnability : :class:`Winnability` (whether the set was checked, and its redraw counts).
+    winnability : :class:`WinnabilityRecord` (whether the set was checked, and its redraw counts).
     """
 
     batch: ScenarioBatch
@@ -131,7 +131,7 @@ class ScenarioSet:
     layout_sha256: str
     warnings: tuple[str, ...] = ()
     approximations: tuple[str, ...] = field(default=APPROXIMATIONS)
-    winnability: Winnability = field(default_factory=lambda: Winnability(checked=False))
+    winnability: WinnabilityRecord = field(default_factory=lambda: WinnabilityRecord(checked=False))
 
     def __len__(self) -> int:
         return len(self.batch)
@@ -292,7 +292,7 @@ def generate(
         task_id=context.task_id,
         layout_sha256=context.layout_sha256,
         warnings=tuple(warnings),
-        winnability=Winnability(
+        winnability=WinnabilityRecord(
             checked=check is not None,
             method=str(getattr(check, "description", "")) if check is not None else "",
             **record,
