@@ -286,14 +286,22 @@ def document_section(loaded, document: Mapping) -> dict:
         "date_is_default": not info.date,
         "approvals": [a.model_dump(mode="json") for a in info.approvals],
         "revisions": [r.model_dump(mode="json") for r in info.revisions],
-        "phases": list(info.phases),
-        "phase_titles": {p: phase_label(p) for p in info.phases},
+        "phases": [_phase_id(p) for p in info.phases],
+        "phase_titles": {_phase_id(p): phase_label(_phase_id(p)) for p in info.phases},
+        "phase_areas": {
+            p.phase: list(p.areas) for p in info.phases if not isinstance(p, str) and p.areas
+        },
+        "phase_notes": {p.phase: p.note for p in info.phases if not isinstance(p, str) and p.note},
         "information_for_use": list(info.information_for_use),
         "previous": None,
     }
     if info.previous_assessment is not None:
         out["previous"] = _previous(Path(info.previous_assessment), document)
     return out
+
+
+def _phase_id(p) -> str:
+    return p if isinstance(p, str) else p.phase
 
 
 def _previous(path: Path, document: Mapping) -> dict:

@@ -21,7 +21,11 @@ document:
     - {role: approved}
   revisions:
     - {revision: A, date: "2026-11-02", author: A. Engineer, text: "first assessment, no scanner"}
-  phases: [operation, setting, cleaning, maintenance]
+  phases:
+    - operation
+    - {phase: setting, note: teaching with the enabling device at reduced speed}
+    - cleaning
+    - {phase: maintenance, areas: [right_side], note: "jig changeover from the right side, robot stopped"}
   information_for_use:
     - Check the scanner's protective field after every change to the cell (validation plan).
 cell:

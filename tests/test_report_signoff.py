@@ -205,3 +205,18 @@ def test_assess_writes_the_field_files(assessed):
         scaled = shapely.affinity.scale(field, 1000, 1000, origin=(0, 0))
         assert exported.contains(scaled)  # never smaller
         assert exported.area - scaled.area < 2.5 * scaled.length  # and only ~1 mm larger
+
+
+def test_a_phase_limited_to_other_areas_is_not_listed_for_a_hazard():
+    doc = sample_document()
+    doc["document"] = {
+        "phases": ["operation", "maintenance", "cleaning"],
+        "phase_areas": {"maintenance": ["somewhere_else"], "cleaning": ["operator_station"]},
+        "phase_notes": {"cleaning": "robot stopped"},
+    }
+    html = render_report(doc)
+    row = html[html.index('<tr id="risk-0">') : html.index("</tr>", html.index('<tr id="risk-0">'))]
+    assert doc["hazard_zones"][0]["areas"] == ["operator_station"]
+    text = _text(parse(row))
+    assert "operation" in text and "cleaning (operator_station) robot stopped" in text
+    assert "maintenance" not in text

@@ -221,3 +221,16 @@ def test_unverified_values_of_the_verification_are_listed(failing):
     for sf in failing["safety_functions"]:
         for u in sf["verification"]["unverified"]:
             assert f"{sf['id']}: {u} (ISO 13849-1 PL verification)" in failing["unverified"]
+
+
+def test_phase_areas_must_exist():
+    text = (
+        _BASE
+        + "human_access:\n  areas:\n    - {id: st, polygon: [[0, 0], [1, 0], [1, 1]], exposure: {per_hour: 1, duration_s: 1}}\n"
+        + "document:\n  phases: [operation, {phase: maintenance, areas: [st, nope]}]\n"
+    )
+    with pytest.raises(CaraError) as e:
+        parse_layout(text, "t.yaml")
+    assert "document.phases[1].areas[1]" in str(e.value) and "unknown access area" in str(e.value)
+    ok = parse_layout(text.replace(", nope", ""), "t.yaml").layout
+    assert ok.document.phases[1].areas == ("st",)

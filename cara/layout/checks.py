@@ -518,6 +518,18 @@ def _safety_functions(layout: Layout, root: Path) -> list[Finding]:
                         "one of device, robot",
                     )
                 )
+    area_ids = [a.id for a in (layout.human_access.areas if layout.human_access else ())]
+    for i, ph in enumerate(layout.document.phases):
+        for j, aid in enumerate(getattr(ph, "areas", ()) or ()):
+            if aid not in area_ids:
+                out.append(
+                    Finding(
+                        ("document", "phases", i, "areas", j),
+                        "unknown access area",
+                        repr(aid),
+                        f"one of {area_ids}",
+                    )
+                )
     prev = layout.document.previous_assessment
     if prev is not None:
         out += _check_file(

@@ -625,6 +625,18 @@ class Machine(CaraModel):
     intended_use: Text = Field(default="", description="intended use and foreseeable misuse")
 
 
+class PhaseSpec(CaraModel):
+    """A life-cycle phase limited to some access areas (where people are during it)."""
+
+    phase: Literal[LIFE_CYCLE_PHASES] = Field(  # type: ignore[valid-type]
+        description=" | ".join(LIFE_CYCLE_PHASES)
+    )
+    areas: tuple[Id, ...] = Field(
+        default=(), description="access areas people use in this phase (default: all)"
+    )
+    note: Text = Field(default="", description="how the phase is done (mode, speed, who)")
+
+
 class DocumentInfo(CaraModel):
     """Extension: the document around the assessment (cover, revisions, information for use)."""
 
@@ -649,9 +661,10 @@ class DocumentInfo(CaraModel):
         default=None,
         description="assessment.json of the previous revision (cara diff summary in the history)",
     )
-    phases: tuple[Literal[LIFE_CYCLE_PHASES], ...] = Field(  # type: ignore[valid-type]
+    phases: tuple[Literal[LIFE_CYCLE_PHASES] | PhaseSpec, ...] = Field(  # type: ignore[valid-type]
         default=("operation", "setting", "cleaning", "maintenance"),
-        description="life-cycle phases this assessment covers (ISO 12100 5.4)",
+        description="life-cycle phases this assessment covers (ISO 12100 5.4): a phase id, or "
+        "{phase, areas, note} for a phase that uses some access areas only",
     )
     information_for_use: tuple[Text, ...] = Field(
         default=(), description="instructions for the user beyond those cara derives"

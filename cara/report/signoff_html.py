@@ -254,6 +254,23 @@ def _spf(before: Mapping, key: str) -> str:
     )
 
 
+def _phases_cell(phases, phase_areas: Mapping, phase_notes: Mapping, zone: Mapping) -> str:
+    """The phases in which people are in one of the zone's areas (a phase without areas is
+    cell-wide), each with its note."""
+    zone_areas = set(zone.get("areas") or [])
+    out = []
+    for p in phases:
+        limited = phase_areas.get(p)
+        if limited and not zone_areas & set(limited):
+            continue
+        note = phase_notes.get(p)
+        where = f" ({', '.join(limited)})" if limited else ""
+        out.append(
+            t(phase_label(p) + where) + (f'<br><span class="note">{t(note)}</span>' if note else "")
+        )
+    return "<br>".join(out)
+
+
 def risk_table(document: Mapping) -> str:
     """One row per hazard: Annex B type, location, task, phases, S/F/P with reasons, PLr,
     measures (links), safety functions with PL achieved, residual risk."""
@@ -262,6 +279,8 @@ def risk_table(document: Mapping) -> str:
     sfs = zone_safety_functions(document)
     info = document.get("document") or {}
     phases = info.get("phases") or ["operation"]
+    phase_areas = info.get("phase_areas") or {}
+    phase_notes = info.get("phase_notes") or {}
     method = (document.get("assessment") or {}).get("method", "iso13849")
     keys = {
         "iso13849": ("severity", "frequency", "avoidance"),
@@ -291,7 +310,7 @@ def risk_table(document: Mapping) -> str:
             f'<td><a href="#hazard-{i}">{t(zid)}</a><br><span class=note>{t(regions)}; '
             f"areas {t(', '.join(z.get('areas') or []) or '—')}</span></td>"
             f"<td>{'<br>'.join(t(x) for x in tasks) or dash('no task or area for this robot')}</td>"
-            f"<td>{'<br>'.join(t(phase_label(p)) for p in phases)}</td>"
+            f"<td>{_phases_cell(phases, phase_areas, phase_notes, z) or dash('no phase uses its areas')}</td>"
             f"<td>{spf}</td><td>{badge(level_of(b)) if b else dash('not estimated')}</td>"
             f"<td>{'<br>'.join(mlinks) or dash('no measure')}</td>"
             f"<td>{_sf_cell(sfs.get(zid, []))}</td>"
