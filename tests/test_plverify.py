@@ -312,3 +312,17 @@ def test_pfh_sum_step_reads_as_a_bound_or_a_value():
     assert three.steps == ("PFH = 6.6e-09 + 2.31e-09 + < 1.8e-07 < 1.89e-07 /h → PL d",)
     exact = verify_safety_function("sf", _chain()[:2], plr="e")
     assert exact.steps == ("PFH = 6.6e-09 + 2.31e-09 = 8.91e-09 /h → PL e",)
+
+
+def test_plverify_is_pure():
+    """No geometry, numpy, robot or engine import (pure data in, data out)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, cara.risk.plverify\n"
+        "bad = [m for m in ('numpy', 'shapely', 'trimesh', 'pinocchio', 'mujoco', 'rule_engine') "
+        "if m in sys.modules]\n"
+        "assert not bad, bad\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True)
