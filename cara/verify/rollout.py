@@ -101,6 +101,23 @@ def _stack(obs_list: list[dict]) -> dict:
     return {k: np.stack([o[k] for o in obs_list]) for k in obs_list[0]}
 
 
+def _static(env) -> bool:
+    """Whether the env's current episode has no moving box and no person."""
+    sc = getattr(env, "scenario", None)
+    if sc is None:
+        return False
+    return sc.human is None and not any(o.dynamic for o in sc.obstacles)
+
+
+def _qpos(env):
+    st = getattr(env, "_state", None)
+    return None if st is None else np.array(st["qpos"], copy=True)
+
+
+def _same(a: dict, b: dict) -> bool:
+    return all(np.array_equal(a[k], b[k]) for k in a)
+
+
 def rollout_episodes(
     policy,
     env,
@@ -118,6 +135,15 @@ def rollout_episodes(
         cheap. The records do not depend on B except through float rounding of the batched
         network evaluation.
     policy : has ``predict(obs, deterministic=True)`` accepting a batch of Dict observations.
+        Optional protocol for scripted baselines: ``begin_episode(slot, env)`` is called after
+        each reset (``slot``: the env's index in the group), and ``predict`` then gets
+        ``slots=`` (the slot of each row); ``stationary = True`` declares that the action
+        depends only on the current observation.
+
+    Early end (exact): with a ``stationary`` policy on a scenario without moving boxes or a
+    person, an episode whose step left the arm exactly where it was (same joint positions, same
+    observation) is at a fixed point: every later step repeats it, so the loop stops there and
+    fills in the remaining steps (return, step count) -- the records equal the full rollout's.
     """
     if (seeds is None) == (scenarios is None):
         raise ValueError("give exactly one of seeds or scenarios")
@@ -130,10 +156,17 @@ def rollout_episodes(
     if not envs:
         raise ValueError("evaluate() needs at least one env; got an empty sequence")
     records: list[EpisodeRecord] = []
+    begin = getattr(policy, "begin_episode", None)
+    stationary = bool(getattr(policy, "stationary", False))
     for start in range(0, len(runs), len(envs)):
         chunk = runs[start : start + len(envs)]
         group = envs[: len(chunk)]
         obs = [e.reset(**kw)[0] for e, kw in zip(group, chunk, strict=True)]
+        if begin is not None:
+            for i, e in enumerate(group):
+                begin(i, e)
+        can_rest = [stationary and _static(e) for e in group]
+        qprev = [_qpos(e) for e in group]
         b = len(group)
         collided = np.zeros(b, dtype=bool)
         success = np.zeros(b, dtype=bool)
@@ -146,9 +179,14 @@ def rollout_episodes(
         active = np.ones(b, dtype=bool)
         while active.any():
             idx = np.flatnonzero(active)
-            actions, _ = policy.predict(_stack([obs[i] for i in idx]), deterministic=True)
+            batch = _stack([obs[i] for i in idx])
+            if begin is not None:
+                actions, _ = policy.predict(batch, deterministic=True, slots=idx)
+            else:
+                actions, _ = policy.predict(batch, deterministic=True)
             for j, i in enumerate(idx):
                 o, reward, terminated, truncated, info = group[i].step(actions[j])
+                rest = can_rest[i] and _same(o, obs[i])
                 obs[i] = o
                 ret[i] += float(reward)
                 steps[i] += 1
@@ -160,6 +198,18 @@ def rollout_episodes(
                 fmax[i] = max(fmax[i], float(info["max_contact_force"]))
                 f = np.array(info["obstacle_forces"], dtype=float)
                 forces[i] = f if forces[i] is None else np.maximum(forces[i], f)
+                if rest:
+                    q = _qpos(group[i])
+                    rest = q is not None and np.array_equal(q, qprev[i])
+                    qprev[i] = q
+                elif can_rest[i]:
+                    qprev[i] = _qpos(group[i])
+                if rest and not (terminated or truncated):
+                    left = int(group[i].config.max_steps) - int(steps[i])
+                    if left > 0:  # the fixed point repeats until truncation
+                        ret[i] += left * float(reward)
+                        steps[i] += left
+                        truncated = True
                 if terminated or truncated:
                     active[i] = False
                     success[i] = bool(info["is_success"])

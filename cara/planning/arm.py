@@ -1,0 +1,123 @@
+"""The arm as the planner sees it: an own MuJoCo copy of an env's cell, whole-arm contact checks.
+
+The safe-reach envs move the TCP by Cartesian displacements resolved by damped-least-squares IK
+that holds the home TCP orientation (:mod:`cara.envs.ik`). The configurations an env can put the
+arm in are therefore the IK solutions at that orientation: for a 6-axis arm a 3-dimensional set
+parameterised by the TCP position (one IK branch, the home pose's), for a 7-axis arm the same
+up to the IK's null-space drift. :class:`ArmModel` maps a TCP position (cell frame, m) to that
+joint configuration (:meth:`ArmModel.configuration`: IK from the home pose, as the env's IK
+but iterated to convergence) and tells whether the *whole arm* (every robot and tool collision
+geom) touches an obstacle box or a fixture there (:meth:`ArmModel.touches`), in a MuJoCo model
+of its own (the env's model and data are never touched).
+
+Obstacle boxes are grown by ``margin`` metres per side in that model, so a plan keeps that far
+from the real boxes (the safe side: it may miss narrow passages).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["ArmModel"]
+
+
+class ArmModel:
+    """Whole-arm collision model of a :class:`cara.envs.SafeReachEnv`'s cell (own MuJoCo model).
+
+    env : the env whose cell, obstacle slots and IK settings are copied.
+    margin : metres added to every obstacle box's half sizes (>= 0).
+    ik_iterations : IK iterations from the home pose per :meth:`configuration` call.
+    """
+
+    def __init__(self, env, margin: float = 0.01, ik_iterations: int = 60) -> None:
+        import mujoco
+
+        from cara.envs.ik import IKSolver
+        from cara.envs.scene import build_scene
+
+        if not margin >= 0:
+            raise ValueError(f"margin must be >= 0 m; got {margin!r}")
+        self.margin = float(margin)
+        self.scene = build_scene(env.cell, env.config.n_obstacles, 0)
+        self.model = self.scene.model
+        self.data = mujoco.MjData(self.model)
+        cfg = env.config
+        self._ik = IKSolver(
+            iterations=int(ik_iterations),
+            damping=cfg.ik_damping,
+            orientation_weight=cfg.orientation_weight,
+            tolerance=1e-5,
+        )
+        self._mj = mujoco
+        d = self.data
+        d.qpos[:] = self.scene.base_qpos
+        mujoco.mj_kinematics(self.model, d)
+        site = self.scene.ee_site
+        self.home_tcp = d.site_xpos[site].copy()
+        self.home_rot = d.site_xmat[site].reshape(3, 3).copy()
+        self.home_q = d.qpos.copy()
+        sc = self.scene
+        self._robot = sc.robot_geom
+        self._other = (sc.geom_object >= 0) | sc.fixture_geom
+        self.set_obstacles(np.zeros((0, 3)), np.zeros((0, 3)))
+
+    def set_obstacles(self, centers: np.ndarray, half_sizes: np.ndarray) -> None:
+        """Place the boxes: ``centers`` (n, 3) and ``half_sizes`` (n, 3), metres, cell frame,
+        n <= the env's obstacle slots; the rest are parked below the floor."""
+        centers = np.asarray(centers, float).reshape(-1, 3)
+        half = np.asarray(half_sizes, float).reshape(-1, 3) + self.margin
+        m, d, sc = self.model, self.data, self.scene
+        k = len(sc.obstacle_geom)
+        if len(centers) > k:
+            raise ValueError(f"{len(centers)} obstacles for {k} slots")
+        for j in range(k):
+            g, mid = sc.obstacle_geom[j], sc.obstacle_mocap[j]
+            if j < len(centers):
+                m.geom_size[g] = half[j]
+                m.geom_rbound[g] = float(np.linalg.norm(half[j]))
+                m.geom_aabb[g, 3:] = half[j]
+                d.mocap_pos[mid] = centers[j]
+            else:
+                d.mocap_pos[mid] = (0.0, 0.0, -10.0 - j)
+
+    def set_scenario(self, scenario) -> None:
+        """Place the boxes of a :class:`cara.scenarios.Scenario` at their start positions
+        (a plan against moving boxes ignores their motion)."""
+        obs = scenario.obstacles
+        self.set_obstacles(
+            np.array([o.center for o in obs]).reshape(-1, 3),
+            np.array([o.half_size for o in obs]).reshape(-1, 3),
+        )
+
+    def configuration(self, tcp: np.ndarray) -> tuple[np.ndarray, float]:
+        """``(qpos (nq,), position error m)``: the IK solution with the TCP at ``tcp`` (3,) and
+        the home orientation, iterated from the home pose."""
+        d = self.data
+        d.qpos[:] = self.home_q
+        err = self._ik.solve(self.scene, d, np.asarray(tcp, float), self.home_rot)
+        return d.qpos.copy(), err
+
+    def touches(self, qpos: np.ndarray) -> bool:
+        """Whether any robot geom touches an obstacle box (grown by ``margin``) or a fixture."""
+        mj, m, d = self._mj, self.model, self.data
+        d.qpos[:] = qpos
+        mj.mj_kinematics(m, d)
+        mj.mj_collision(m, d)
+        n = d.ncon
+        if n == 0:
+            return False
+        g1, g2 = d.contact.geom1[:n], d.contact.geom2[:n]
+        hit = (self._robot[g1] & self._other[g2]) | (self._robot[g2] & self._other[g1])
+        return bool(hit.any())
+
+    def reached(self, qpos: np.ndarray) -> np.ndarray:
+        """(3,) TCP position of ``qpos``, cell frame, m."""
+        d = self.data
+        d.qpos[:] = qpos
+        self._mj.mj_kinematics(self.model, d)
+        return d.site_xpos[self.scene.ee_site].copy()
+
+    def free_at(self, tcp: np.ndarray, tolerance: float = 5e-3) -> bool:
+        """Whether the env's IK reaches ``tcp`` (within ``tolerance`` m) with the whole arm clear."""
+        q, err = self.configuration(tcp)
+        return err <= tolerance and not self.touches(q)
