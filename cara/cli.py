@@ -41,6 +41,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "scenarios": ("cara.commands.scenarios", "generate training or validation scenarios"),
     "train": ("cara.commands.train", "train an agent from a training config"),
     "sweep": ("cara.commands.sweep", "run a hyper-parameter sweep on Ray Tune"),
+    "verify": ("cara.commands.verify", "roll a policy out on a scenario split (verification.json)"),
 }
 
 

@@ -22,16 +22,18 @@ from cara.scenarios import context_from_layout, generate
 from cara.verify import (
     EpisodeRecord,
     RolloutStats,
-    StraightLinePolicy,
     evaluate,
     rollout_episodes,
     verification_rollouts,
 )
+from cara.verify.baselines import AxisClippedPolicy
 from cara.verify.measured_risk import VerificationStats, ZoneCounts
 
 UR5 = Path(__file__).resolve().parents[1] / "layouts" / "ur5_workbench.yaml"
 NAMES = ("obstacle0", "obstacle1", "obstacle2", "person")
 
+#: The numbers were recorded with the per-axis clipped script (``AxisClippedPolicy``, the
+#: former ``StraightLinePolicy``), so that is the policy these regression tests roll out.
 #: Per episode: (success, collided, max contact force N, return, highest force per slot N
 #: (obstacle0..2, person), the person's zone). First recorded from the two old loops; recorded
 #: again (same merged loop) when the scenarios changed under issue #17: dynamic obstacles now
@@ -114,7 +116,7 @@ def case():
     picked = [val[i] for i in range(0, 10 * 97, 97)]
     cfg = EnvConfig(n_obstacles=3, human=True, end_at_success="never")
     envs = [make_env_from_layout(loaded, scenarios=val, config=cfg) for _ in range(3)]
-    return envs, StraightLinePolicy(envs[0].config.step_size), picked
+    return envs, AxisClippedPolicy(envs[0].config.step_size), picked
 
 
 @pytest.fixture(scope="module")
@@ -183,7 +185,7 @@ def test_batched_equals_single_env(case, single):
 def test_seeded_evaluate_reproduces_the_old_numbers():
     cfg = EnvConfig(n_obstacles=3)
     env = SafeReachEnv(robot="ur5", config=cfg)
-    policy = StraightLinePolicy(env.config.step_size)
+    policy = AxisClippedPolicy(env.config.step_size)
     seeds = list(range(50, 56))
     one = evaluate(policy, env, seeds=seeds)
     assert close(one, SEEDED)
@@ -211,7 +213,7 @@ def test_reached_before_contact_matches_a_plain_loop():
     safe success and reached-before-contact are then the same thing."""
     cfg = EnvConfig(n_obstacles=3, dynamic=True, end_at_success="never")
     env = SafeReachEnv(robot="ur5", config=cfg)
-    policy = StraightLinePolicy(env.config.step_size)
+    policy = AxisClippedPolicy(env.config.step_size)
     seeds = list(range(20, 32))
     records = rollout_episodes(policy, [env, SafeReachEnv(robot="ur5", config=cfg)], seeds=seeds)
     for seed, r in zip(seeds, records, strict=True):

@@ -1,4 +1,9 @@
-"""``cara scenarios LAYOUT``: generate a training or validation scenario file.
+"""``cara scenarios LAYOUT``: generate a training, validation or blocked scenario file.
+
+``--split blocked -n N``: N scenarios of a static strategy's training distribution that are
+winnable, that the truly straight motion loses (some part of the arm touches a box) and that
+the OMPL planner wins (:func:`cara.planning.blocked.blocked_split`; its counts are in the file's
+warnings).
 
 The robot's reach and the hazard zones come from ``--zones ZONES.npz`` (the ``zones.npz`` that
 ``cara assess`` writes; its ``assessment.json`` beside it, if present, gives each zone's type and
@@ -29,7 +34,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("layout", help="layout file (layout.yaml)")
     parser.add_argument("--robot", help="robot id (default: the task's robot)")
     parser.add_argument("--task", help="task id (default: the layout's only task)")
-    parser.add_argument("--split", choices=("train", "validation"), default="train")
+    parser.add_argument(
+        "--split",
+        choices=("train", "validation", "blocked"),
+        default="train",
+        help="blocked: -n scenarios the straight line loses and the planner wins "
+        "(cara.planning.blocked; static strategies only, e.g. --strategy static3)",
+    )
     parser.add_argument(
         "--strategy", default="default", help="strategy name (scenarios/*.yaml) or YAML file"
     )
@@ -46,40 +57,27 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from cara.errors import ScenarioError
     from cara.layout import load_layout
-    from cara.scenarios.context import context_from_layout
     from cara.scenarios.files import save_scenarios
     from cara.scenarios.generate import generate
     from cara.scenarios.strategy import load_strategy
-    from cara.scenarios.zones_file import read_zones_file
 
-    loaded = load_layout(args.layout)
     strategy = load_strategy(args.strategy)
-    robot_id = args.robot
-    if robot_id is None:
-        tasks = list(loaded.layout.tasks or [])
-        match = [t for t in tasks if args.task is None or t.id == args.task]
-        robot_id = str(match[0].robot) if match else None
-    if args.split == "train" and args.n is None:
+    if args.split in ("train", "blocked") and args.n is None:
         raise ScenarioError(
-            "a training set needs a size", key_path="-n", found="none", expected="-n N (N >= 1)"
+            f"a {'training' if args.split == 'train' else 'blocked'} set needs a size",
+            key_path="-n",
+            found="none",
+            expected="-n N (N >= 1)",
         )
-    if args.zones:
-        reach, zones = read_zones_file(args.zones, robot_id)
-    else:
-        reach, zones = _compute_reach(loaded, robot_id), ()
-    # The context resolves the robot and task ids (and checks the task box and table) with the
-    # usual messages; its keep-out is then the layout env's home-pose keep-out.
-    ctx = context_from_layout(loaded, reach, zones, robot=args.robot, task=args.task)
-    env = _layout_env(loaded, ctx.robot_id, ctx.task_id)
+    loaded = load_layout(args.layout)
+    ctx, env = layout_context(loaded, args.robot, args.task, args.zones)
     try:
-        segments, radii = env.home_keepout()
-        ctx = dataclasses.replace(
-            ctx,
-            keepout_segments=segments,
-            keepout_radii=radii,
-            winnability=env.winnability_check(),
-        )
-        result = generate(ctx, strategy, args.split, args.n, args.seed)
+        if args.split == "blocked":
+            from cara.planning.blocked import blocked_split
+
+            result, _ = blocked_split(env, ctx, strategy, args.n, args.seed)
+        else:
+            result = generate(ctx, strategy, args.split, args.n, args.seed)
     finally:
         env.close()
     out = save_scenarios(result, Path(args.output))
@@ -97,15 +95,39 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _layout_env(loaded, robot_id: str, task_id: str):
-    """The layout env (``SafeReachEnv.from_layout``) of this robot and task: its home-pose
-    keep-out capsules and its winnability check go into the scenario context.
+def layout_context(loaded, robot: str | None, task: str | None, zones_path: str | None):
+    """``(ScenarioContext, env)`` of a loaded layout's robot and task (also used by
+    ``cara verify``): reach and hazard zones from ``zones_path`` (a ``zones.npz``) or the reach
+    computed (no zones); keep-out and winnability check from the layout env
+    (``SafeReachEnv.from_layout``, returned: the caller closes it).
 
     Layout problems raise the env's LayoutError / ModelLoadError (exit 2); anything else (a
     missing simulator, a bug) is not caught."""
     from cara.envs import SafeReachEnv
+    from cara.scenarios.context import context_from_layout
+    from cara.scenarios.zones_file import read_zones_file
 
-    return SafeReachEnv.from_layout(loaded, robot=robot_id, task=task_id)
+    robot_id = robot
+    if robot_id is None:
+        tasks = list(loaded.layout.tasks or [])
+        match = [t for t in tasks if task is None or t.id == task]
+        robot_id = str(match[0].robot) if match else None
+    if zones_path:
+        reach, zones = read_zones_file(zones_path, robot_id)
+    else:
+        reach, zones = _compute_reach(loaded, robot_id), ()
+    # The context resolves the robot and task ids (and checks the task box and table) with the
+    # usual messages; its keep-out is then the layout env's home-pose keep-out.
+    ctx = context_from_layout(loaded, reach, zones, robot=robot, task=task)
+    env = SafeReachEnv.from_layout(loaded, robot=ctx.robot_id, task=ctx.task_id)
+    segments, radii = env.home_keepout()
+    ctx = dataclasses.replace(
+        ctx,
+        keepout_segments=segments,
+        keepout_radii=radii,
+        winnability=env.winnability_check(),
+    )
+    return ctx, env
 
 
 def _compute_reach(loaded, robot_id):

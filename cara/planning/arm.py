@@ -11,7 +11,10 @@ geom) touches an obstacle box or a fixture there (:meth:`ArmModel.touches`), in 
 of its own (the env's model and data are never touched).
 
 Obstacle boxes are grown by ``margin`` metres per side in that model, so a plan keeps that far
-from the real boxes (the safe side: it may miss narrow passages).
+from the real boxes (the safe side: it may miss narrow passages). Near the *anchors* (the start
+and the goal of a plan, :meth:`ArmModel.set_anchors`) the growth tapers linearly to 0 within
+``taper`` metres of TCP distance, so a goal that lies closer to a box than the margin stays
+reachable; only there does the plan rely on the exact boxes.
 """
 
 from __future__ import annotations
@@ -59,26 +62,51 @@ class ArmModel:
         sc = self.scene
         self._robot = sc.robot_geom
         self._other = (sc.geom_object >= 0) | sc.fixture_geom
+        self._anchors = np.zeros((0, 3))
+        self._taper = 0.0
+        self._grown = -1.0
         self.set_obstacles(np.zeros((0, 3)), np.zeros((0, 3)))
+
+    def set_anchors(self, points: np.ndarray, taper: float) -> None:
+        """TCP points (k, 3), cell frame, m, within ``taper`` m of which the margin shrinks
+        linearly to 0 (none: the full margin everywhere)."""
+        self._anchors = np.asarray(points, float).reshape(-1, 3)
+        self._taper = float(taper)
+
+    def _grow(self, growth: float) -> None:
+        if growth == self._grown:
+            return
+        m, sc = self.model, self.scene
+        for j, g in enumerate(sc.obstacle_geom):
+            h = self._half[j] + growth
+            m.geom_size[g] = h
+            m.geom_rbound[g] = float(np.linalg.norm(h))
+            m.geom_aabb[g, 3:] = h
+        self._grown = growth
+
+    def growth_at(self, tcp: np.ndarray) -> float:
+        """The box growth (m) used at TCP position ``tcp``: ``margin``, tapered near anchors."""
+        if self._taper <= 0 or len(self._anchors) == 0:
+            return self.margin
+        d = float(np.min(np.linalg.norm(self._anchors - np.asarray(tcp, float), axis=1)))
+        return self.margin * min(1.0, d / self._taper)
 
     def set_obstacles(self, centers: np.ndarray, half_sizes: np.ndarray) -> None:
         """Place the boxes: ``centers`` (n, 3) and ``half_sizes`` (n, 3), metres, cell frame,
         n <= the env's obstacle slots; the rest are parked below the floor."""
         centers = np.asarray(centers, float).reshape(-1, 3)
-        half = np.asarray(half_sizes, float).reshape(-1, 3) + self.margin
-        m, d, sc = self.model, self.data, self.scene
+        half = np.asarray(half_sizes, float).reshape(-1, 3)
+        d, sc = self.data, self.scene
         k = len(sc.obstacle_geom)
         if len(centers) > k:
             raise ValueError(f"{len(centers)} obstacles for {k} slots")
+        self._half = np.full((k, 3), 0.01)
+        self._half[: len(half)] = half
         for j in range(k):
-            g, mid = sc.obstacle_geom[j], sc.obstacle_mocap[j]
-            if j < len(centers):
-                m.geom_size[g] = half[j]
-                m.geom_rbound[g] = float(np.linalg.norm(half[j]))
-                m.geom_aabb[g, 3:] = half[j]
-                d.mocap_pos[mid] = centers[j]
-            else:
-                d.mocap_pos[mid] = (0.0, 0.0, -10.0 - j)
+            mid = sc.obstacle_mocap[j]
+            d.mocap_pos[mid] = centers[j] if j < len(centers) else (0.0, 0.0, -10.0 - j)
+        self._grown = -1.0
+        self._grow(self.margin)
 
     def set_scenario(self, scenario) -> None:
         """Place the boxes of a :class:`cara.scenarios.Scenario` at their start positions
@@ -98,7 +126,7 @@ class ArmModel:
         return d.qpos.copy(), err
 
     def touches(self, qpos: np.ndarray) -> bool:
-        """Whether any robot geom touches an obstacle box (grown by ``margin``) or a fixture."""
+        """Whether any robot geom touches an obstacle box (as last grown) or a fixture."""
         mj, m, d = self._mj, self.model, self.data
         d.qpos[:] = qpos
         mj.mj_kinematics(m, d)
@@ -120,4 +148,7 @@ class ArmModel:
     def free_at(self, tcp: np.ndarray, tolerance: float = 5e-3) -> bool:
         """Whether the env's IK reaches ``tcp`` (within ``tolerance`` m) with the whole arm clear."""
         q, err = self.configuration(tcp)
-        return err <= tolerance and not self.touches(q)
+        if err > tolerance:
+            return False
+        self._grow(self.growth_at(tcp))
+        return not self.touches(q)

@@ -50,7 +50,9 @@ class PlannerPolicy:
 
         ag = np.atleast_2d(np.asarray(obs["achieved_goal"], float))
         if slots is None:
-            raise ValueError("PlannerPolicy needs the rollout's slots (cara.verify.rollout_episodes)")
+            raise ValueError(
+                "PlannerPolicy needs the rollout's slots (cara.verify.rollout_episodes)"
+            )
         out = np.zeros((len(ag), 3), dtype=np.float32)
         for row, slot in enumerate(slots):
             way, k, step = self._slots[int(slot)]

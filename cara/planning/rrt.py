@@ -14,8 +14,10 @@ After RRT-Connect a deterministic greedy shortcut keeps the farthest valid waypo
 one, and the path is cut into TCP steps of at most ``step_size`` per axis (the env's per-step
 reach). Each plan is then replayed in a private copy of the env (the same IK, contacts and goal
 test as the real rollout); a replay with any contact or not ending at the goal is rejected and
-the planner tries again with the next seed and half the margin (no margin on the last of the
-``attempts``; a start or goal clear only without margin skips the margined attempts).
+the planner tries again with the next seed and twice the margin, and after RRT-Connect found
+no path with half the margin (``attempts`` times in all). The
+margin tapers to 0 within ``taper`` of the start and the goal (a goal may lie closer to a box
+than the margin); the start and goal configurations must be clear of the real boxes.
 
 Determinism: OMPL's global seed is set to ``seed + attempt`` before every attempt, so a plan
 depends only on the scenario, the seed and the settings -- unless RRT-Connect runs into
@@ -69,8 +71,10 @@ class RRTConnectPlanner:
     env : a :class:`cara.envs.SafeReachEnv` (its cell, obstacle slots, IK and step settings);
     seed : int, OMPL's seed for the first attempt; time_limit : s per RRT-Connect call;
     margin : m, obstacle growth of the first attempt; resolution : m of TCP travel between
-    motion checks; attempts : tries per plan (seed + 1 and half the margin each time, no margin
-    on the last).
+    motion checks; attempts : tries per plan (seed + 1 each time; the margin doubled after a
+    failed replay, halved after no path); taper : m
+    of TCP distance from the start and the goal over which the margin grows from 0
+    (:meth:`cara.planning.arm.ArmModel.set_anchors`).
     """
 
     def __init__(
@@ -82,6 +86,7 @@ class RRTConnectPlanner:
         margin: float = 0.01,
         resolution: float = 0.01,
         attempts: int = 3,
+        taper: float = 0.10,
     ) -> None:
         from cara.envs import SafeReachEnv
 
@@ -92,6 +97,7 @@ class RRTConnectPlanner:
         self.margin = float(margin)
         self.resolution = float(resolution)
         self.attempts = int(attempts)
+        self.taper = float(taper)
         self.step_size = float(env.config.step_size)
         self.max_steps = int(env.config.max_steps)
         self.threshold = float(env.config.reward.distance_threshold)
@@ -140,9 +146,7 @@ class RRTConnectPlanner:
         space.setBounds(bounds)
         ss = og.SimpleSetup(space)
         arm = self._arm
-        ss.setStateValidityChecker(
-            lambda s: arm.free_at(np.array([s[0], s[1], s[2]], dtype=float))
-        )
+        ss.setStateValidityChecker(lambda s: arm.free_at(np.array([s[0], s[1], s[2]], dtype=float)))
         si = ss.getSpaceInformation()
         si.setStateValidityCheckingResolution(self.resolution / space.getMaximumExtent())
         s0, s1 = space.allocState(), space.allocState()
@@ -195,28 +199,30 @@ class RRTConnectPlanner:
         goal = self._arm.reached(q_goal)
         status = "no path"
         attempt = 0
-        # The arm must be clear at the goal and at the start with the real boxes (margin 0).
-        self._arm.margin = 0.0
-        self._arm.set_scenario(scenario)
-        if not self._arm.free_at(start):
+        arm = self._arm
+        arm.set_scenario(scenario)
+        # The margin tapers to 0 at the start and the goal: both must be clear of the real boxes.
+        arm.set_anchors(np.stack([start, goal]), self.taper)
+        if not arm.free_at(start):
             return Plan(False, np.zeros((0, 3)), time.perf_counter() - t0, 0, "start in contact")
-        if not self._arm.free_at(goal):
+        if not arm.free_at(goal):
             return Plan(False, np.zeros((0, 3)), time.perf_counter() - t0, 0, "goal in contact")
+        margin = self.margin
         for attempt in range(1, self.attempts + 1):
-            # Margins margin, margin / 2, ..., 0 on the last attempt: the replay is the judge.
-            frac = 0.0 if attempt == self.attempts else 0.5 ** (attempt - 1)
-            self._arm.margin = self.margin * frac
-            self._arm.set_scenario(scenario)
-            if not (self._arm.free_at(goal) and self._arm.free_at(start)):
-                continue
+            # The replay is the judge. No path: retry with half the margin (a narrow passage);
+            # a failed replay: with twice the margin (the executed arm strayed from the plan).
+            arm.margin = margin
+            arm.set_scenario(scenario)
             raw = self._rrt_connect(start, goal, self.seed + attempt - 1)
             if raw is None:
                 status = "no path"
+                margin *= 0.5
                 continue
             way = self._densify(self._shortcut(raw))
             if self._replay_ok(scenario, way):
-                self._arm.margin = self.margin
+                arm.margin = self.margin
                 return Plan(True, way, time.perf_counter() - t0, attempt, "solved")
             status = "replay failed"
-        self._arm.margin = self.margin
+            margin *= 2.0
+        arm.margin = self.margin
         return Plan(False, np.zeros((0, 3)), time.perf_counter() - t0, attempt, status)

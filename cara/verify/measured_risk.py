@@ -31,6 +31,7 @@ __all__ = [
     "ZoneCounts",
     "attach_verification",
     "measured_risk",
+    "verification_counts",
     "verification_rollouts",
     "wilson_interval",
 ]
@@ -118,6 +119,13 @@ def verification_rollouts(policy, env, scenarios: Iterable) -> VerificationStats
             "no verification scenarios", key_path="scenarios", found="0", expected=">= 1"
         )
     records = rollout_episodes(policy, env, scenarios=scenarios)
+    return verification_counts(env, scenarios, records)
+
+
+def verification_counts(env, scenarios: list, records) -> VerificationStats:
+    """The counts of :func:`verification_rollouts` from its ``records``
+    (:func:`cara.verify.rollout_episodes` of ``scenarios``, in order) on ``env`` (one or a
+    sequence of identically configured envs)."""
     first = env[0] if isinstance(env, (list, tuple)) else env
     names = _object_names(first)
     person = len(names) - 1 if first.config.human else -1
