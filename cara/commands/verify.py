@@ -124,7 +124,8 @@ def _env_and_policy(args):
         from cara.layout import load_layout
 
         loaded = load_layout(args.layout)
-        ctx = layout_context(loaded, args.robot, args.task, args.zones)
+        ctx, probe = layout_context(loaded, args.robot, args.task, args.zones)
+        probe.close()
         env = SafeReachEnv.from_layout(loaded, robot=ctx.robot_id, task=ctx.task_id, config=cfg)
     else:
         from cara.training.validation import cell_context
