@@ -103,7 +103,7 @@ def blocked_split(
     """
     from cara.envs.winnable import winnable
     from cara.planning.rrt import RRTConnectPlanner
-    from cara.scenarios.generate import ScenarioSet, Winnability, _resolve, generate
+    from cara.scenarios.generate import ScenarioSet, WinnabilityRecord, _resolve, generate
     from cara.verify.baselines import StraightLinePolicy
     from cara.verify.rollout import rollout_episodes
 
@@ -174,7 +174,7 @@ def blocked_split(
         task_id=context.task_id,
         layout_sha256=context.layout_sha256,
         warnings=(stats.note(pseed),),
-        winnability=Winnability(
+        winnability=WinnabilityRecord(
             checked=True,
             method=str(getattr(env.winnability_check(), "description", "cara.envs.winnable")),
         ),
