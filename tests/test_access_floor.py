@@ -270,6 +270,15 @@ def test_protective_field_contains_the_offset_and_stays_on_the_accessible_floor(
     # people walk in from the west boundary x = −3 (3.2 m away) and from behind (east, 1.7 m):
     assert pf.entry_distance_m == pytest.approx(1.7, abs=1e-6)
     assert pf.feasible and pf.shortfall_m == 0.0
+    # a declared area drawn across the fence does not put the field on the fence
+    from cara.access import StandingArea
+
+    across = (StandingArea("op", sbox(0.5, -1.5, 1.5, -1.1)),)
+    fl2 = accessible_floor(
+        Scene(floor, (fence, table, closed_side, closed_side2), across, pop), pop.tallest
+    )
+    assert fl2.standing.intersection(fence.footprint()).area < 1e-9
+    assert protective_field("z", foot, d, fl2).field.intersection(fence.footprint()).area < 1e-9
     tight = protective_field("z", foot, 2.0, fl)
     assert not tight.feasible and tight.shortfall_m == pytest.approx(0.3, abs=1e-6)
     assert "not feasible" in tight.notes[0] and "0.30 m" in tight.notes[0]

@@ -57,8 +57,8 @@ class FloorAccess:
     """The floor people can walk onto (shapely geometries, metres, cell frame).
 
     standing : where people can stand: the floor reachable on foot (from the cell boundary,
-        where people come from, or from a declared area) less the footprints of objects they
-        cannot stand in or under, plus the declared areas (on the floor).
+        where people come from, or from a declared area) and the declared areas (on the floor),
+        less the footprints of objects they cannot stand in or under.
     enclosed : free floor closed off by fences, walls and objects (no passage of more than
         :data:`BODY_GAP_M`): nobody stands there, reaching into it still counts.
     closed : floor declared not accessible (``human_access.not_accessible``), on the floor.
@@ -94,8 +94,8 @@ def accessible_floor(scene: Scene, stature: float) -> FloorAccess:
     parts that touch the cell boundary (where people come from) or a declared area (people are
     declared to be there) are walked onto. If no part does, every part is kept (doors are not
     modelled, so an enclosure cannot be proven closed) and a note says so. Standing room is
-    that floor minus the footprint of every object whose bottom is below ``stature``, plus the
-    declared areas.
+    that floor and the declared areas, minus the footprint of every object whose bottom is
+    below ``stature`` (the access volume still takes a declared area's polygon as given).
     """
     notes: list[str] = []
     floor = scene.floor
@@ -148,6 +148,8 @@ def accessible_floor(scene: Scene, stature: float) -> FloorAccess:
             f"{BODY_GAP_M * 1000:.0f} mm (ISO 13857) are not standing room (reaching over and "
             "through the fence still counts)"
         )
-    standing = reached.difference(no_stand).union(declared)
+    # declared areas are standing room, but nobody stands inside a fence or a table (a field
+    # clipped to this floor never crosses a fence, even where an area is drawn across one)
+    standing = reached.union(declared).difference(no_stand)
     entry = edge.intersection(standing.buffer(1e-6)) if open_parts else LineString()
     return FloorAccess(standing, enclosed, closed, entry, tuple(notes), unknown)
