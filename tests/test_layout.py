@@ -41,7 +41,14 @@ robots:
 def test_example_layouts_load_without_warnings(name):
     loaded = load_layout(LAYOUTS / name)
     assert isinstance(loaded, LoadedLayout)
-    assert loaded.warnings == ()
+    # only the true one: a robot declared without a tool (its flange is taken as 'pointed')
+    assert loaded.warnings == tuple(
+        w
+        for i, r in enumerate(loaded.layout.robots)
+        if r.tool is None
+        for w in loaded.warnings
+        if w.startswith(f"robots[{i}].tool ") and "has no tool" in w
+    )
     assert loaded.path == LAYOUTS / name and loaded.root == LAYOUTS
     assert loaded.sha256 == hashlib.sha256((LAYOUTS / name).read_bytes()).hexdigest()
     lay = loaded.layout
@@ -129,8 +136,9 @@ def test_defaults_and_warnings_of_minimal_layout(tmp_path):
     assert lay.assessment.iso13855_edition == "2010"
     assert lay.objects == () and lay.human_access is None
     w = "\n".join(loaded.warnings)
-    assert len(loaded.warnings) == 2
+    assert len(loaded.warnings) == 3
     assert "human_access" in w and "floor not closed off" in w
+    assert "robots[0].tool (line 6): robot 'r1' has no tool" in w
     assert "robots[0] (line 6): robot 'r1': stopping, tcp_speed, payload not given" in w
     assert "worst-case defaults of built-in model 'ur5'" in w
 

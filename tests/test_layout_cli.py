@@ -37,8 +37,9 @@ def test_check_lists_warnings(tmp_path, capsys):
     )
     assert main(["check", str(path)]) == 0
     out, _ = capsys.readouterr()
-    assert "warnings 2" in out
+    assert "warnings 3" in out
     assert "areas    none given" in out
+    assert "robots[0].tool (line 4): robot 'r' has no tool" in out
     assert "robots[0] (line 4): robot 'r': stopping, tcp_speed, payload not given" in out
 
 
@@ -78,4 +79,7 @@ def test_schema_output_file_atomic(tmp_path, capsys):
 @pytest.mark.parametrize("path", EXAMPLES, ids=[p.name for p in EXAMPLES])
 def test_check_examples_exit_0(path, capsys):
     assert main(["check", str(path)]) == 0
-    assert "warnings 0" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    # the only warning an example may have: a robot declared without a tool (fetch_cell)
+    n = out.count("has no tool: the bare flange is assessed")
+    assert f"warnings {n}\n" in out and n == ("fetch_cell" in path.name)

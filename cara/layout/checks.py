@@ -24,6 +24,7 @@ __all__ = [
     "HUGE_CELL_M",
     "RESOLUTION_WARN",
     "FLOAT_TOL_M",
+    "AREA_OVERLAP_M2",
 ]
 
 #: A cell side longer than this (metres) is suspicious (a unit mix-up: millimetres?).
@@ -310,23 +311,41 @@ def _geometry(layout: Layout, bounds: dict[int, np.ndarray]) -> list[Finding]:
                 )
     for i, robot in enumerate(layout.robots):
         x, y, z = robot.base.xyz
+        loc = ("robots", i, "base", "xyz")
         if not floor_tol.covers(Point(x, y)):
             out.append(
                 Finding(
-                    ("robots", i, "base", "xyz"),
-                    f"robot {robot.id!r} base is outside the cell floor",
-                    error=False,
+                    loc,
+                    f"robot {robot.id!r} base is outside the cell floor (people and hazards "
+                    "are assessed on the floor only: a robot outside it gives no zones)",
+                    f"x {x:g}, y {y:g}",
+                    f"a point inside cell.floor (x {lo[0]:g}..{hi[0]:g}, y {lo[1]:g}..{hi[1]:g})",
                 )
             )
-        if z > FLOAT_TOL_M and not _supported_point(x, y, z, bounds):
+        inside = _containing_object(layout, (x, y, z), bounds)
+        if inside is not None:
+            j, obj, top, exact = inside
             out.append(
                 Finding(
-                    ("robots", i, "base", "xyz"),
+                    loc,
+                    f"robot {robot.id!r} base is inside object {obj.id!r} ({obj.kind}, top at "
+                    f"z = {top:g} m)",
+                    f"[{x:g}, {y:g}, {z:g}]",
+                    f"the base on the object's top (z = {top:g}) or clear of it",
+                    error=exact,  # a mesh's bounding box is only an upper bound: warn
+                )
+            )
+        elif z > FLOAT_TOL_M and not _supported_point(x, y, z, bounds):
+            out.append(
+                Finding(
+                    loc,
                     f"robot {robot.id!r} base at z = {z:g} m stands on no object of the layout "
                     "(pedestal or table not modelled: crushing against it is not assessed)",
                     error=False,
                 )
             )
+    if layout.human_access is not None:
+        out += _areas_in_objects(layout, bounds)
     for i, obj in enumerate(layout.objects):
         if i not in bounds:
             continue
@@ -348,6 +367,68 @@ def _geometry(layout: Layout, bounds: dict[int, np.ndarray]) -> list[Finding]:
                     error=False,
                 )
             )
+    return out
+
+
+def _containing_object(layout: Layout, p, bounds: dict[int, np.ndarray]):
+    """(index, object, top z, exact) of an object whose inside (deeper than
+    :data:`FLOAT_TOL_M`) holds point ``p``, or None. Boxes are tested exactly (in the box
+    frame); meshes by their bounding box (``exact`` False)."""
+    p = np.asarray(p, dtype=float)
+    for j, obj in enumerate(layout.objects):
+        if j not in bounds:
+            continue
+        top = float(bounds[j][1, 2])
+        if obj.box is not None:
+            b = obj.box
+            local = rpy_matrix(b.rpy).T @ (p - np.asarray(b.xyz, dtype=float))
+            if np.all(np.abs(local) < np.asarray(b.size, dtype=float) / 2.0 - FLOAT_TOL_M):
+                return j, obj, top, True
+        elif np.all(p > bounds[j][0] + FLOAT_TOL_M) and np.all(p < bounds[j][1] - FLOAT_TOL_M):
+            return j, obj, top, False
+    return None
+
+
+#: An area overlapping an object standing on the floor by more than this (m²) is warned about.
+AREA_OVERLAP_M2 = 1e-3
+
+
+def _areas_in_objects(layout: Layout, bounds: dict[int, np.ndarray]) -> list[Finding]:
+    """Warnings for areas whose polygon overlaps the footprint of an object that stands on
+    the floor (nobody stands inside a solid object: that part of the area is not standing
+    room, and the area was probably drawn in the wrong place)."""
+    from shapely.geometry import MultiPoint
+    from shapely.geometry import Polygon as ShPolygon
+
+    out = []
+    feet = {}
+    for j, obj in enumerate(layout.objects):
+        if j not in bounds or bounds[j][0, 2] > FLOAT_TOL_M:
+            continue  # a raised object (shelf, beam): people may stand under it
+        if obj.box is not None:
+            c = box_corners(obj.box.size, obj.box.xyz, obj.box.rpy)
+            feet[j] = MultiPoint([tuple(q) for q in c[:, :2]]).convex_hull
+        else:
+            (x0, y0, _), (x1, y1, _) = bounds[j]
+            feet[j] = ShPolygon([(x0, y0), (x1, y0), (x1, y1), (x0, y1)])
+    for i, area in enumerate(layout.human_access.areas):
+        poly = ShPolygon(area.polygon)
+        if not poly.is_valid:
+            continue
+        for j, foot in feet.items():
+            overlap = poly.intersection(foot).area
+            if overlap > AREA_OVERLAP_M2:
+                obj = layout.objects[j]
+                out.append(
+                    Finding(
+                        ("human_access", "areas", i, "polygon"),
+                        f"area {area.id!r} overlaps object {obj.id!r} ({obj.kind}) by "
+                        f"{overlap:.3g} m² of its {poly.area:.3g} m²: nobody stands inside a "
+                        "solid object (that part is not standing room; is the area drawn "
+                        "where people stand?)",
+                        error=False,
+                    )
+                )
     return out
 
 
@@ -404,7 +485,16 @@ def _defaults(layout: Layout) -> list[Finding]:
                     error=False,
                 )
             )
-        if robot.tool is not None and "edges" not in robot.tool.model_fields_set:
+        if robot.tool is None:
+            out.append(
+                Finding(
+                    ("robots", i, "tool"),
+                    f"robot {robot.id!r} has no tool: the bare flange is assessed and its "
+                    "contact edges are taken as 'pointed' (the most conservative)",
+                    error=False,
+                )
+            )
+        elif "edges" not in robot.tool.model_fields_set:
             out.append(
                 Finding(
                     ("robots", i, "tool"),
