@@ -396,7 +396,9 @@ AREA_OVERLAP_M2 = 1e-3
 def _areas_in_objects(layout: Layout, bounds: dict[int, np.ndarray]) -> list[Finding]:
     """Warnings for areas whose polygon overlaps the footprint of an object that stands on
     the floor (nobody stands inside a solid object: that part of the area is not standing
-    room, and the area was probably drawn in the wrong place)."""
+    room, and the area was probably drawn in the wrong place). Fences and walls are left
+    out: areas are drawn up to and across them, and the access model removes their
+    footprints from the areas."""
     from shapely.geometry import MultiPoint
     from shapely.geometry import Polygon as ShPolygon
 
@@ -405,6 +407,8 @@ def _areas_in_objects(layout: Layout, bounds: dict[int, np.ndarray]) -> list[Fin
     for j, obj in enumerate(layout.objects):
         if j not in bounds or bounds[j][0, 2] > FLOAT_TOL_M:
             continue  # a raised object (shelf, beam): people may stand under it
+        if obj.kind in ("fence", "wall"):
+            continue  # barriers are drawn along area edges; their footprint is taken out
         if obj.box is not None:
             c = box_corners(obj.box.size, obj.box.xyz, obj.box.rpy)
             feet[j] = MultiPoint([tuple(q) for q in c[:, :2]]).convex_hull
