@@ -49,6 +49,8 @@ def _fmt(vals):
 
 
 def _report(label, name, runs):
+    if not runs:
+        return
     ss = [r[0].safe_success for r in runs]
     sc = [r[0].success for r in runs]
     co = [r[0].collision for r in runs]
@@ -89,7 +91,8 @@ def main() -> None:
     from cara.training.validation import validation_scenarios
 
     env = SafeReachEnv(robot=a.robot, n_obstacles=3)
-    print(f"robot {a.robot}: whole 5 cm grid (static3, grid seeds {a.grid_seeds})", flush=True)
+    if a.grid_seeds:
+        print(f"robot {a.robot}: whole 5 cm grid (static3, grid seeds {a.grid_seeds})", flush=True)
     grids = {s: validation_scenarios(env, "static3", None, s) for s in a.grid_seeds}
     for name in a.policies:
         seeds = a.planner_grid_seeds if name == "planner" else a.grid_seeds

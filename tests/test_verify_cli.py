@@ -115,3 +115,25 @@ def test_layout_blocked_split_straight_loses_planner_wins(layout_cell, tmp_path)
     # A file of another split is refused with exit 2.
     rc, _ = _verify(tmp_path, str(layout), *args, "--scenarios", str(split), "--policy", "straight")
     assert rc == 2
+
+
+def test_builtin_blocked_split_is_saved_for_reuse(tmp_path):
+    rc, doc = _verify(
+        tmp_path, "--robot", "ur5", "--policy", "straight", "--split", "blocked", "-n", "1"
+    )
+    assert rc == 0 and doc["episodes"] == 1 and doc["safe_success"] == 0.0
+    saved = load_scenarios(tmp_path / "out" / doc["scenarios_file"])
+    assert saved.split == "blocked" and len(saved) == 1
+    rc, again = _verify(
+        tmp_path,
+        "--robot",
+        "ur5",
+        "--policy",
+        "liftover",
+        "--split",
+        "blocked",
+        "--scenarios",
+        str(tmp_path / "out" / "scenarios.npz"),
+        name="again",
+    )
+    assert rc == 0 and again["episodes"] == 1 and "scenarios_file" not in again

@@ -16,7 +16,8 @@ pickle-based: load only models you trust).
 Splits: ``validation`` -- the strategy's 5 cm goal grid (seed ``--seed``); ``-n N`` below its
 size takes N evenly spaced scenarios, above it further grid passes with seeds S+1, S+2, ...
 ``blocked`` -- ``-n`` (default 500) scenarios of :func:`cara.planning.blocked.blocked_split`
-(seed ``--seed``). ``--scenarios FILE`` uses a ``cara scenarios`` file instead (its first N).
+(seed ``--seed``; minutes to generate: the set is also written to ``DIR/scenarios.npz``).
+``--scenarios FILE`` uses a ``cara scenarios`` file (or that one) instead (its first N).
 """
 
 from __future__ import annotations
@@ -181,6 +182,7 @@ def _scenarios(args, env, ctx):
         from cara.planning.blocked import blocked_split
 
         s, _ = blocked_split(env, ctx, args.strategy, args.n or 500, args.seed)
+        args._generated = s  # saved beside verification.json (reuse it with --scenarios)
         return list(s), list(s.warnings)
     import numpy as np
 
@@ -242,6 +244,12 @@ def run(args: argparse.Namespace) -> int:
     if plans is not None:
         doc["planner"] = _plan_summary(plans)
     out.mkdir(parents=True, exist_ok=True)
+    generated = getattr(args, "_generated", None)
+    if generated is not None:
+        from cara.scenarios import save_scenarios
+
+        save_scenarios(generated, out / "scenarios.npz")
+        doc["scenarios_file"] = "scenarios.npz"
     atomic_write_json(out / "verification.json", doc)
     print(
         f"{name} on {len(scenarios)} {args.split} episodes ({ctx.robot_id}): safe success "
