@@ -48,6 +48,20 @@ def _axis_rotations(k: np.ndarray, k2: np.ndarray, angle: np.ndarray) -> np.ndar
     return np.eye(3) + s * k + (1.0 - c) * k2
 
 
+def _mm(rot: np.ndarray, m: np.ndarray) -> np.ndarray:
+    """``rot @ m`` for a stack ``rot`` (B, 3, 3) and one (3, 3) matrix: a single GEMM."""
+    return (rot.reshape(-1, 3) @ m).reshape(rot.shape)
+
+
+def _mv(rot: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """``rot @ v`` for a stack ``rot`` (B, 3, 3) and one vector (3,): (B, 3)."""
+    return (rot.reshape(-1, 3) @ v).reshape(-1, 3)
+
+
+def _is_identity(rot: np.ndarray, pos: np.ndarray) -> bool:
+    return bool(np.array_equal(rot, np.eye(3)) and not np.any(pos))
+
+
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Row-wise cross product of (B, 3) arrays (``numpy.cross`` without its axis handling)."""
     return np.stack(
@@ -63,9 +77,10 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def batch_orientation_error(current: np.ndarray, target: np.ndarray) -> np.ndarray:
     """(B, 3) rotation errors, rad, world frame, turning ``current`` (B, 3, 3) into ``target``
     (3, 3): :func:`cara.envs.ik.orientation_error` row by row."""
-    r = target[None] @ np.swapaxes(current, 1, 2)
+    # r = target @ current^T, i.e. the transpose of current @ target^T (one GEMM).
+    rt = _mm(current, np.ascontiguousarray(target.T))
     return 0.5 * np.stack(
-        [r[:, 2, 1] - r[:, 1, 2], r[:, 0, 2] - r[:, 2, 0], r[:, 1, 0] - r[:, 0, 1]], axis=1
+        [rt[:, 1, 2] - rt[:, 2, 1], rt[:, 2, 0] - rt[:, 0, 2], rt[:, 0, 1] - rt[:, 1, 0]], axis=1
     )
 
 
@@ -87,11 +102,19 @@ class BatchKinematics:
             chain.append(b)
             b = int(m.body_parentid[b])
         chain.reverse()
-        # Pose of the world-fixed part above the first body of the chain is the identity (the
-        # world); every chain body is composed from its offset.
-        self._steps = []  # per body: (pos (3,), rot (3, 3), joints [(type, axis, pos, index|value)])
+        # The chain as a sequence of operations: ("const", R, p) -- a fixed transform (body
+        # offsets, joints that are not arm joints, at their base_qpos values), consecutive ones
+        # merged -- and ("joint", hinge, axis, (K, K^2), anchor, column, qpos0) for arm joints.
+        ops: list = []
+        rot_c, pos_c = np.eye(3), np.zeros(3)
+
+        def const(r, p):
+            nonlocal rot_c, pos_c
+            pos_c = pos_c + rot_c @ p
+            rot_c = rot_c @ r
+
         for body in chain:
-            joints = []
+            const(_quat_mat(m.body_quat[body]), np.array(m.body_pos[body], dtype=float))
             for j in range(
                 int(m.body_jntadr[body]), int(m.body_jntadr[body] + m.body_jntnum[body])
             ):
@@ -111,22 +134,23 @@ class BatchKinematics:
                 axis = np.array(m.jnt_axis[j], dtype=float)
                 axis /= np.linalg.norm(axis)
                 k = _skew(axis)
-                joints.append(
-                    (
-                        hinge,
-                        axis,
-                        (k, k @ k),
-                        np.array(m.jnt_pos[j], dtype=float),
-                        arm_index.get(adr, -1),
-                        float(scene.base_qpos[adr] - m.qpos0[adr]),
-                        float(m.qpos0[adr]),
-                    )
-                )
-            self._steps.append(
-                (np.array(m.body_pos[body], dtype=float), _quat_mat(m.body_quat[body]), joints)
-            )
-        self._site_pos = np.array(m.site_pos[scene.ee_site], dtype=float)
-        self._site_rot = _quat_mat(m.site_quat[scene.ee_site])
+                jpos = np.array(m.jnt_pos[j], dtype=float)
+                col = arm_index.get(adr, -1)
+                if col < 0:  # held at its base_qpos value: a fixed transform
+                    angle = float(scene.base_qpos[adr] - m.qpos0[adr])
+                    if hinge:
+                        r = _axis_rotations(k, k @ k, np.array([angle]))[0]
+                        const(r, jpos - r @ jpos)
+                    else:
+                        const(np.eye(3), axis * angle)
+                    continue
+                ops.append(("const", rot_c, pos_c))
+                rot_c, pos_c = np.eye(3), np.zeros(3)
+                ops.append(("joint", hinge, axis, (k, k @ k), jpos, col, float(m.qpos0[adr])))
+        site_rot = _quat_mat(m.site_quat[scene.ee_site])
+        const(site_rot, np.array(m.site_pos[scene.ee_site], dtype=float))
+        ops.append(("const", rot_c, pos_c))
+        self._ops = [op for op in ops if op[0] == "joint" or not _is_identity(op[1], op[2])]
 
     def forward(self, q: np.ndarray, jacobian: bool = False):
         """TCP pose of the arm configurations ``q`` (B, n) rad or m.
@@ -140,24 +164,27 @@ class BatchKinematics:
         pos = np.zeros((bsz, 3))
         rot = np.broadcast_to(np.eye(3), (bsz, 3, 3)).copy()
         axes, anchors, cols, hinges = [], [], [], []
-        for body_pos, body_rot, joints in self._steps:
-            pos = pos + rot @ body_pos
-            rot = rot @ body_rot
-            for hinge, axis, (k, k2), jpos, idx, fixed, qpos0 in joints:
-                angle = q[:, idx] - qpos0 if idx >= 0 else np.full(bsz, fixed)
-                anchor = pos + rot @ jpos
-                if jacobian and idx >= 0:
-                    axes.append(rot @ axis)
-                    anchors.append(anchor)
-                    cols.append(idx)
-                    hinges.append(hinge)
-                if hinge:
-                    rot = rot @ _axis_rotations(k, k2, angle)
-                    pos = anchor - rot @ jpos
-                else:
-                    pos = pos + (rot @ axis) * angle[:, None]
-        site = pos + rot @ self._site_pos
-        site_rot = rot @ self._site_rot
+        for op in self._ops:
+            if op[0] == "const":
+                pos = pos + _mv(rot, op[2])
+                rot = _mm(rot, op[1])
+                continue
+            _, hinge, axis, (k, k2), jpos, idx, qpos0 = op
+            angle = q[:, idx] - qpos0
+            anchor = pos + _mv(rot, jpos)
+            if jacobian:
+                axes.append(_mv(rot, axis))
+                anchors.append(anchor)
+                cols.append(idx)
+                hinges.append(hinge)
+            if hinge:
+                # rot @ (I + sin K + (1 - cos) K^2), as two GEMMs with constant matrices.
+                s_, c_ = np.sin(angle)[:, None, None], np.cos(angle)[:, None, None]
+                rot = rot + s_ * _mm(rot, k) + (1.0 - c_) * _mm(rot, k2)
+                pos = anchor - _mv(rot, jpos)
+            else:
+                pos = pos + _mv(rot, axis) * angle[:, None]
+        site, site_rot = pos, rot
         if not jacobian:
             return site, site_rot
         jac = np.zeros((bsz, 6, self.n))

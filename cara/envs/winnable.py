@@ -124,9 +124,9 @@ class WinnabilityCheck:
         self._geom_aabb, self._mocap_pos = self.model.geom_aabb, d.mocap_pos
         self._qpos = d.qpos
         self._qpos[:] = sc.base_qpos
-        self._slot_geom = [int(g) for g in sc.obstacle_geom]
-        self._slot_mocap = [int(i) for i in sc.obstacle_mocap]
-        self._slot_state: list = [None] * self._k  # None: parked
+        self._park_size = np.full((self._k, 3), 0.01)
+        self._geoms = _consecutive(sc.obstacle_geom)
+        self._mocaps = _consecutive(sc.obstacle_mocap)
         # goal bytes -> per-seed IK results computed so far: [(q (n,), position error m), ...]
         self._cache: dict[bytes, list[tuple[np.ndarray, float]]] = {}
 
@@ -184,26 +184,29 @@ class WinnabilityCheck:
         )
         return q, err_p
 
-    def _set_boxes(self, centers: np.ndarray, halves: np.ndarray, mask: np.ndarray) -> None:
-        """Put the boxes ``mask`` (K',) of ``centers``, ``halves`` (K', 3) into the slots; the
-        other slots are parked below the floor (slots already in that state are not written)."""
-        for k in range(self._k):
-            if k < len(mask) and mask[k]:
-                h, c = halves[k], centers[k]
-                state = (h[0], h[1], h[2], c[0], c[1], c[2])
-            else:
-                state = None
-            if self._slot_state[k] == state:
-                continue
-            self._slot_state[k] = state
-            g, mid = self._slot_geom[k], self._slot_mocap[k]
-            if state is None:
-                self._mocap_pos[mid] = self._park_pos[k]
-                continue
-            self._geom_size[g] = h
-            self._geom_rbound[g] = float(np.sqrt(h @ h))
-            self._geom_aabb[g, 3:] = h
-            self._mocap_pos[mid] = c
+    def _set_boxes(self, boxes: tuple[np.ndarray, np.ndarray, np.ndarray], i: int) -> None:
+        """Write row ``i`` of :meth:`_box_states` into the box slots (consecutive geoms and
+        mocap bodies: four slice writes)."""
+        size, rbound, pos = boxes
+        g, mc = self._geoms, self._mocaps
+        self._geom_size[g] = size[i]
+        self._geom_rbound[g] = rbound[i]
+        self._geom_aabb[g, 3:] = size[i]
+        self._mocap_pos[mc] = pos[i]
+
+    def _box_states(self, centers: np.ndarray, halves: np.ndarray, mask: np.ndarray):
+        """``(size (B, K, 3), rbound (B, K), position (B, K, 3))`` of the check's K slots:
+        the boxes of ``mask`` where it is set, the parked slot (0.01 m, below the floor)
+        elsewhere."""
+        b, k = len(mask), self._k
+        use = np.zeros((b, k), dtype=bool)
+        kk = min(k, mask.shape[1])
+        use[:, :kk] = mask[:, :kk]
+        size = np.broadcast_to(self._park_size, (b, k, 3)).copy()
+        pos = np.broadcast_to(self._park_pos, (b, k, 3)).copy()
+        size[:, :kk][use[:, :kk]] = halves[:, :kk][use[:, :kk]]
+        pos[:, :kk][use[:, :kk]] = centers[:, :kk][use[:, :kk]]
+        return size, np.sqrt((size * size).sum(axis=-1)), pos
 
     def contact_free(self, q: np.ndarray) -> bool:
         """Whether the arm configuration ``q`` (n,) touches none of the boxes set last, the
@@ -260,11 +263,12 @@ class WinnabilityCheck:
         err_out = np.full(b, np.nan)
         # Home seed for every row first (most pass), then the other seeds row by row (boxes set
         # once per row); IK results are cached per goal.
+        boxes = self._box_states(centers, halves, mask)
         q0, err0 = self._solutions(goals, 0)
         hit0 = err0 <= POSITION_TOLERANCE_M
         reachable |= hit0
         for i in np.flatnonzero(hit0):
-            self._set_boxes(centers[i], halves[i], mask[i])
+            self._set_boxes(boxes, i)
             if self.contact_free(q0[i]):
                 ok[i], q_out[i], err_out[i] = True, q0[i], err0[i]
         todo = np.flatnonzero(~ok)
@@ -277,7 +281,7 @@ class WinnabilityCheck:
                         continue
                     reachable[i] = True
                     if not boxes_set:
-                        self._set_boxes(centers[i], halves[i], mask[i])
+                        self._set_boxes(boxes, i)
                         boxes_set = True
                     if self.contact_free(q[j]):
                         ok[i], q_out[i], err_out[i] = True, q[j], err[j]
@@ -288,6 +292,14 @@ class WinnabilityCheck:
         """(B,) bool: :meth:`goal_configurations` ``.ok`` (the protocol of
         :func:`cara.scenarios.generate`'s ``check``)."""
         return self.goal_configurations(goals, centers, halves, mask).ok
+
+
+def _consecutive(ids) -> slice | np.ndarray:
+    """A slice over ``ids`` when they are consecutive (cheap writes), else the index array."""
+    ids = np.asarray(ids, dtype=int)
+    if len(ids) and np.array_equal(ids, np.arange(ids[0], ids[0] + len(ids))):
+        return slice(int(ids[0]), int(ids[0]) + len(ids))
+    return ids
 
 
 def _static_boxes(scenarios) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

@@ -40,8 +40,8 @@ from cara.scenarios.placement import (
     box_point_distance,
     goal_cells,
     goal_grid,
+    outside_capsules,
     sample_goals,
-    segment_point_distance,
     uniform_sphere,
 )
 from cara.scenarios.strategy import Strategy, load_strategy
@@ -461,9 +461,8 @@ def _place(rng, ctx, strat, goal, slots, rows, center, placed, ws_lo, ws_hi, gri
             ok &= np.where((bd == 2) & ~is_dyn[..., 0], far_ok, True)
             inside = np.all((cand - h >= s_lo - 1e-12) & (cand + h <= s_hi + 1e-12), axis=-1)
             ok &= np.where(is_dyn[..., 0], True, inside)
-            radius = np.linalg.norm(h, axis=-1)
-            for seg, rad in zip(ctx.keepout_segments, ctx.keepout_radii, strict=True):
-                ok &= segment_point_distance(seg[0], seg[1], cand) > rad + radius
+            radius = np.broadcast_to(np.linalg.norm(h, axis=-1), ok.shape)
+            ok &= outside_capsules(cand, radius, ctx.keepout_segments, ctx.keepout_radii)
             for prev in range(slot):
                 pa = placed[todo, prev][:, None]
                 pc, ph = center[todo, prev][:, None], half[todo, prev][:, None]

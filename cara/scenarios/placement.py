@@ -21,6 +21,7 @@ __all__ = [
     "uniform_sphere",
     "box_point_distance",
     "segment_point_distance",
+    "outside_capsules",
     "capsules_enclosing_boxes",
     "AreaSampler",
 ]
@@ -114,6 +115,21 @@ def segment_point_distance(a: np.ndarray, b: np.ndarray, p: np.ndarray) -> np.nd
         return np.linalg.norm(p - a, axis=-1)
     t = np.clip(((p - a) @ ab) / denom, 0.0, 1.0)
     return np.linalg.norm(p - (a + t[..., None] * ab), axis=-1)
+
+
+def outside_capsules(
+    points: np.ndarray, radius: np.ndarray, segments: np.ndarray, radii: np.ndarray
+) -> np.ndarray:
+    """Whether spheres (centres ``points`` (..., 3), radii ``radius`` (...)) clear every capsule
+    (``segments`` (J, 2, 3), ``radii`` (J,)): (...) bool, all capsules at once (metres)."""
+    seg = np.asarray(segments, dtype=float).reshape(-1, 2, 3)
+    a, ab = seg[:, 0], seg[:, 1] - seg[:, 0]  # (J, 3)
+    denom = (ab * ab).sum(axis=-1)  # (J,)
+    rel = np.asarray(points, dtype=float)[..., None, :] - a  # (..., J, 3)
+    t = np.clip((rel * ab).sum(axis=-1) / np.where(denom > 0, denom, 1.0), 0.0, 1.0)
+    t = np.where(denom > 0, t, 0.0)
+    gap = np.linalg.norm(rel - t[..., None] * ab, axis=-1)  # (..., J)
+    return np.all(gap > np.asarray(radii, dtype=float) + np.asarray(radius)[..., None], axis=-1)
 
 
 def capsules_enclosing_boxes(
