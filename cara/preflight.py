@@ -210,14 +210,13 @@ def _resolution(lay, resolution, file) -> tuple[float, str]:
     return res, key
 
 
-def _task_warnings(lay, robots) -> list[str]:
-    """A task region that does not meet its robot's conservative reach box cannot be reached
-    (the box contains everything the robot can reach)."""
-    from cara.geometry.reach import reach_bounds
+def _task_warnings(lay, boxes) -> list[str]:
+    """A task region that does not meet its robot's conservative reach box (``boxes``: {robot
+    id: (lo, hi)} of :func:`cara.geometry.reach.reach_bounds`, which contains everything the
+    robot can reach) cannot be reached."""
+    from cara.layout.checks import box_corners
 
     out = []
-    boxes = {rid: reach_bounds(robot) for rid, robot in robots.items()}
-    from cara.layout.checks import box_corners
 
     for i, task in enumerate(lay.tasks):
         if task.robot not in boxes or task.region.box is None:
@@ -235,6 +234,32 @@ def _task_warnings(lay, robots) -> list[str]:
     return out
 
 
+def _robot(loaded, i, spec, load):
+    """``load(loaded, i, spec)``; a model error raised about another file (the URDF, MJCF or
+    a mesh) is re-raised naming the layout and the key path of the robot entry as well."""
+    from cara.errors import Issue, ModelLoadError
+
+    try:
+        return load(loaded, i, spec)
+    except ModelLoadError as exc:
+        if exc.file is None or Path(exc.file) == Path(loaded.path):
+            raise
+        key = f"robots[{i}]." + next(k for k in ("urdf", "mjcf", "model") if getattr(spec, k))
+        issues = [
+            Issue(
+                key,
+                f"in {exc.file}"
+                + (f":{it.line}" if it.line is not None else "")
+                + (f" ({it.key_path})" if it.key_path else "")
+                + f": {it.message}",
+                it.found,
+                it.expected,
+            )
+            for it in exc.issues
+        ]
+        raise ModelLoadError(str(exc), file=loaded.path, issues=issues) from None
+
+
 def prepare(layout, *, resolution: float | None = None, max_memory: int | None = None) -> Prepared:
     """Validate ``layout`` (a path or a LoadedLayout) and everything ``cara assess`` needs
     before computing: raises a :class:`cara.errors.CaraError` naming the file and key path.
@@ -243,16 +268,24 @@ def prepare(layout, *, resolution: float | None = None, max_memory: int | None =
     max_memory : refuse grids estimated above this many bytes (default
         :func:`default_memory_limit`).
     """
-    from cara.geometry.reach import cell_grid_spec
     from cara.layout import load_layout
-    from cara.pipeline import _above_floor, _load_robot
 
     loaded = load_layout(layout) if isinstance(layout, (str, Path)) else layout
+    # geometry and models only once the layout is valid (a bad layout is refused fast)
+    from cara.geometry.reach import cell_grid_spec, reach_bounds
+    from cara.pipeline import _above_floor, _load_robot
+
     lay = loaded.layout
     res, res_key = _resolution(lay, resolution, loaded.path)
-    robots = {r.id: _load_robot(loaded, i, r) for i, r in enumerate(lay.robots)}
+    robots = {r.id: _robot(loaded, i, r, _load_robot) for i, r in enumerate(lay.robots)}
+    boxes = {rid: reach_bounds(robot) for rid, robot in robots.items()}
     spec = _above_floor(
-        cell_grid_spec(np.asarray(lay.cell.floor, dtype=float), list(robots.values()), res)
+        cell_grid_spec(
+            np.asarray(lay.cell.floor, dtype=float),
+            list(robots.values()),
+            res,
+            bounds=list(boxes.values()),
+        )
     )
     if max_memory is None:
         mem = estimate_memory(spec.shape, len(robots), res)
@@ -271,7 +304,7 @@ def prepare(layout, *, resolution: float | None = None, max_memory: int | None =
                 else "a larger --max-memory"
             ),
         )
-    extra = _task_warnings(lay, robots)
+    extra = _task_warnings(lay, boxes)
     if extra:
         loaded = replace(loaded, warnings=tuple(loaded.warnings) + tuple(extra))
     return Prepared(loaded, res, res_key, robots, spec, mem)

@@ -192,6 +192,9 @@ def test_check_refuses_a_missing_urdf_mesh_like_assess(heldout_copy, tmp_path, c
     _check_and_assess_agree(
         heldout_copy / "custom_urdf.yaml", tmp_path, capsys, "fore.stl could not be found"
     )
+    assert main(["check", str(heldout_copy / "custom_urdf.yaml")]) == 2
+    err = capsys.readouterr().err
+    assert f"{heldout_copy / 'custom_urdf.yaml'}: robots[0].urdf: in " in err  # layout and key
 
 
 def test_check_and_assess_share_one_validation_path():

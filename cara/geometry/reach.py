@@ -215,9 +215,12 @@ def reach_bounds(robot) -> tuple[np.ndarray, np.ndarray]:
     return c - r, c + r
 
 
-def cell_grid_spec(floor_polygon_xy, robots, voxel_size: float, z_max: float = 2.7) -> GridSpec:
+def cell_grid_spec(
+    floor_polygon_xy, robots, voxel_size: float, z_max: float = 2.7, *, bounds=None
+) -> GridSpec:
     """GridSpec (cell frame) covering the floor polygon (n, 2) from z = 0 to ``z_max`` and
-    every robot's :func:`reach_bounds`."""
+    every robot's :func:`reach_bounds` (``bounds``: those boxes already computed, one
+    ``(lo, hi)`` per robot, so the meshes are not read twice)."""
     poly = np.asarray(floor_polygon_xy, dtype=float)
     if poly.ndim != 2 or poly.shape[1] != 2 or len(poly) < 3:
         raise GeometryError(
@@ -228,8 +231,7 @@ def cell_grid_spec(floor_polygon_xy, robots, voxel_size: float, z_max: float = 2
         )
     lo = np.array([poly[:, 0].min(), poly[:, 1].min(), 0.0])
     hi = np.array([poly[:, 0].max(), poly[:, 1].max(), float(z_max)])
-    for rb in robots:
-        a, b = reach_bounds(rb)
+    for a, b in bounds if bounds is not None else (reach_bounds(rb) for rb in robots):
         lo, hi = np.minimum(lo, a), np.maximum(hi, b)
     return GridSpec.covering(lo, hi, voxel_size)
 

@@ -100,6 +100,17 @@ def _inside(path: Path, roots: Iterable[Path]) -> bool:
 def _check_file(
     loc: tuple, path: Path, roots: list[Path], where: str, *, directory: bool = False
 ) -> list[Finding]:
+    try:
+        return _check_file_unsafe(loc, path, roots, where, directory=directory)
+    except (OSError, ValueError) as exc:  # name too long, NUL byte, loop of links, ...
+        reason = getattr(exc, "strerror", None) or str(exc)
+        shown = str(path) if len(str(path)) <= 120 else str(path)[:117] + "..."
+        return [Finding(loc, f"cannot use this path ({reason})", shown, "a usable file path")]
+
+
+def _check_file_unsafe(
+    loc: tuple, path: Path, roots: list[Path], where: str, *, directory: bool
+) -> list[Finding]:
     if not path.exists():
         return [
             Finding(

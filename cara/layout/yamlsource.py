@@ -45,8 +45,11 @@ class _BoundedComposer(yaml.composer.Composer):
         yaml.composer.Composer.__init__(self)
         self._nodes = 0
         self._depth = 0
+        self._aliases = 0
 
     def compose_node(self, parent, index):
+        if self.check_event(yaml.events.AliasEvent):
+            self._aliases += 1
         self._nodes += 1
         self._depth += 1
         try:
@@ -261,7 +264,8 @@ def parse_yaml(text: str) -> tuple[YamlDocument, list[Issue]]:
         loader = _Loader(text)
         try:
             root = loader.get_single_node()
-            bomb = _expansion_issue(root) if root is not None else None
+            # without aliases the tree is its composed size (bounded above): nothing to expand
+            bomb = _expansion_issue(root) if root is not None and loader._aliases else None
             if bomb is not None:
                 return YamlDocument(None, None), [bomb]
             data = loader.construct_document(root) if root is not None else None
