@@ -1,6 +1,8 @@
 """The human-accessible volume of a cell and the ISO/TS 15066 body regions possible in it.
 
-Model (cara access model 1; every figure comes from ``anthropometry.yaml``):
+Model (cara access model 1; every figure comes from ``anthropometry.yaml``). The areas are the
+declared ones plus the undeclared accessible floor (:func:`cara.access.floor.accessible_floor`:
+every floor people can walk onto is accessible); each gets:
 
 1. **Standing volume** of an area: its floor columns from z = 0 up to the tallest person's
    stature plus shoes (default 1.855 + 0.025 m). The body of a person at the edge protrudes
