@@ -1,15 +1,19 @@
-"""`cara assess` wall time in a fresh process, against `cara check` (load and validate only) in
-the same run.
+"""`cara assess` wall time in a fresh process, against the cold import of its dependencies
+and `cara check` (load and validate only), interleaved in the same run.
 
 Run: ``python benchmarks/bench_assess.py [--layout layouts/ur5_workbench.yaml]
-[--resolution 0.02] [--repeat 3]``. Prints the median wall time of each command, their ratio,
-the per-step times of the last assess run, and whether torch was imported (it must not be).
-Target (issue "cara assess"): the bundled UR5 workbench at 2 cm in under 5 s.
+[--resolution 0.02] [--repeat 3]``. Prints the load average, the median wall time of each
+command, the ratios, the per-step times of the last assess run, and whether torch was imported
+(it must not be). Targets: issue #15, cold assess of the bundled UR5 workbench at 2 cm (with
+the layout's collision-aware reach) <= 1.8 x the cold
+``python -c "import numpy, scipy.ndimage, pinocchio, trimesh, shapely, pydantic, yaml"``;
+the older absolute target < 5 s.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import subprocess
 import sys
@@ -19,6 +23,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 TARGET_S = 5.0
+TARGET_RATIO = 1.8
+IMPORTS = "import numpy, scipy.ndimage, pinocchio, trimesh, shapely, pydantic, yaml"
 
 
 def _run(args: list[str]) -> tuple[float, str]:
@@ -39,8 +45,11 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3)
     a = ap.parse_args()
     out = Path(tempfile.mkdtemp(prefix="cara-bench-"))
-    checks, assesses, log = [], [], ""
+    checks, assesses, imports, log = [], [], [], ""
     for _ in range(a.repeat):
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-c", IMPORTS], cwd=ROOT, check=True)
+        imports.append(time.perf_counter() - t0)
         checks.append(_run(["check", a.layout])[0])
         dt, log = _run(["assess", a.layout, "-o", str(out), "--resolution", a.resolution])
         assesses.append(dt)
@@ -53,7 +62,14 @@ def main() -> None:
         [sys.executable, "-c", probe], cwd=ROOT, capture_output=True, text=True
     ).stdout.strip()
     c, s = statistics.median(checks), statistics.median(assesses)
+    m = statistics.median(imports)
+    print(f"load average {os.getloadavg()}")
     print(f"layout {a.layout} at {a.resolution} m, median of {a.repeat} fresh processes")
+    print(f"  cold imports (baseline) {m:6.2f} s")
+    print(
+        f"  assess / imports {s / m:5.2f}x   target <= {TARGET_RATIO}x: "
+        f"{'met' if s / m <= TARGET_RATIO else 'NOT met'}"
+    )
     print(f"  cara check  (baseline) {c:6.2f} s")
     print(
         f"  cara assess            {s:6.2f} s   ratio {s / c:5.1f}x   target < {TARGET_S:.0f} s: "

@@ -100,7 +100,7 @@ def assess(
     Raises a :class:`cara.errors.CaraError` for bad input; every check that needs no geometry
     runs first, in :func:`cara.preflight.prepare` (the same checks as ``cara check``).
     """
-    from cara.access import accessible_volume, fixed_objects_grid
+    from cara.access import accessible_volume, fixed_objects_grid, scene_from_layout
     from cara.geometry.reach import ReachCache, reach_volume
     from cara.hazards import hazard_zones
     from cara.measures import Options, evaluate
@@ -113,15 +113,18 @@ def assess(
         loaded, res, spec = layout.loaded, layout.resolution, layout.spec
         lay = loaded.layout
         robots = dict(layout.robots)
+        scene = scene_from_layout(loaded)
+        solids = cell_solids(lay, scene, spec)
+        reach_kw = {"solids": solids, "joint_cells": _joint_cells(lay)}
     reaches = {}
     reach_cache = ReachCache()  # joint sweeps reused by the axis-limit re-runs
     for rid, robot in robots.items():
         with progress.step(f"reach volume of {rid}"):
-            reaches[rid] = reach_volume(robot, spec, cache=reach_cache)
+            reaches[rid] = reach_volume(robot, spec, cache=reach_cache, **reach_kw)
     with progress.step("human-accessible volume"):
         access = accessible_volume(loaded, spec)
     with progress.step("hazard zones"):
-        fixed = fixed_objects_grid(loaded, spec)
+        fixed = fixed_objects_grid(scene, spec)
         zones = hazard_zones(
             loaded, list(robots), {k: v.grid for k, v in reaches.items()}, access, spec, fixed
         )
@@ -139,7 +142,7 @@ def assess(
     if any(m.kind == "axis_limits" for m in risk.measures):
         with progress.step("axis limits: re-running the reach geometry"):
             axis_checks = _check_axis_limits(
-                loaded, spec, robots, reaches, zones, risk, reach_cache
+                loaded, spec, robots, reaches, zones, risk, reach_cache, reach_kw
             )
     document = _document(loaded, res, spec, robots, reaches, access, zones, risk, robot_notes)
     _apply_axis_checks(document, axis_checks)
@@ -169,6 +172,25 @@ def _above_floor(spec):
         spec.voxel_size,
         (spec.shape[0], spec.shape[1], nz),
     )
+
+
+def cell_solids(lay, scene, spec):
+    """The fixed solids the robots cannot penetrate (``cara.geometry.solids.CellSolids``:
+    closed box objects and the floor under the grid), or None when the layout's
+    ``assessment.reach_collisions`` is 'none' (the free-space reach)."""
+    from cara.geometry.solids import solids_from_obstacles
+
+    if lay.assessment.reach_collisions == "none":
+        return None
+    lo, hi = spec.origin_array[:2], spec.upper[:2]
+    return solids_from_obstacles(scene.obstacles, lo, hi, lay.assessment.contact_tolerance)
+
+
+def _joint_cells(lay):
+    """The joint-space cell options when ``assessment.reach_collisions`` is 'joint_cells'."""
+    from cara.geometry.configspace import CollisionOptions
+
+    return CollisionOptions() if lay.assessment.reach_collisions == "joint_cells" else None
 
 
 def _clipped_above_floor(robot, spec) -> bool:
@@ -448,7 +470,9 @@ def _zone_facts(zone, robot):
 # --------------------------------------------------------------------------- axis limits
 
 
-def _check_axis_limits(loaded, spec, robots, reaches, zones, risk, reach_cache=None) -> dict:
+def _check_axis_limits(
+    loaded, spec, robots, reaches, zones, risk, reach_cache=None, reach_kw=None
+) -> dict:
     """{measure id: AxisLimitCheck | None} for every proposed axis-limit measure."""
     from cara.axis_limits import find_base_axis_limits
     from cara.geometry.reach import reach_volume
@@ -483,7 +507,7 @@ def _check_axis_limits(loaded, spec, robots, reaches, zones, risk, reach_cache=N
             # narrowed limits: a subset of the full reach (within=), sweeps shared (cache=)
             if id(robot) not in grids:
                 grids[id(robot)] = reach_volume(
-                    robot, spec, within=reaches[rid].grid, cache=reach_cache
+                    robot, spec, within=reaches[rid].grid, cache=reach_cache, **(reach_kw or {})
                 ).grid
             return grids[id(robot)]
 

@@ -88,13 +88,21 @@ def test_zones_npz_grids_are_consistent(report):
 
 
 def test_fk_points_lie_in_the_written_reach_grid(report):
-    """The conservative property, end to end through zones.npz (above the floor)."""
+    """The conservative property, end to end through zones.npz (above the floor), for the
+    configurations in which no moving link penetrates the workbench, fence or floor (the
+    collision-aware reach excludes the others)."""
+    from cara.access import scene_from_layout
+    from cara.geometry import GridSpec
+    from cara.geometry.configspace import moving_links
     from cara.layout import load_layout
+    from cara.pipeline import cell_solids
     from cara.robots import load_robot
 
     _, _, grids = report
     loaded = load_layout(UR5)
     robot = load_robot(loaded.layout.robots[0], loaded.root)
+    spec = GridSpec(tuple(grids["origin"]), float(grids["voxel_size"]), grids["ur5_reach"].shape)
+    solids = cell_solids(loaded.layout, scene_from_layout(loaded), spec)
     rng = np.random.default_rng(7)
     meshes = robot.collision_meshes()
     samples = {
@@ -103,9 +111,17 @@ def test_fk_points_lie_in_the_written_reach_grid(report):
     origin, size = grids["origin"], float(grids["voxel_size"])
     reach = grids["ur5_reach"]
     lo, hi = robot.lower, robot.upper
-    for _ in range(150):
+    free = 0
+    for _ in range(250):
         q = lo + (hi - lo) * rng.random(robot.nq)
         poses = robot.link_poses(q)
+        moving = [
+            samples[k] @ poses[k][:3, :3].T + poses[k][:3, 3]
+            for k in moving_links(robot) & set(samples)
+        ]
+        if np.any(solids.distance_to_eroded(np.concatenate(moving)) <= 0):
+            continue  # a link in the bench, fence or floor: not a configuration of the robot
+        free += 1
         for link, pts in samples.items():
             T = poses[link]
             p = pts @ T[:3, :3].T + T[:3, 3]
@@ -113,6 +129,7 @@ def test_fk_points_lie_in_the_written_reach_grid(report):
             idx = np.floor((p - origin) / size).astype(int)
             assert np.all(idx >= 0) and np.all(idx < reach.shape)
             assert reach[idx[:, 0], idx[:, 1], idx[:, 2]].all(), f"{link} point outside reach"
+    assert free > 100
 
 
 def test_operator_zone_gets_plr_scanner_field_pfl_speeds_and_lower_residual(report):

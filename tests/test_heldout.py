@@ -167,13 +167,23 @@ def test_no_hazard_zone_below_the_floor(run, name):
 
 @pytest.mark.parametrize("name", ["custom_urdf", "mjcf_arm", "ceiling_gantry", "two_robots_shared"])
 def test_link_surfaces_lie_in_the_written_reach(run, name):
-    """Seeded configurations within the limits: every sampled collision-surface point of every
-    link (base pose applied: ceiling mount, yaw 180°, URDF/MJCF) is in the zones.npz reach."""
+    """Seeded configurations within the limits in which no moving link penetrates a solid of
+    the cell (the collision-aware reach excludes the others): every sampled collision-surface
+    point of every link (base pose applied: ceiling mount, yaw 180°, URDF/MJCF) is in the
+    zones.npz reach."""
+    from cara.access import scene_from_layout
+    from cara.geometry import GridSpec
+    from cara.geometry.configspace import moving_links
+    from cara.pipeline import cell_solids
     from cara.robots import load_robot
 
     _, _, doc, grids = run(name)
     loaded = _layout(name)
     origin, size = grids["origin"], float(grids["voxel_size"])
+    shape = grids[f"{loaded.layout.robots[0].id}_reach"].shape
+    solids = cell_solids(
+        loaded.layout, scene_from_layout(loaded), GridSpec(tuple(origin), size, shape)
+    )
     rng = np.random.default_rng(11)
     for spec in loaded.layout.robots:
         robot = load_robot(spec, loaded.root)
@@ -183,8 +193,14 @@ def test_link_surfaces_lie_in_the_written_reach(run, name):
             for k, m in robot.collision_meshes().items()
         }
         lo, hi = np.asarray(robot.lower), np.asarray(robot.upper)
-        for _ in range(80):
+        moving = moving_links(robot) & set(samples)
+        free = 0
+        for _ in range(120):
             poses = robot.link_poses(lo + (hi - lo) * rng.random(robot.nq))
+            placed = [samples[k] @ poses[k][:3, :3].T + poses[k][:3, 3] for k in moving]
+            if np.any(solids.distance_to_eroded(np.concatenate(placed)) <= 0):
+                continue
+            free += 1
             for link, pts in samples.items():
                 T = poses[link]
                 p = pts @ T[:3, :3].T + T[:3, 3]
@@ -192,6 +208,7 @@ def test_link_surfaces_lie_in_the_written_reach(run, name):
                 idx = np.floor((p - origin) / size).astype(int)
                 assert np.all(idx >= 0) and np.all(idx < reach.shape), f"{link} off the grid"
                 assert reach[idx[:, 0], idx[:, 1], idx[:, 2]].all(), f"{spec.id}.{link} outside"
+        assert free >= 30, f"{spec.id}: only {free} collision-free configurations drawn"
 
 
 def test_ceiling_robot_reaches_down_from_its_mount(run):

@@ -30,8 +30,10 @@ import numpy as np
 from scipy import ndimage
 
 from cara.errors import GeometryError
+from cara.geometry.configspace import CollisionOptions, classify_cells, split_plan
 from cara.geometry.grid import GridSpec, VoxelGrid
-from cara.geometry.profile import Profile, interval_bits, perpendicular_basis
+from cara.geometry.profile import Profile, interval_bits, perpendicular_basis, rotate_bits
+from cara.geometry.solids import CellSolids
 from cara.geometry.surface import solid_mesh, surface_samples
 
 __all__ = [
@@ -246,6 +248,9 @@ class _Ctx:
 
     def __init__(self, robot, h: float, opt: ReachOptions, cache: ReachCache | None = None):
         self.robot, self.h, self.opt, self.cache = robot, h, opt, cache
+        self.plan = None  # SplitPlan of the collision-aware reach, if any
+        self.collision = None
+        self._split: dict = {}
         self._sig: dict[str, bytes] = {}
         self.children = _children(robot)
         self.meshes = robot.collision_meshes()
@@ -320,15 +325,93 @@ class _Ctx:
             self.cache.put(key, (pieces, inner))
         return pieces
 
-    def cover(self, link: str) -> list[tuple[np.ndarray, float, np.ndarray]]:
+    def cover(self, link: str, split=None) -> list[tuple[np.ndarray, float, np.ndarray]]:
         """Pieces whose radius-balls contain the boundary of a set containing the subtree's
-        solids at every configuration, mapped into ``link``'s frame."""
+        solids at every configuration, mapped into ``link``'s frame. ``split = (s, kept)``:
+        split joint ``s`` (and those after it) only over the kept cells ``kept``."""
         pieces = self.own(link)
         for j in self.children.get(link, ()):
-            swept = self.cover(j.child) if j.kind == "fixed" else self.swept(j)
+            if split is not None and j is self.plan.joints[split[0]]:
+                swept = self.split_swept(*split)
+            elif j.kind == "fixed":
+                swept = self.cover(j.child, split)
+            else:
+                swept = self.swept(j)
             pieces += [(p, r, j.origin @ T) for p, r, T in swept]
         self._check(pieces)
         return pieces
+
+    # ------------------------------------------------------------ split joints
+    def split_content(self, s: int, kept) -> list:
+        """Cover (pieces in split joint ``s``'s child frame) of its subtree with the later
+        split joints over ``kept`` (bool array over their cells; a 0-d True at the last)."""
+        j = self.plan.joints[s]
+        if s + 1 == len(self.plan.joints):
+            return self.cover(j.child)
+        return self.cover(j.child, (s + 1, kept))
+
+    def split_bounds(self, s: int) -> tuple[float, float, float]:
+        """Fixed (rho_max, h_lo, h_hi) of split joint ``s``'s profiles: the subtree radius
+        plus 2 voxels (covers and cell rounding add well under one voxel per level)."""
+        j = self.plan.joints[s]
+        r = _subtree_radius(self.robot, self.children, self.meshes, j.child, {}) + 2 * self.h
+        return (r, -r, r)
+
+    def split_base(self, s: int, c: int, kept) -> Profile:
+        """Profile of split joint ``s`` over cell ``c`` (cell 0 stands for every full-width
+        cell: the others are its bit rotation) of the content ``kept``."""
+        plan = self.plan
+        cc = 0 if plan.is_regular(s, c) else c
+        key = ("base", s, cc, np.asarray(kept).tobytes())
+        hit = self._split.get(key)
+        if hit is None:
+            content = self.split_content(s, kept)
+            hit = self.profile(
+                content, plan.joints[s], plan.cell_range(s, cc), self.split_bounds(s)
+            )
+            self._split[key] = hit
+        return hit
+
+    def split_profile(self, s: int, kept: np.ndarray) -> Profile:
+        """Union over the kept cells of split joint ``s`` (``kept`` bool (n_s, ...)) of the
+        sweeps of their contents: one Profile (not full-turn, not filled)."""
+        plan = self.plan
+        out = None
+        K = self.opt.angle_bins
+        for c in range(plan.n[s]):
+            sub = kept[c]
+            if not np.any(sub):
+                continue
+            base = self.split_base(s, c, sub)
+            bits = base.bits
+            if plan.is_regular(s, c) and c > 0:
+                bits = rotate_bits(bits, c * self.collision.cell_bins, K)
+            if out is None:
+                out = Profile(base.u, plan.lo[s], plan.hi[s], base.cell, K, *self.split_bounds(s))
+                out.h0, out.nr, out.nh = base.h0, base.nr, base.nh
+                out.bits = bits.copy()
+                out.full = False
+            else:
+                out.bits |= bits
+        return out
+
+    def split_swept(self, s: int, kept: np.ndarray):
+        """Emitted cover of split joint ``s`` over its kept cells (pieces, child frame)."""
+        key = ("swept", s, kept.tobytes())
+        hit = self._split.get(key)
+        if hit is None:
+            prof = self.split_profile(s, kept)
+            if prof is None:
+                hit = []
+            else:
+                prof.fill()
+                pts, r = prof.emit(self.opt.arc_step * self.h)
+                frame = np.eye(4)
+                frame[:3, :3] = prof.frame()
+                hit = [(pts, r, frame)]
+                self.max_rho = max(self.max_rho, r)
+            self._split[key] = hit
+        return hit
 
     def _check(self, pieces) -> None:
         n = sum(len(p) for p, _, _ in pieces)
@@ -352,8 +435,11 @@ class _Ctx:
             out.append((moved, r + step / 2, _EYE))
         return out
 
-    def profile(self, sub, j) -> Profile:
-        lo, hi = _limits(self.robot, j)
+    def profile(self, sub, j, rng=None, bounds=None) -> Profile:
+        """Profile of joint ``j`` swept over ``rng`` (default its limits) of the pieces
+        ``sub``; ``bounds`` (rho_max, h_lo, h_hi) fixes the array shape (points outside
+        raise: profiles of one joint are then OR-able)."""
+        lo, hi = _limits(self.robot, j) if rng is None else rng
         u = np.asarray(j.axis, dtype=float)
         e1, e2 = perpendicular_basis(u / np.linalg.norm(u))
         F = np.column_stack([e1, e2, u / np.linalg.norm(u)])
@@ -377,6 +463,15 @@ class _Ctx:
         self.max_rho = max(self.max_rho, big_r)
         if not coords:
             h_lo = h_hi = 0.0
+        if bounds is not None:
+            if rho_max > bounds[0] or h_lo < bounds[1] or h_hi > bounds[2]:
+                raise GeometryError(
+                    "internal: sweep points outside the profile bounds",
+                    key_path=f"joint {j.name}",
+                    found=f"rho <= {rho_max:.4f}, h in [{h_lo:.4f}, {h_hi:.4f}]",
+                    expected=f"within {bounds}",
+                )
+            rho_max, h_lo, h_hi = bounds
         prof = Profile(
             u, lo, hi, self.opt.profile_cell * self.h, self.opt.angle_bins, rho_max, h_lo, h_hi
         )
@@ -581,15 +676,19 @@ class _World:
         self.occ = ~outside
 
     def into(self, spec: GridSpec) -> tuple[np.ndarray, bool]:
+        return self.into_grid(self.occ, spec)
+
+    def into_grid(self, occ: np.ndarray, spec: GridSpec) -> tuple[np.ndarray, bool]:
+        """``occ`` (local grid) copied into a ``spec`` grid, and whether any was clipped."""
         out = spec.empty()
         a = np.maximum(self.i0, 0)
         b = np.minimum(self.i0 + np.asarray(self.shape), np.asarray(spec.shape))
         if np.any(b <= a):
-            return out, bool(self.occ.any())
+            return out, bool(occ.any())
         src = tuple(slice(int(a[d] - self.i0[d]), int(b[d] - self.i0[d])) for d in range(3))
         dst = tuple(slice(int(a[d]), int(b[d])) for d in range(3))
-        out[dst] = self.occ[src]
-        clipped = int(out.sum()) != int(self.occ.sum())
+        out[dst] = occ[src]
+        clipped = int(out.sum()) != int(occ.sum())
         return out, clipped
 
 
@@ -600,6 +699,8 @@ def reach_volume(
     options: ReachOptions = ReachOptions(),
     within: VoxelGrid | None = None,
     cache: ReachCache | None = None,
+    solids: CellSolids | None = None,
+    joint_cells: CollisionOptions | None = None,
 ) -> ReachVolume:
     """Conservative full reachable volume of ``robot`` (a :class:`cara.robots.RobotModel`)
     on ``spec`` (cell frame): every point of every link's collision geometry (tool and payload
@@ -610,7 +711,13 @@ def reach_volume(
         limits (e.g. without its software limits); the result is intersected with it, so that
         narrowing limits never adds a voxel. Both are conservative, hence so is the
         intersection.
-    cache : optional :class:`ReachCache` shared between calls (same results, less work)."""
+    cache : optional :class:`ReachCache` shared between calls (same results, less work).
+    solids : optional :class:`cara.geometry.solids.CellSolids`: voxels lying wholly deeper
+        than the contact tolerance inside a solid are removed (no collision-free configuration
+        puts a moving link there; the fixed part is kept). None: the free-space reach.
+    joint_cells : with ``solids``, also drop the joint-space cells in which every
+        configuration penetrates a solid (:mod:`cara.geometry.configspace`, these options);
+        the geometry of every collision-free configuration stays covered."""
     if within is not None and within.spec != spec:
         raise GeometryError(
             "within grid is on another grid",
@@ -625,10 +732,22 @@ def reach_volume(
     world = _World(spec, lo, hi)
     base = np.asarray(robot.base, dtype=float)
     parts = []
+    collision_stats = None
+    kept = None
+    if solids is not None and joint_cells is not None:
+        ctx.plan = split_plan(robot, options.angle_bins, joint_cells)
+        ctx.collision = joint_cells
+        if ctx.plan is not None:
+            cls = classify_cells(robot, ctx.plan, solids, joint_cells)
+            kept = cls.kept
+            collision_stats = dict(cls.stats)
+    fixed_occ = np.zeros(world.shape, dtype=bool) if solids is not None else None
 
     def static(link: str, T: np.ndarray) -> None:
         for p, r, _ in ctx.own(link):
             world.mark_points(_tf(T, p), r)
+            if fixed_occ is not None:
+                world.mark_points(_tf(T, p), r, out=fixed_occ)
             ctx.max_rho = max(ctx.max_rho, r)
         for j in ctx.children.get(link, ()):
             Tj = T @ j.origin
@@ -636,6 +755,15 @@ def reach_volume(
                 static(j.child, Tj)
             elif j.kind == "prismatic":
                 prismatic(j, Tj)
+            elif kept is not None and j is ctx.plan.joints[0]:
+                prof = ctx.split_profile(0, kept)
+                if prof is not None:
+                    prof.fill()
+                    world.rasterise(prof, Tj)
+                parts.append(
+                    f"revolution about {j.name} over the joint-space cells of "
+                    f"{', '.join(x.name for x in ctx.plan.joints)} not certainly in collision"
+                )
             else:
                 prof = ctx.profile(ctx.cover(j.child), j)
                 prof.fill()
@@ -679,6 +807,14 @@ def reach_volume(
     static(_root(robot), base)
     world.fill()
     occ, clipped = world.into(spec)
+    if solids is not None:
+        deep = solids.deep_voxels(spec)
+        removed = occ & deep
+        occ &= ~deep
+        fixed_spec, _ = world.into_grid(fixed_occ, spec)
+        occ |= fixed_spec & removed  # the fixed part is never excluded
+        collision_stats = dict(collision_stats or {})
+        collision_stats["voxels_in_solids_removed"] = int((removed & ~fixed_spec).sum())
     if within is not None:
         occ &= within.occupancy
     dt = time.perf_counter() - t0
@@ -688,6 +824,16 @@ def reach_volume(
         + ", ".join(parts)
         + "; cavities filled (6-connected)"
     )
+    if solids is not None:
+        method += (
+            f"; collision-aware: voxels wholly deeper than {solids.tol * 1000:.1f} mm inside "
+            "fixed solids removed"
+            + (
+                ", joint-space cells in which every configuration penetrates a solid dropped"
+                if kept is not None
+                else ""
+            )
+        )
     if within is not None:
         method += "; intersected with the wider-limit reach volume"
     if ctx.replaced:
@@ -699,5 +845,6 @@ def reach_volume(
         "mesh_replaced": tuple(ctx.replaced),
         "levels": tuple(ctx.levels),
         "within": within is not None,
+        "collision": collision_stats,
     }
     return ReachVolume(VoxelGrid(spec, occ), float(ctx.max_rho), method, stats)

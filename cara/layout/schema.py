@@ -739,6 +739,17 @@ class AssessmentOptions(CaraModel):
     iso13855_edition: Annotated[Literal["2010", "2024"], BeforeValidator(_edition)] = Field(
         default="2010", description="edition of ISO 13855 for separation distances"
     )
+    reach_collisions: Literal["solids", "joint_cells", "none"] = Field(
+        default="solids",
+        description="collision-aware reach: 'solids' removes the reach deeper than the "
+        "contact tolerance inside fixed solids (box objects without openings, the floor); "
+        "'joint_cells' also drops the joint-space cells in which every configuration "
+        "penetrates a solid (slower); 'none': the free-space reach",
+    )
+    contact_tolerance: NonNegative = Field(
+        default=0.005,
+        description="depth (m) inside a solid that still counts as contact, not penetration",
+    )
 
 
 class Layout(CaraModel):
