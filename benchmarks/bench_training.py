@@ -1,8 +1,16 @@
 """Training benchmarks (not CI). Each prints its figure next to the paper's.
 
-python benchmarks/bench_training.py throughput [--steps 1000]
-    env steps/s of cara's training set-up against stable-baselines3 defaults, same run,
-    same env (UR5, 3 static obstacles), same network, each arm in its own process.
+python benchmarks/bench_training.py throughput --equal-updates [--steps 1000] [--rounds 2]
+    env steps/s of cara's training against stable-baselines3 defaults at the same gradient
+    updates per env step and batch size (HER + TD3, UR5, 3 static obstacles, [256]*3), each
+    arm in its own process, the arms interleaved --rounds times in the same run; every run
+    records the load average and torch's threads, ratios are given per round and split into
+    idle / loaded. Without --equal-updates: sb3_defaults against the 4-env cara_fast schedule.
+python benchmarks/bench_training.py time-to-target free|static1 [--seeds 0 1 2] [--arms ...]
+    train wall time (validation excluded) until the validation safe success first reaches
+    0.95 (obstacle-free UR5) / 0.85 (UR5, one static obstacle), per seed and arm (sb3_defaults
+    first: the baseline), and the success of the policy at the stop on 500 fresh episodes
+    with 95 % Wilson intervals.
 python benchmarks/bench_training.py reach RUN_DIR
     obstacle-free UR5 reach with HER+TD3 (training/ur5_free_her_td3.yaml): the first
     step at which validation success >= 95 % (paper / issue target: within 20,000 steps).
@@ -65,96 +73,301 @@ def _paper_key(cfg) -> tuple[str, str, str]:
     return e.robot, f"{'dynamic' if e.dynamic else 'static'}{e.n_obstacles}", agent
 
 
-ARMS = ("sb3_defaults", "cara")
 _WARMUP = 400  # >= n_envs (4) x 100-step episodes: a complete episode before sampling
 
+#: The algorithm of every arm (HER + TD3, the hyperparameters of cara's ``her_td3``): the arms
+#: differ in implementation, threads, vectorisation and update schedule only.
+_ALGO_HP = dict(learning_rate=1e-3, batch_size=256, gamma=0.95, tau=0.05)
 
-def _arm(name: str, steps: int, net: list[int]) -> dict:
+#: Arms. ``sb3_defaults``: SB3's ``TD3`` + SB3's ``HerReplayBuffer(copy_info_dict=True)``, one
+#: env, buffer 1e6, torch's default threads (all cores), one 256-sample update per env step;
+#: ``sb3_t1`` the same with one torch thread (separates cara's implementation from threads).
+#: The ``cara*`` arms are cara's ``make_model`` (ensemble critic, fused Adam, vectorised HER
+#: sampling, buffer sized to the run): ``cara`` / ``cara_t2`` / ``cara_subproc`` do the same
+#: updates per env step with the same batch as ``sb3_defaults`` (``--equal-updates``);
+#: ``cara_fast`` is the 4-env schedule of the ``*_fast`` configs (one 512-sample update per 4
+#: env steps: a quarter of the updates, 128 samples per env step against 256).
+ARM_SPECS = {
+    "sb3_defaults": dict(n_envs=1, threads=None),
+    "sb3_t1": dict(n_envs=1, threads=1),
+    "cara": dict(n_envs=1, threads=1, hp=dict(train_freq=1, gradient_steps=1)),
+    "cara_t2": dict(n_envs=1, threads=2, hp=dict(train_freq=1, gradient_steps=1)),
+    "cara_subproc": dict(
+        n_envs=2, vec_env="subproc", threads=1, hp=dict(train_freq=1, gradient_steps=2)
+    ),
+    "cara_fast": dict(n_envs=4, threads=1, hp=dict(train_freq=1, gradient_steps=1, batch_size=512)),
+}
+EQUAL_ARMS = ("sb3_defaults", "sb3_t1", "cara", "cara_t2", "cara_subproc")
+FAST_ARMS = ("sb3_defaults", "cara_fast")
+
+#: time-to-target tasks: env, validation-success target, epoch, step budget.
+TARGETS = {
+    "free": dict(env=dict(robot="ur5", n_obstacles=0), target=0.95, epoch=1000, budget=12000),
+    "static1": dict(env=dict(robot="ur5", n_obstacles=1), target=0.85, epoch=2500, budget=40000),
+}
+
+
+def _conditions() -> dict:
+    import os
+
+    import torch as th
+
+    return {
+        "load_avg": [round(x, 2) for x in os.getloadavg()],
+        "cpus": os.cpu_count(),
+        "torch_threads": th.get_num_threads(),
+        "torch_interop_threads": th.get_num_interop_threads(),
+        "nice": os.nice(0),
+    }
+
+
+def _build(arm: str, env: dict, total: int, seed: int, learning_starts: int):
+    """(model, venv) of ``arm`` on ``env``; sets torch's threads for the arm."""
+    import torch as th
 
     from cara.training.config import parse_config
     from cara.training.run import _vec_env, make_model
 
-    base = dict(
-        name=f"bench_{name}",
-        env=dict(robot="ur5", n_obstacles=3),
-        total_steps=steps + _WARMUP,
-        validation=dict(episodes=1),
+    spec = ARM_SPECS[arm]
+    if spec["threads"] is not None:
+        th.set_num_threads(spec["threads"])
+    hp = {**_ALGO_HP, "learning_starts": learning_starts, **spec.get("hp", {})}
+    cfg = parse_config(
+        {
+            "name": f"bench_{arm}",
+            "env": env,
+            "total_steps": total,
+            "seed": seed,
+            "n_envs": spec["n_envs"],
+            "vec_env": spec.get("vec_env", "dummy"),
+            "validation": {"episodes": 1},
+            "agent": {"algo": "her_td3", "net_arch": [256, 256, 256], "hyperparameters": hp},
+        }
     )
-    if name == "sb3_defaults":
-        import torch as th  # default intra-op threads (all cores)
-        from stable_baselines3 import TD3, HerReplayBuffer
+    venv = _vec_env(cfg)
+    if not arm.startswith("sb3"):
+        return make_model(cfg, venv), venv
+    import numpy as np
+    from stable_baselines3 import TD3, HerReplayBuffer
+    from stable_baselines3.common.noise import NormalActionNoise
 
-        cfg = parse_config({**base, "agent": {"algo": "her_td3"}})
-        venv = _vec_env(cfg)
-        model = TD3(
-            "MultiInputPolicy",
-            venv,
-            replay_buffer_class=HerReplayBuffer,
-            replay_buffer_kwargs=dict(copy_info_dict=True),
-            policy_kwargs=dict(net_arch=net),
-            learning_starts=_WARMUP,
-            seed=0,
-            device="cpu",
-        )
-        threads = th.get_num_threads()
-    else:
-        import torch as th
+    model = TD3(
+        "MultiInputPolicy",
+        venv,
+        replay_buffer_class=HerReplayBuffer,
+        replay_buffer_kwargs=dict(copy_info_dict=True),
+        policy_kwargs=dict(net_arch=[256, 256, 256]),
+        action_noise=NormalActionNoise(np.zeros(3), 0.1 * np.ones(3)),
+        seed=seed,
+        device="cpu",
+        **hp,
+    )
+    return model, venv
 
-        th.set_num_threads(1)
-        cfg = parse_config(
-            {
-                **base,
-                "n_envs": 4,
-                "agent": {
-                    "algo": "her_td3",
-                    "net_arch": net,
-                    "hyperparameters": {
-                        "learning_starts": _WARMUP,
-                        "batch_size": 512,
-                        "train_freq": 1,
-                        "gradient_steps": 1,
-                    },
-                },
-            }
-        )
-        venv = _vec_env(cfg)
-        model = make_model(cfg, venv)
-        threads = 1
+
+def _arm(name: str, steps: int) -> dict:
+    """Env steps/s of ``name`` on UR5 with 3 static obstacles, after an untimed warm-up."""
+    model, venv = _build(name, dict(robot="ur5", n_obstacles=3), steps + _WARMUP, 0, _WARMUP)
+    before = _conditions()
     model.learn(_WARMUP)  # warm-up: fill learning_starts, no timing
+    n0 = int(model._n_updates)
     t = time.perf_counter()
     model.learn(steps, reset_num_timesteps=False)
     wall = time.perf_counter() - t
+    venv.close()
+    updates = int(model._n_updates) - n0
     return {
         "arm": name,
         "steps": steps,
         "wall_s": wall,
         "steps_per_s": steps / wall,
-        "torch_threads": threads,
         "n_envs": venv.num_envs,
-        "updates": int(model._n_updates),
+        "updates": updates,
+        "updates_per_step": updates / steps,
+        "batch_size": int(model.batch_size),
+        "before": before,
+        "after": _conditions(),
     }
 
 
-def throughput(steps: int) -> None:
-    net = [256, 256, 256]
-    res = {}
-    for arm in ARMS:
-        code = (
-            "import json, sys; sys.path.insert(0, 'benchmarks'); import bench_training as b; "
-            f"print('RESULT', json.dumps(b._arm({arm!r}, {steps}, {net!r})))"
-        )
-        out = subprocess.run(
-            [sys.executable, "-c", code], stdout=subprocess.PIPE, text=True, check=True
-        ).stdout
-        res[arm] = json.loads(out.split("RESULT", 1)[1])
-        r = res[arm]
-        print(
-            f"{arm:13s} {r['steps_per_s']:8.1f} env steps/s  ({r['steps']} steps, "
-            f"{r['updates']} gradient updates, n_envs={r['n_envs']}, "
-            f"torch threads={r['torch_threads']})"
-        )
-    ratio = res["cara"]["steps_per_s"] / res["sb3_defaults"]["steps_per_s"]
-    print(f"ratio cara / sb3_defaults = {ratio:.2f}x   (target >= 3x)")
+def _in_process(call: str, python: str | None = None) -> dict:
+    """Run ``bench_training.<call>`` in a fresh interpreter; its RESULT json."""
+    code = (
+        "import json, sys; sys.path.insert(0, 'benchmarks'); import bench_training as b; "
+        f"print('RESULT', json.dumps(b.{call}))"
+    )
+    out = subprocess.run(
+        [python or sys.executable, "-c", code], stdout=subprocess.PIPE, text=True, check=True
+    ).stdout
+    return json.loads(out.split("RESULT", 1)[1])
+
+
+def _load_label(r: dict, cpus: int) -> str:
+    """'idle' when the 1-min load average stayed below half the cores before and after."""
+    peak = max(r["before"]["load_avg"][0], r["after"]["load_avg"][0])
+    return "idle" if peak < 0.5 * cpus else "loaded"
+
+
+def throughput(steps: int, arms: tuple[str, ...], rounds: int, json_out: Path | None) -> None:
+    """Arms interleaved ``rounds`` times (each run its own process); ratios per round."""
+    import os
+    import statistics
+
+    cpus = os.cpu_count() or 1
+    runs = []
+    for rnd in range(rounds):
+        for arm in arms:
+            r = _in_process(f"_arm({arm!r}, {steps})")
+            r["round"] = rnd
+            r["load"] = _load_label(r, cpus)
+            runs.append(r)
+            print(
+                f"round {rnd} {arm:13s} {r['steps_per_s']:7.1f} env steps/s  ({r['steps']} steps, "
+                f"{r['updates_per_step']:.2f} updates/step x batch {r['batch_size']}, "
+                f"n_envs={r['n_envs']}, torch threads={r['before']['torch_threads']}, load avg "
+                f"{r['before']['load_avg'][0]:.2f} -> {r['after']['load_avg'][0]:.2f}: "
+                f"{r['load']})",
+                flush=True,
+            )
+    base = arms[0]
+    print(f"ratios against {base} (same round), median over rounds [min, max]:")
+    for arm in arms[1:]:
+        for label in ("idle", "loaded"):
+            ratios = [
+                a["steps_per_s"] / b["steps_per_s"]
+                for a in runs
+                for b in runs
+                if a["arm"] == arm
+                and b["arm"] == base
+                and a["round"] == b["round"]
+                and label == a["load"] == b["load"]
+            ]
+            if ratios:
+                print(
+                    f"  {arm:13s} {label:6s} {statistics.median(ratios):5.2f}x  "
+                    f"[{min(ratios):.2f}, {max(ratios):.2f}]  ({len(ratios)} rounds)"
+                )
+    print("(idle: 1-min load average below half the cores before and after both arms)")
+    if json_out is not None:
+        from cara.io import atomic_write_json
+
+        atomic_write_json(json_out, {"steps": steps, "runs": runs})
+
+
+def _ttt_arm(
+    arm: str, task: str, seed: int, episodes: int, final_episodes: int, budget: int | None = None
+) -> dict:
+    """Train ``arm`` on ``task`` until the validation safe success first reaches the target
+    (or the step budget); wall time excludes the validation rollouts."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    from cara.training.config import parse_config
+    from cara.training.run import make_env
+    from cara.verify import evaluate
+    from cara.verify.measured_risk import wilson_interval
+
+    t = dict(TARGETS[task], **({"budget": budget} if budget else {}))
+    cfg = parse_config(
+        {"name": "v", "env": t["env"], "agent": {"algo": "her_td3"}, "total_steps": 1}
+    )
+    val_envs = [make_env(cfg) for _ in range(25)]
+    model, venv = _build(arm, t["env"], t["budget"], seed, 1000)
+    before = _conditions()
+    curve: list[tuple[int, float, float]] = []
+    clock = {"train": 0.0, "val": 0.0, "t": time.perf_counter()}
+
+    class _Val(BaseCallback):
+        next_at = t["epoch"]
+
+        def _on_step(self) -> bool:
+            if self.num_timesteps < self.next_at:
+                return True
+            now = time.perf_counter()
+            clock["train"] += now - clock["t"]
+            st = evaluate(self.model, val_envs, seeds=[10_000 + i for i in range(episodes)])
+            clock["t"] = time.perf_counter()
+            clock["val"] += clock["t"] - now
+            curve.append((int(self.num_timesteps), clock["train"], st.safe_success))
+            print(f"  {arm} seed {seed} {curve[-1]}", file=sys.stderr, flush=True)
+            self.next_at += t["epoch"]
+            return st.safe_success < t["target"]
+
+    model.learn(t["budget"], callback=_Val())
+    hit = next((c for c in curve if c[2] >= t["target"]), None)
+    final = evaluate(model, val_envs, seeds=[20_000 + i for i in range(final_episodes)])
+    k = round(final.safe_success * final.episodes)
+    venv.close()
+    return {
+        "arm": arm,
+        "task": task,
+        "seed": seed,
+        "target": t["target"],
+        "reached": hit is not None,
+        "steps_to_target": hit[0] if hit else None,
+        "train_s_to_target": hit[1] if hit else None,
+        "curve": curve,
+        "validation_s": clock["val"],
+        "final_safe_success": final.safe_success,
+        "final_interval": list(wilson_interval(k, final.episodes)),
+        "final_episodes": final.episodes,
+        "before": before,
+        "after": _conditions(),
+    }
+
+
+def time_to_target(
+    task: str,
+    arms: tuple[str, ...],
+    seeds: list[int],
+    episodes: int,
+    final_episodes: int,
+    json_out: Path | None,
+    budget: int | None = None,
+) -> None:
+    import os
+
+    cpus = os.cpu_count() or 1
+    t = dict(TARGETS[task], **({"budget": budget} if budget else {}))
+    print(
+        f"{task}: target validation safe success {t['target']} ({episodes} episodes every "
+        f"{t['epoch']} steps), budget {t['budget']} steps; train wall time excludes validation"
+    )
+    runs = []
+    for seed in seeds:
+        for arm in arms:
+            r = _in_process(
+                f"_ttt_arm({arm!r}, {task!r}, {seed}, {episodes}, {final_episodes}, {budget})"
+            )
+            r["load"] = _load_label(r, cpus)
+            runs.append(r)
+            lo, hi = r["final_interval"]
+            print(
+                f"seed {seed} {arm:13s} target at {r['steps_to_target']} steps, "
+                f"{r['train_s_to_target'] and round(r['train_s_to_target'], 1)} s train wall; "
+                f"success at stop {r['final_safe_success']:.3f} [{lo:.3f}, {hi:.3f}] "
+                f"({r['final_episodes']} episodes); load avg {r['before']['load_avg'][0]:.2f} "
+                f"-> {r['after']['load_avg'][0]:.2f} ({r['load']}), torch threads "
+                f"{r['before']['torch_threads']}",
+                flush=True,
+            )
+            if json_out is not None:
+                from cara.io import atomic_write_json
+
+                atomic_write_json(json_out, {"task": task, "runs": runs})
+    base = arms[0]
+    for arm in arms[1:]:
+        for seed in seeds:
+            a = next(r for r in runs if r["arm"] == arm and r["seed"] == seed)
+            b = next(r for r in runs if r["arm"] == base and r["seed"] == seed)
+            if a["reached"] and b["reached"]:
+                print(
+                    f"seed {seed}: {base} / {arm} time to target = "
+                    f"{b['train_s_to_target'] / a['train_s_to_target']:.2f}x ({b['load']}/{a['load']})"
+                )
+            else:
+                print(
+                    f"seed {seed}: not reached by {[r['arm'] for r in (a, b) if not r['reached']]}"
+                )
 
 
 def reach(run: Path) -> None:
@@ -310,6 +523,22 @@ def main() -> None:
     sub = ap.add_subparsers(dest="cmd", required=True)
     p = sub.add_parser("throughput")
     p.add_argument("--steps", type=int, default=1000)
+    p.add_argument(
+        "--equal-updates",
+        action="store_true",
+        help="arms with the same updates per env step and batch as sb3_defaults",
+    )
+    p.add_argument("--arms", nargs="+", choices=list(ARM_SPECS), default=None)
+    p.add_argument("--rounds", type=int, default=2, help="arms interleaved this many times")
+    p.add_argument("--json", type=Path, default=None)
+    p = sub.add_parser("time-to-target")
+    p.add_argument("task", choices=list(TARGETS))
+    p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    p.add_argument("--arms", nargs="+", choices=list(ARM_SPECS), default=["sb3_defaults", "cara"])
+    p.add_argument("--episodes", type=int, default=100, help="validation episodes per epoch")
+    p.add_argument("--final-episodes", type=int, default=500)
+    p.add_argument("--budget", type=int, default=None, help="override the task's step budget")
+    p.add_argument("--json", type=Path, default=None)
     p = sub.add_parser("reach")
     p.add_argument("run", type=Path)
     p = sub.add_parser("table1")
@@ -336,7 +565,12 @@ def main() -> None:
     )
     a = ap.parse_args()
     if a.cmd == "throughput":
-        throughput(a.steps)
+        arms = a.arms or (EQUAL_ARMS if a.equal_updates else FAST_ARMS)
+        throughput(a.steps, tuple(arms), a.rounds, a.json)
+    elif a.cmd == "time-to-target":
+        time_to_target(
+            a.task, tuple(a.arms), a.seeds, a.episodes, a.final_episodes, a.json, a.budget
+        )
     elif a.cmd == "reach":
         reach(a.run)
     elif a.cmd == "table1":
