@@ -81,7 +81,9 @@ _ALGO_HP = dict(learning_rate=1e-3, batch_size=256, gamma=0.95, tau=0.05)
 
 #: Arms. ``sb3_defaults``: SB3's ``TD3`` + SB3's ``HerReplayBuffer(copy_info_dict=True)``, one
 #: env, buffer 1e6, torch's default threads (all cores), one 256-sample update per env step;
-#: ``sb3_t1`` the same with one torch thread (separates cara's implementation from threads).
+#: ``sb3_t1`` the same with one torch thread (separates cara's implementation from threads);
+#: ``sbx`` the same with sbx-rl's JAX ``TD3`` (one XLA thread; needs ``--sbx-python``, an
+#: interpreter with sbx-rl installed).
 #: The ``cara*`` arms are cara's ``make_model`` (ensemble critic, fused Adam, vectorised HER
 #: sampling, buffer sized to the run): ``cara`` / ``cara_t2`` / ``cara_subproc`` do the same
 #: updates per env step with the same batch as ``sb3_defaults`` (``--equal-updates``);
@@ -90,6 +92,7 @@ _ALGO_HP = dict(learning_rate=1e-3, batch_size=256, gamma=0.95, tau=0.05)
 ARM_SPECS = {
     "sb3_defaults": dict(n_envs=1, threads=None),
     "sb3_t1": dict(n_envs=1, threads=1),
+    "sbx": dict(n_envs=1, threads=1),
     "cara": dict(n_envs=1, threads=1, hp=dict(train_freq=1, gradient_steps=1)),
     "cara_t2": dict(n_envs=1, threads=2, hp=dict(train_freq=1, gradient_steps=1)),
     "cara_subproc": dict(
@@ -118,6 +121,7 @@ def _conditions() -> dict:
         "torch_threads": th.get_num_threads(),
         "torch_interop_threads": th.get_num_interop_threads(),
         "nice": os.nice(0),
+        "xla_flags": os.environ.get("XLA_FLAGS"),
     }
 
 
@@ -145,11 +149,14 @@ def _build(arm: str, env: dict, total: int, seed: int, learning_starts: int):
         }
     )
     venv = _vec_env(cfg)
-    if not arm.startswith("sb3"):
+    if not arm.startswith("sb"):
         return make_model(cfg, venv), venv
     import numpy as np
     from stable_baselines3 import TD3, HerReplayBuffer
     from stable_baselines3.common.noise import NormalActionNoise
+
+    if arm == "sbx":
+        from sbx import TD3
 
     model = TD3(
         "MultiInputPolicy",
@@ -159,7 +166,7 @@ def _build(arm: str, env: dict, total: int, seed: int, learning_starts: int):
         policy_kwargs=dict(net_arch=[256, 256, 256]),
         action_noise=NormalActionNoise(np.zeros(3), 0.1 * np.ones(3)),
         seed=seed,
-        device="cpu",
+        **({} if arm == "sbx" else {"device": "cpu"}),
         **hp,
     )
     return model, venv
@@ -170,6 +177,7 @@ def _arm(name: str, steps: int) -> dict:
     model, venv = _build(name, dict(robot="ur5", n_obstacles=3), steps + _WARMUP, 0, _WARMUP)
     before = _conditions()
     model.learn(_WARMUP)  # warm-up: fill learning_starts, no timing
+    model.learn(20, reset_num_timesteps=False)  # first updates (sbx: JIT compilation), untimed
     n0 = int(model._n_updates)
     t = time.perf_counter()
     model.learn(steps, reset_num_timesteps=False)
@@ -190,14 +198,25 @@ def _arm(name: str, steps: int) -> dict:
     }
 
 
+#: One XLA CPU thread for the sbx arm (as torch_threads 1).
+_XLA_ONE_THREAD = "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1"
+
+
 def _in_process(call: str, python: str | None = None) -> dict:
     """Run ``bench_training.<call>`` in a fresh interpreter; its RESULT json."""
+    import os
+
+    env = {**os.environ, "XLA_FLAGS": _XLA_ONE_THREAD}
     code = (
         "import json, sys; sys.path.insert(0, 'benchmarks'); import bench_training as b; "
         f"print('RESULT', json.dumps(b.{call}))"
     )
     out = subprocess.run(
-        [python or sys.executable, "-c", code], stdout=subprocess.PIPE, text=True, check=True
+        [python or sys.executable, "-c", code],
+        stdout=subprocess.PIPE,
+        text=True,
+        check=True,
+        env=env,
     ).stdout
     return json.loads(out.split("RESULT", 1)[1])
 
@@ -208,7 +227,13 @@ def _load_label(r: dict, cpus: int) -> str:
     return "idle" if peak < 0.5 * cpus else "loaded"
 
 
-def throughput(steps: int, arms: tuple[str, ...], rounds: int, json_out: Path | None) -> None:
+def throughput(
+    steps: int,
+    arms: tuple[str, ...],
+    rounds: int,
+    json_out: Path | None,
+    sbx_python: str | None = None,
+) -> None:
     """Arms interleaved ``rounds`` times (each run its own process); ratios per round."""
     import os
     import statistics
@@ -217,7 +242,7 @@ def throughput(steps: int, arms: tuple[str, ...], rounds: int, json_out: Path | 
     runs = []
     for rnd in range(rounds):
         for arm in arms:
-            r = _in_process(f"_arm({arm!r}, {steps})")
+            r = _in_process(f"_arm({arm!r}, {steps})", sbx_python if arm == "sbx" else None)
             r["round"] = rnd
             r["load"] = _load_label(r, cpus)
             runs.append(r)
@@ -530,6 +555,7 @@ def main() -> None:
     )
     p.add_argument("--arms", nargs="+", choices=list(ARM_SPECS), default=None)
     p.add_argument("--rounds", type=int, default=2, help="arms interleaved this many times")
+    p.add_argument("--sbx-python", default=None, help="interpreter with sbx-rl (arm sbx)")
     p.add_argument("--json", type=Path, default=None)
     p = sub.add_parser("time-to-target")
     p.add_argument("task", choices=list(TARGETS))
@@ -566,7 +592,7 @@ def main() -> None:
     a = ap.parse_args()
     if a.cmd == "throughput":
         arms = a.arms or (EQUAL_ARMS if a.equal_updates else FAST_ARMS)
-        throughput(a.steps, tuple(arms), a.rounds, a.json)
+        throughput(a.steps, tuple(arms), a.rounds, a.json, a.sbx_python)
     elif a.cmd == "time-to-target":
         time_to_target(
             a.task, tuple(a.arms), a.seeds, a.episodes, a.final_episodes, a.json, a.budget
