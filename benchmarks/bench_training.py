@@ -395,6 +395,51 @@ def time_to_target(
                 )
 
 
+def update_cost(updates: int, rounds: int) -> None:
+    """ms per gradient update (sampling included) of SB3's TD3 + HerReplayBuffer against
+    cara's (ensemble critic, fused Adam, vectorised sampling), in one process, one torch
+    thread, alternating ``updates``-update chunks ``rounds`` times so that both see the same
+    load; same 1,000 stored transitions, batch 256, [256]*3 networks."""
+    import statistics
+
+    import torch as th
+    from stable_baselines3 import TD3
+    from stable_baselines3.common.logger import configure
+
+    th.set_num_threads(1)
+    env = dict(robot="ur5", n_obstacles=3)
+    sb3, venv = _build("sb3_t1", env, 2000, 0, 10_000)
+    cara, cvenv = _build("cara", env, 2000, 0, 10_000)
+    for m in (sb3, cara):
+        m.learn(1000)  # collect only (learning_starts above): 10 complete episodes
+        m.set_logger(configure(None, []))
+    arms = {"sb3 (TD3.train, HerReplayBuffer)": (TD3.train, sb3), "cara": (type(cara).train, cara)}
+    ms: dict[str, list[float]] = {k: [] for k in arms}
+    samp: dict[str, list[float]] = {k: [] for k in arms}
+    before = _conditions()
+    for _ in range(rounds):
+        for name, (fn, m) in arms.items():
+            t = time.perf_counter()
+            fn(m, updates, 256)
+            ms[name].append((time.perf_counter() - t) / updates * 1e3)
+            t = time.perf_counter()
+            for _ in range(updates):
+                m.replay_buffer.sample(256)
+            samp[name].append((time.perf_counter() - t) / updates * 1e3)
+    print(f"conditions before {before}, after {_conditions()}")
+    for name in arms:
+        print(
+            f"{name:34s} update {statistics.median(ms[name]):7.2f} ms (median of {rounds}), of "
+            f"which sampling ~{statistics.median(samp[name]):6.2f} ms"
+        )
+    names = list(arms)
+    ratios = [a / b for a, b in zip(ms[names[0]], ms[names[1]], strict=True)]
+    print(
+        f"update-cost ratio sb3 / cara: median {statistics.median(ratios):.2f}x "
+        f"[{min(ratios):.2f}, {max(ratios):.2f}] over {rounds} interleaved chunks"
+    )
+
+
 def reach(run: Path) -> None:
     import csv
 
@@ -557,6 +602,9 @@ def main() -> None:
     p.add_argument("--rounds", type=int, default=2, help="arms interleaved this many times")
     p.add_argument("--sbx-python", default=None, help="interpreter with sbx-rl (arm sbx)")
     p.add_argument("--json", type=Path, default=None)
+    p = sub.add_parser("update-cost")
+    p.add_argument("--updates", type=int, default=10)
+    p.add_argument("--rounds", type=int, default=6)
     p = sub.add_parser("time-to-target")
     p.add_argument("task", choices=list(TARGETS))
     p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
@@ -593,6 +641,8 @@ def main() -> None:
     if a.cmd == "throughput":
         arms = a.arms or (EQUAL_ARMS if a.equal_updates else FAST_ARMS)
         throughput(a.steps, tuple(arms), a.rounds, a.json, a.sbx_python)
+    elif a.cmd == "update-cost":
+        update_cost(a.updates, a.rounds)
     elif a.cmd == "time-to-target":
         time_to_target(
             a.task, tuple(a.arms), a.seeds, a.episodes, a.final_episodes, a.json, a.budget
