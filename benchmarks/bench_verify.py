@@ -74,6 +74,35 @@ def _report(label, name, runs):
     print(line, flush=True)
 
 
+def _timing(robot: str, n: int) -> None:
+    from cara.envs import SafeReachEnv
+    from cara.training.validation import validation_scenarios
+    from cara.verify import rollout_episodes
+    from cara.verify.baselines import StraightLinePolicy
+
+    env = SafeReachEnv(robot=robot, n_obstacles=3)
+    scen, s = [], 0
+    while len(scen) < n:
+        scen.extend(validation_scenarios(env, "static3", None, s))
+        s += 1
+    scen = scen[:n]
+    policy = StraightLinePolicy(env.config.step_size)
+
+    class Unmarked:  # the same actions without the stationary mark: every episode 100 steps
+        def predict(self, obs, deterministic=True):
+            return policy.predict(obs)
+
+    out = {}
+    for name, pol in (("early end", policy), ("full (baseline)", Unmarked())):
+        t0, c0 = time.perf_counter(), time.process_time()
+        rec = rollout_episodes(pol, env, scenarios=scen)
+        out[name] = (time.perf_counter() - t0, time.process_time() - c0, rec)
+        print(f"{name:16s} {n} episodes: wall {out[name][0]:.1f} s, CPU {out[name][1]:.1f} s")
+    same = out["early end"][2] == out["full (baseline)"][2]
+    ratio = out["full (baseline)"][1] / out["early end"][1]
+    print(f"records equal: {same}; CPU-time ratio full / early end: {ratio:.1f}x")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--robot", default="ur5")
@@ -84,7 +113,18 @@ def main() -> None:
     ap.add_argument(
         "--policies", nargs="*", default=["straight", "axisclip", "liftover", "random", "planner"]
     )
+    ap.add_argument(
+        "--timing",
+        type=int,
+        default=0,
+        metavar="N",
+        help="only time N grid episodes of the straight line with the exact early end and "
+        "without it (the baseline), in this process",
+    )
     a = ap.parse_args()
+    if a.timing:
+        _timing(a.robot, a.timing)
+        return
 
     from cara.envs import SafeReachEnv
     from cara.scenarios import load_scenarios
