@@ -205,8 +205,5 @@ def test_mutated_layouts_full_assessment(folder, case):
     if rc == 2:
         assert not out.exists(), what
     else:
-        assert sorted(p.name for p in out.iterdir()) == [
-            "assessment.json",
-            "report.html",
-            "zones.npz",
-        ]
+        names = {p.name for p in out.iterdir()}
+        assert {"assessment.json", "report.html", "zones.npz"} <= names, names

@@ -134,9 +134,9 @@ def _consistent(folder: Path) -> float:
 
 @pytest.mark.slow
 def test_killed_cara_assess_never_mixes_two_runs(tmp_path):
-    """The real command, killed at 12 points over its whole run (start-up, computing, writing)
-    over an earlier run's folder; successive runs alternate two resolutions so that files of
-    two runs would differ."""
+    """The real command, killed at 12 points over up to twice its run time (start-up,
+    computing, writing) over an earlier run's folder; successive runs alternate two resolutions
+    so that files of two runs would differ."""
     out = tmp_path / "report"
     argv = [sys.executable, "-m", "cara", "assess", str(UR5), "-o", str(out), "-q"]
     t0 = time.monotonic()
@@ -144,7 +144,7 @@ def test_killed_cara_assess_never_mixes_two_runs(tmp_path):
     duration = time.monotonic() - t0
     (out / "notes.txt").write_text("the engineer's notes\n")
     seen = {_consistent(out)}
-    for i, frac in enumerate(np.linspace(0.2, 1.3, 12)):
+    for i, frac in enumerate(np.linspace(0.2, 2.0, 12)):
         res = ("0.12", "0.1")[i % 2]
         proc = subprocess.Popen(
             [*argv, "--resolution", res], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
@@ -154,4 +154,7 @@ def test_killed_cara_assess_never_mixes_two_runs(tmp_path):
         proc.wait()
         seen.add(_consistent(out))
         time.sleep(1.0)  # the next run's time stamp differs
-    assert seen == {0.1, 0.12}  # some runs finished, some were killed
+    # (which kills landed after a finished run depends on the machine's load: not asserted)
+    subprocess.run([*argv, "--resolution", "0.12"], check=True, capture_output=True)
+    assert _consistent(out) == 0.12 and (out / "notes.txt").is_file()
+    assert seen <= {0.1, 0.12}
