@@ -13,6 +13,7 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 from pydantic import ValidationError
 
 from cara.errors import Issue, LayoutError
@@ -89,11 +90,15 @@ def parse_layout(text: str, path: str | Path) -> LoadedLayout:
                 )
             ],
         )
-    try:
-        layout = Layout.model_validate(doc.data, context={"root": root})
-    except ValidationError as exc:
-        _raise(path, validation_issues(exc, doc))
-    findings = check_layout(layout, root)
+    # Extreme (finite) coordinates such as 1e300 overflow inside shapely's polygon checks; the
+    # checks still decide (such a layout is refused or warned about), so numpy's overflow
+    # warnings would only print noise before the message.
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        try:
+            layout = Layout.model_validate(doc.data, context={"root": root})
+        except ValidationError as exc:
+            _raise(path, validation_issues(exc, doc))
+        findings = check_layout(layout, root)
     errors = [
         Issue(format_key_path(f.loc), f.message, f.found, f.expected, doc.line(f.loc))
         for f in findings
