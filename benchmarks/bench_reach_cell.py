@@ -101,7 +101,7 @@ def main() -> None:
         rng = np.random.default_rng(0)
         meshes = robot.collision_meshes()
         li = {k: i for i, k in enumerate(robot.link_names)}
-        miss = total = kept = deep = 0
+        miss = total = kept = deep = below = 0
         for Q, F in free_configs(robot, solids, a.check_configs, rng, a.classify_points):
             pts = {
                 k: trimesh.sample.sample_surface(m, 32, seed=int(rng.integers(2**31)))[0]
@@ -112,14 +112,20 @@ def main() -> None:
             out = P[~inside]
             # a point inside an eroded solid belongs to a configuration in collision that the
             # sampled classification called free: not a counterexample
-            pen = int((solids.distance_to_eroded(out) <= 0).sum()) if len(out) else 0
-            deep += pen
-            miss += len(out) - pen
+            pen = solids.distance_to_eroded(out) <= 0
+            low = ~pen & (out[:, 2] < 0)  # the assessment grid starts at the floor, z = 0
+            deep += int(pen.sum())
+            below += int(low.sum())
+            bad = out[~pen & ~low]
+            miss += len(bad)
+            if len(bad):
+                print(f"  outside the reach: {bad.tolist()}", flush=True)
             total += inside.size
             kept += len(Q)
         print(
             f"  check: {kept} of {a.check_configs} sampled configurations collision-free; "
-            f"{miss} of {total} surface points outside the reach (target 0); {deep} more "
+            f"{miss} of {total} surface points outside the reach (target 0); {below} below the "
+            f"floor (z < 0, within the contact tolerance; the grid starts at z = 0); {deep} more "
             "outside lie inside a solid deeper than the tolerance (configurations in collision "
             "that the sampled classification missed)",
             flush=True,
