@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import ctypes
 import errno
+import fnmatch
 import io
 import json
 import os
@@ -164,7 +165,9 @@ def _stale_siblings(parent: Path, name: str) -> None:
         shutil.rmtree(p, ignore_errors=True)
 
 
-def write_file_set(folder: str | Path, files: dict[str, bytes]) -> dict[str, Path]:
+def write_file_set(
+    folder: str | Path, files: dict[str, bytes], *, owned: tuple[str, ...] = ()
+) -> dict[str, Path]:
     """Write ``files`` ({file name: bytes}) into ``folder`` as one set: a reader sees either
     the folder as it was or with every new file, never new files beside old ones.
 
@@ -173,6 +176,9 @@ def write_file_set(folder: str | Path, files: dict[str, bytes]) -> dict[str, Pat
     (``renameat2(RENAME_EXCHANGE)`` where the system has it; else two renames, between which
     ``folder`` briefly does not exist). Other entries of an existing ``folder`` are carried
     over: files hard-linked into the new folder before the swap, sub-folders moved after it.
+    Entries whose name matches one of the ``owned`` glob patterns belong to the set itself
+    (files a run writes only sometimes, such as ``report.pdf``): they are not carried over,
+    so a run that does not write one never leaves an earlier run's copy beside its own files.
     Work folders a killed run left behind are removed by the next run. Returns {name: path}.
     """
     folder = Path(os.path.abspath(folder))
@@ -189,7 +195,7 @@ def write_file_set(folder: str | Path, files: dict[str, bytes]) -> dict[str, Pat
         subdirs = []
         if folder.is_dir():
             for entry in folder.iterdir():
-                if entry.name in files:
+                if entry.name in files or any(fnmatch.fnmatchcase(entry.name, p) for p in owned):
                     continue
                 if entry.is_dir() and not entry.is_symlink():
                     subdirs.append(entry.name)

@@ -946,6 +946,11 @@ def _jsonable(obj):
 # --------------------------------------------------------------------------- outputs
 
 
+#: Files of an assessment's output set that a run writes only sometimes (``--pdf``, installed
+#: scanners): a run that does not write one removes an earlier run's copy.
+OPTIONAL_OUTPUTS = ("report.pdf", "scanner_fields.json", "scanner_field_*.csv")
+
+
 def write_outputs(result: Assessment, out_dir: str | Path, *, pdf: bool = False) -> dict[str, Path]:
     """Render the report, then write ``report.html``, ``assessment.json`` and ``zones.npz`` to
     ``out_dir`` as one set (:func:`cara.io.write_file_set`: written into a fresh sibling folder
@@ -978,6 +983,7 @@ def write_outputs(result: Assessment, out_dir: str | Path, *, pdf: bool = False)
             "report.html": html.encode("utf-8"),
             **fields,
         },
+        owned=OPTIONAL_OUTPUTS,
     )
     return {
         "assessment": written["assessment.json"],

@@ -105,6 +105,24 @@ def test_file_set_replaces_and_keeps_other_entries(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r"]
 
 
+def test_owned_optional_files_of_an_earlier_run_are_not_carried_over(tmp_path):
+    out = tmp_path / "r"
+    write_file_set(out, {"a.txt": b"1", "report.pdf": b"old", "field_x.csv": b"old"})
+    (out / "mine.txt").write_text("keep")
+    write_file_set(out, {"a.txt": b"2"}, owned=("report.pdf", "field_*.csv"))
+    assert sorted(p.name for p in out.iterdir()) == ["a.txt", "mine.txt"]
+    assert (out / "a.txt").read_bytes() == b"2"
+
+
+def test_assess_without_pdf_removes_an_earlier_report_pdf(tmp_path):
+    from cara.pipeline import OPTIONAL_OUTPUTS
+
+    out = tmp_path / "r"
+    write_file_set(out, {"assessment.json": b"{}", "report.pdf": b"%PDF old"})
+    write_file_set(out, {"assessment.json": b"{}"}, owned=OPTIONAL_OUTPUTS)
+    assert not (out / "report.pdf").exists()
+
+
 def test_stale_work_folders_of_dead_runs_are_removed(tmp_path):
     proc = subprocess.run(
         [sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True
