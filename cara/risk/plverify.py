@@ -414,6 +414,27 @@ def _simplified(s: Subsystem, unv: list[str], edition: str) -> SubsystemResult:
     steps, problems, missing = [], [], []
     cat = s.category
     t10d = None
+    mttfd = mband = dband = None
+
+    def result(pl: str | None, pfh: float | None, sil: str | None) -> SubsystemResult:
+        """The subsystem's result with everything this evaluation found so far."""
+        return SubsystemResult(
+            s,
+            pl,
+            pfh,
+            False,
+            sil,
+            "simplified",
+            mttfd=mttfd,
+            mttfd_band=mband,
+            dc_band=dband,
+            t10d=t10d,
+            steps=tuple(steps),
+            missing=tuple(missing),
+            problems=tuple(problems),
+            unverified=tuple(unv),
+        )
+
     if s.mttfd is not None:
         mttfd = float(s.mttfd)
         steps.append(f"MTTFd {mttfd:.3g} y per channel (given)")
@@ -442,19 +463,7 @@ def _simplified(s: Subsystem, unv: list[str], edition: str) -> SubsystemResult:
     if mttfd < minimum.value:
         unv.append("MTTFd < 3 y not acceptable")
         problems.append(f"MTTFd {mttfd:.3g} y is below {minimum.value:g} y: not acceptable")
-        return SubsystemResult(
-            s,
-            None,
-            None,
-            False,
-            None,
-            "simplified",
-            mttfd=mttfd,
-            t10d=t10d,
-            steps=tuple(steps),
-            problems=tuple(problems),
-            unverified=tuple(unv),
-        )
+        return result(None, None, None)
     mband = mttfd_band(mttfd)
     dcv = 0.0 if s.dcavg is None else float(s.dcavg)
     dband = dc_band(dcv)
@@ -476,21 +485,7 @@ def _simplified(s: Subsystem, unv: list[str], edition: str) -> SubsystemResult:
         if f5 is not None and pl is not None and f5 != pl:
             steps.append(f"(Figure 5 single value would read PL {f5}; the exact PFH is used)")
         sil, _ = sil_from_pfh(pfh)
-        return SubsystemResult(
-            s,
-            pl,
-            pfh,
-            False,
-            _sil_cap(sil, pl, unv),
-            "simplified",
-            mttfd=mttfd,
-            mttfd_band=mband,
-            dc_band=dband,
-            t10d=t10d,
-            steps=tuple(steps),
-            problems=tuple(problems),
-            unverified=tuple(unv),
-        )
+        return result(pl, pfh, _sil_cap(sil, pl, unv))
     # categories 2, 3, 4: DC minimum, CCF, Figure 5
     dmin = t["dc_min_by_category"][cat]
     order = ("none", "low", "medium", "high")
@@ -510,22 +505,7 @@ def _simplified(s: Subsystem, unv: list[str], edition: str) -> SubsystemResult:
     if s.dcavg is None:
         missing.append(f"{s.label or s.id}: enter DCavg (Annex E)")
     if problems or missing:
-        return SubsystemResult(
-            s,
-            None,
-            None,
-            False,
-            None,
-            "simplified",
-            mttfd=mttfd,
-            mttfd_band=mband,
-            dc_band=dband,
-            t10d=t10d,
-            steps=tuple(steps),
-            missing=tuple(missing),
-            problems=tuple(problems),
-            unverified=tuple(unv),
-        )
+        return result(None, None, None)
     pl, f5u, col = figure5(cat, dband, mband)
     if f5u:
         unv.append(f"Figure 5 cell {col} × MTTFd {mband}")
@@ -536,21 +516,7 @@ def _simplified(s: Subsystem, unv: list[str], edition: str) -> SubsystemResult:
             f"Figure 5 ({col}, MTTFd {mband}) → PL {pl}; PFH not computed (Annex K Table K.1: "
             "no public copy; enter the value from SISTEMA to sum PFH)"
         )
-    return SubsystemResult(
-        s,
-        pl,
-        None,
-        False,
-        _sil_cap(None, pl, unv),
-        "simplified",
-        mttfd=mttfd,
-        mttfd_band=mband,
-        dc_band=dband,
-        t10d=t10d,
-        steps=tuple(steps),
-        problems=tuple(problems),
-        unverified=tuple(unv),
-    )
+    return result(pl, None, _sil_cap(None, pl, unv))
 
 
 def _sil_cap(sil: str | None, pl: str | None, unv: list[str]) -> str | None:
