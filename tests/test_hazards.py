@@ -151,8 +151,8 @@ def test_as_dict_is_json_ready():
 @pytest.mark.slow
 def test_real_ur5_reach_on_the_example_layout():
     """The reach module's conservative UR5 volume on layouts/ur5_workbench.yaml: the operator
-    station gives impact and crushing zones (workbench and jig clamp); moved 1.5 m beyond the
-    reach it gives none."""
+    station gives impact and crushing zones (workbench and jig clamp); with the station moved
+    1.5 m beyond the reach and the floor near the robot closed off, it gives none."""
     from pathlib import Path
 
     import yaml
@@ -171,12 +171,23 @@ def test_real_ur5_reach_on_the_example_layout():
     assert kinds == {"impact", "crushing"}
     crush = [z for z in zones if z.type == "crushing"]
     assert "workbench" in set().union(*(z.clamping_objects for z in crush))
-    assert all(z.areas == ("operator_station",) for z in zones)
+    # every walkable floor is accessible (issue #12): the undeclared floor is the area "floor"
+    assert all(set(z.areas) <= {"operator_station", "floor"} for z in zones)
+    assert any("operator_station" in z.areas for z in zones)
     assert zones[0].id == "ur5-impact-1" and zones[0].nearest_approach_m == 0.0
 
     data = yaml.safe_load(path.read_text())
     data["cell"]["floor"] = [[-1.5, -1.5], [5.0, -1.5], [5.0, 1.5], [-1.5, 1.5]]
     data["human_access"]["areas"][0]["polygon"] = [[3.8, -1.0], [4.8, -1.0], [4.8, 1.0], [3.8, 1.0]]
+    # the floor near the robot is closed off (with its measure); only far floor stays walkable
+    data["human_access"]["not_accessible"] = [
+        {
+            "id": "guarded",
+            "polygon": [[-1.5, -1.5], [3.6, -1.5], [3.6, 1.5], [-1.5, 1.5]],
+            "ensured_by": "guard",
+            "measure": "perimeter guard (test)",
+        }
+    ]
     moved = Layout.model_validate(data, context={"root": path.parent})
     av2 = accessible_volume(moved, spec)
     assert hazard_zones(moved, ["ur5"], {"ur5": reach}, av2, spec) == ()
