@@ -388,8 +388,10 @@ def test_narrowed_base_joint_shrinks_the_reach(run):
     assert p[:, 1].max() > 1.0 and p[:, 1].min() < -1.0
     assert p[:, 2].min() > 0.3
     assert doc["robots"][0]["reach"]["volume_m3"] < 0.75 * 4 / 3 * np.pi * 1.1**3
+    # the open floor around the bench is accessible too (issue #12): the area "floor"
+    assert any("operator" in z["areas"] for z in doc["hazard_zones"])
     for z in doc["hazard_zones"]:
-        assert z["areas"] == ["operator"]
+        assert set(z["areas"]) <= {"operator", "floor"}
 
 
 @pytest.mark.slow
