@@ -15,4 +15,5 @@ if ! command -v chromium >/dev/null 2>&1 || ! command -v pdftoppm >/dev/null 2>&
 fi
 python -m pip install -q -e '.[test]'
 python -m ruff check cara tests benchmarks
-exec python -m pytest -q "$@"
+# The slow tests run here too (pyproject's default leaves them out of a plain `pytest`).
+exec python -m pytest -q -m "slow or not slow" "$@"
