@@ -172,6 +172,17 @@ def _children(node: yaml.Node) -> list[yaml.Node]:
     return []
 
 
+def _cycle_issue(node: yaml.Node) -> Issue:
+    """The issue for an alias met again inside its own anchor, at ``node``'s line."""
+    return Issue(
+        "",
+        "a YAML alias refers to its own anchor (a cycle)",
+        found="a recursive alias",
+        expected="aliases to completed values only",
+        line=node.start_mark.line + 1,
+    )
+
+
 def _expansion_issue(root: yaml.Node) -> Issue | None:
     """An issue when the tree, with every alias expanded, has more than :data:`MAX_NODES`
     nodes or contains a cycle (an alias inside its own anchor); else None.
@@ -201,25 +212,13 @@ def _expansion_issue(root: yaml.Node) -> Issue | None:
         if key in size:
             continue
         if key in on_path:
-            return Issue(
-                "",
-                "a YAML alias refers to its own anchor (a cycle)",
-                found="a recursive alias",
-                expected="aliases to completed values only",
-                line=node.start_mark.line + 1,
-            )
+            return _cycle_issue(node)
         on_path.add(key)
         stack.append((node, True))
         for child in _children(node):
             if id(child) not in size:
                 if id(child) in on_path:
-                    return Issue(
-                        "",
-                        "a YAML alias refers to its own anchor (a cycle)",
-                        found="a recursive alias",
-                        expected="aliases to completed values only",
-                        line=child.start_mark.line + 1,
-                    )
+                    return _cycle_issue(child)
                 stack.append((child, False))
     return None
 
