@@ -4,6 +4,7 @@ import json
 
 import numpy as np
 import pytest
+from facts_support import cell_facts, robot_facts
 from shapely.geometry import Point, Polygon
 
 from cara.body import BODY_REGIONS, NO_CONTACT_REGIONS
@@ -163,23 +164,10 @@ def test_guards():
 
 
 def _cell(**robot_kw):
-    kw = dict(
-        tcp_speed=1.0,
-        stopping_time=0.35,
-        stopping_distance=0.25,
-        effective_mass=8.0,
-        moving_mass=18.0,
-        reach_radius=0.85,
-    )
-    kw.update(robot_kw)
-    return CellFacts(
-        robots=(RobotFacts("ur5", **kw),),
-        areas=(
-            AreaFacts("op", per_hour=30, duration_s=20),
-            AreaFacts("maint", per_hour=0.1, duration_s=300),
-        ),
+    return cell_facts(
+        robot_facts("ur5", **robot_kw),
+        rare_area="maint",
         devices=(DeviceFacts("s1", "laser_scanner", response_time=0.08),),
-        floor=((-1.5, -1.5), (2.5, -1.5), (2.5, 1.5), (-1.5, 1.5)),
     )
 
 

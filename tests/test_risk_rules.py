@@ -10,6 +10,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from facts_support import cell_facts, robot_facts
 
 from cara.measures import evaluate, parallel_distance, perpendicular_distance, reach_over_c_ro
 from cara.measures.options import DEFAULTS, Options
@@ -17,32 +18,15 @@ from cara.measures.pfl import clamping_check, clamping_speed, pfl_speed
 from cara.measures.separation import protective_field_depth
 from cara.measures.ssm import protective_separation_distance
 from cara.risk.iso13849 import PL_LEVELS
-from cara.rules import AreaFacts, CellFacts, DeviceFacts, RobotFacts, ZoneFacts
-
-FLOOR = ((-1.5, -1.5), (2.5, -1.5), (2.5, 1.5), (-1.5, 1.5))
+from cara.rules import DeviceFacts, ZoneFacts
 
 
 def _robot(**kw):
-    base = dict(
-        tcp_speed=1.0,
-        stopping_time=0.35,
-        stopping_distance=0.25,
-        effective_mass=8.0,
-        moving_mass=18.0,
-        reach_radius=0.85,
-    )
-    base.update(kw)
-    return RobotFacts("r", **base)
+    return robot_facts("r", **kw)
 
 
 def _cell(devices=(), method="iso13849", **kw):
-    return CellFacts(
-        robots=(_robot(**kw),),
-        areas=(AreaFacts("op", per_hour=30, duration_s=20), AreaFacts("rare", 0.1, 300)),
-        devices=devices,
-        floor=FLOOR,
-        method=method,
-    )
+    return cell_facts(_robot(**kw), rare_area="rare", devices=devices, method=method)
 
 
 # ------------------------------------------------------------------ 2. quasi-static crushing
