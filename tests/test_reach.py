@@ -8,7 +8,7 @@ import trimesh
 from scipy.spatial import cKDTree
 
 from cara.errors import GeometryError
-from cara.geometry import GridSpec
+from cara.geometry import GridSpec, VoxelGrid
 from cara.geometry.profile import Profile
 from cara.geometry.reach import (
     ReachCache,
@@ -97,7 +97,14 @@ def test_software_limits_shrink_the_volume(ur5, ur5_reach):
     assert np.count_nonzero(alone.grid.occupancy & ~full) <= 0.01 * np.count_nonzero(full)
     rv = reach_volume(limited, spec, within=ur5_reach.grid)
     assert not np.any(rv.grid.occupancy & ~full)  # strict subset
-    assert rv.grid.count < alone.grid.count or not np.any(alone.grid.occupancy & ~full)
+    # exactly the narrowed sweep cut to the wider reach: nothing else removed or added
+    assert np.array_equal(rv.grid.occupancy, alone.grid.occupancy & full)
+    # against a `within` grid that surely misses part of the narrowed sweep (the lower half of
+    # the wider reach), the cut must show: every voxel of that part goes, the rest stays
+    low = full & (spec.centers()[:, 2].reshape(full.shape) < 0.8)
+    cut = reach_volume(limited, spec, within=VoxelGrid(spec, low))
+    assert np.count_nonzero(alone.grid.occupancy & ~low) > 0
+    assert np.array_equal(cut.grid.occupancy, alone.grid.occupancy & low)
     assert rv.grid.volume_m3 < 0.9 * ur5_reach.grid.volume_m3
     assert rv.stats["within"] and "intersected" in rv.method
     assert _misses(limited, rv, 1000, seed=11)[0] == 0
