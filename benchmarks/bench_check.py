@@ -3,7 +3,7 @@
 
 For each example layout, in one process, interleaved, ``--repeat`` times: (a) the baseline,
 reading the layout and loading every robot model exactly as ``cara assess`` does
-(``cara.pipeline._load_robot``); (b) ``cara.preflight.prepare`` (what ``cara check`` runs:
+(``cara.preflight.load_layout_robot``); (b) ``cara.preflight.prepare`` (what ``cara check`` runs:
 the same plus the grid spec, the memory estimate and the reach-box task warnings). Prints the
 median times and the ratio (b)/(a); target: about 1. A first untimed round warms the caches
 (model parses are reused per process, so both sides are timed warm).
@@ -19,7 +19,7 @@ import time
 from pathlib import Path
 
 from cara.layout import load_layout
-from cara.pipeline import _load_robot
+from cara.preflight import load_layout_robot as _load_robot
 from cara.preflight import prepare
 
 LAYOUTS = sorted((Path(__file__).resolve().parents[1] / "layouts").glob("*.yaml"))

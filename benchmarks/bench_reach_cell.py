@@ -25,10 +25,12 @@ import trimesh
 from scipy import ndimage
 
 from cara.access import scene_from_layout
+from cara.geometry.cell import above_floor as _above_floor
+from cara.geometry.cell import cell_solids
 from cara.geometry.configspace import CollisionOptions, moving_links
 from cara.geometry.reach import cell_grid_spec, reach_volume
 from cara.layout import load_layout
-from cara.pipeline import _above_floor, _load_robot, cell_solids
+from cara.preflight import load_layout_robot as _load_robot
 
 ROOT = Path(__file__).resolve().parents[1]
 

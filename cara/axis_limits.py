@@ -28,7 +28,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["AxisLimitCheck", "base_axis", "azimuth_interval", "find_base_axis_limits"]
+__all__ = [
+    "AxisLimitCheck",
+    "base_axis",
+    "azimuth_interval",
+    "find_base_axis_limits",
+    "check_axis_limits",
+]
 
 
 @dataclass(frozen=True)
@@ -150,10 +156,10 @@ def find_base_axis_limits(
     """Propose and confirm base-joint limits that exclude ``zone_grid`` (see module doc).
 
     robot : RobotModel; zone_grid, reach_grid : VoxelGrid (same spec); reload(limits_rad:
-    dict[joint, (lo, hi)]) -> RobotModel with those software limits; reach_fn(robot) ->
-    VoxelGrid; tasks : ((task id, centre (3,)), ...); zone_id names the zone in the result.
-    Returns None when the robot has no
-    revolute base joint.
+    dict[joint, (lo, hi)]) -> RobotModel with those software limits (as
+    ``robot.with_limits``); reach_fn(robot) -> VoxelGrid; tasks : ((task id, centre (3,)),
+    ...); zone_id names the zone in the result. Returns None when the robot has no revolute
+    base joint.
     """
     ax = base_axis(robot)
     if ax is None:
@@ -241,3 +247,66 @@ def find_base_axis_limits(
         else "not confirmed: the re-computed reach still meets the zone"
     )
     return result(best[0], best[1], confirmed, new_reach.volume_m3, tasks_ok, note)
+
+
+def check_axis_limits(
+    lay, spec, robots, reaches, zones, measures, *, reach_cache=None, reach_kw=None
+) -> dict[str, AxisLimitCheck | None]:
+    """The axis-limit step of the assessment: {measure id: AxisLimitCheck, or None when the
+    robot has no revolute base joint} for every ``axis_limits`` measure of ``measures``
+    (``MeasureRecord``s) whose zone is in ``zones``.
+
+    lay : the layout (its tasks are checked for reachability); spec : the GridSpec;
+    robots {id: RobotModel}; reaches {id: ReachVolume}; reach_cache : the run's ReachCache
+    (joint sweeps shared with the first reach); reach_kw : the run's collision options of
+    :func:`cara.geometry.reach.reach_volume`. The narrowed reach is computed ``within`` the
+    robot's full reach, so it is a subset of it."""
+    from cara.geometry.reach import reach_volume
+
+    by_zone = {z.id: z for z in zones}
+    limited: dict = {}  # one model per (robot, limits): the held base of every zone reused
+    grids: dict = {}
+
+    def reload_for(rid):
+        def reload(limits_rad):
+            key = (
+                rid,
+                tuple(sorted((k, round(a, 9), round(b, 9)) for k, (a, b) in limits_rad.items())),
+            )
+            if key not in limited:
+                limited[key] = robots[rid].with_limits(limits_rad)
+            return limited[key]
+
+        return reload
+
+    def reach_fn_for(rid):
+        def reach_fn(robot):
+            # narrowed limits: a subset of the full reach (within=), sweeps shared (cache=)
+            if id(robot) not in grids:
+                grids[id(robot)] = reach_volume(
+                    robot, spec, within=reaches[rid].grid, cache=reach_cache, **(reach_kw or {})
+                ).grid
+            return grids[id(robot)]
+
+        return reach_fn
+
+    out = {}
+    for m in measures:
+        if m.kind != "axis_limits" or m.hazard_zone not in by_zone:
+            continue
+        zone = by_zone[m.hazard_zone]
+        tasks = [
+            (t.id, t.region.box.xyz)
+            for t in lay.tasks
+            if t.robot == zone.robot and getattr(t.region, "box", None) is not None
+        ]
+        out[m.id] = find_base_axis_limits(
+            robots[zone.robot],
+            zone.grid,
+            reaches[zone.robot].grid,
+            reload_for(zone.robot),
+            reach_fn_for(zone.robot),
+            tasks,
+            zone_id=zone.id,
+        )
+    return out

@@ -28,6 +28,7 @@ __all__ = [
     "Prepared",
     "MemoryEstimate",
     "prepare",
+    "load_layout_robot",
     "estimate_memory",
     "default_memory_limit",
     "parse_memory",
@@ -234,6 +235,21 @@ def _task_warnings(lay, boxes) -> list[str]:
     return out
 
 
+def load_layout_robot(loaded, i, spec_r):
+    """Robot ``i`` of the layout (``spec_r``, its entry); without a layout ``payload`` the
+    model's rated payload (its worst case) is carried, so the effective mass and the PFL
+    speeds are on the safe side."""
+    from cara.robots import load_robot
+
+    robot = load_robot(spec_r, loaded.root, file=loaded.path, key_path=f"robots[{i}]")
+    ds = getattr(robot, "datasheet", None)
+    rated = getattr(ds, "payload", None) if ds is not None else None
+    if spec_r.payload is None and rated is not None and float(rated.value) > 0:
+        spec_r = spec_r.model_copy(update={"payload": float(rated.value)})
+        robot = load_robot(spec_r, loaded.root, file=loaded.path, key_path=f"robots[{i}]")
+    return robot
+
+
 def _robot(loaded, i, spec, load):
     """``load(loaded, i, spec)``; a model error raised about another file (the URDF, MJCF or
     a mesh) is re-raised naming the layout and the key path of the robot entry as well."""
@@ -272,21 +288,14 @@ def prepare(layout, *, resolution: float | None = None, max_memory: int | None =
 
     loaded = load_layout(layout) if isinstance(layout, (str, Path)) else layout
     # geometry and models only once the layout is valid (a bad layout is refused fast)
-    from cara.geometry.reach import cell_grid_spec, reach_bounds
-    from cara.pipeline import _above_floor, _load_robot
+    from cara.geometry.cell import assessment_grid_spec
+    from cara.geometry.reach import reach_bounds
 
     lay = loaded.layout
     res, res_key = _resolution(lay, resolution, loaded.path)
-    robots = {r.id: _robot(loaded, i, r, _load_robot) for i, r in enumerate(lay.robots)}
+    robots = {r.id: _robot(loaded, i, r, load_layout_robot) for i, r in enumerate(lay.robots)}
     boxes = {rid: reach_bounds(robot) for rid, robot in robots.items()}
-    spec = _above_floor(
-        cell_grid_spec(
-            np.asarray(lay.cell.floor, dtype=float),
-            list(robots.values()),
-            res,
-            bounds=list(boxes.values()),
-        )
-    )
+    spec = assessment_grid_spec(lay.cell.floor, robots.values(), res, bounds=list(boxes.values()))
     if max_memory is None:
         mem = estimate_memory(spec.shape, len(robots), res)
     else:

@@ -83,8 +83,8 @@ def load(data):
 @pytest.fixture(scope="module")
 def geometry():
     """Spec and UR5 reach (independent of the fences: computed once)."""
+    from cara.geometry.cell import above_floor as _above_floor
     from cara.geometry.reach import cell_grid_spec, reach_volume
-    from cara.pipeline import _above_floor
     from cara.robots import load_robot
 
     lay = load(layout_data(()))

@@ -93,9 +93,9 @@ def test_fk_points_lie_in_the_written_reach_grid(report):
     collision-aware reach excludes the others)."""
     from cara.access import scene_from_layout
     from cara.geometry import GridSpec
+    from cara.geometry.cell import cell_solids
     from cara.geometry.configspace import moving_links
     from cara.layout import load_layout
-    from cara.pipeline import cell_solids
     from cara.robots import load_robot
 
     _, _, grids = report
@@ -209,8 +209,8 @@ def test_grid_starts_at_the_floor(report):
 def test_footprint_is_the_convex_hull_of_the_occupied_columns():
     from shapely.geometry import MultiPoint, Polygon
 
+    from cara.geometry.cell import footprint_hull as footprint_polygon
     from cara.geometry.grid import GridSpec, VoxelGrid
-    from cara.pipeline import footprint_polygon
 
     spec = GridSpec((-1.0, 0.5, 0.0), 0.1, (12, 9, 4))
     occ = np.zeros(spec.shape, dtype=bool)

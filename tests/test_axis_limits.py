@@ -129,3 +129,31 @@ def test_fetch_base_axis_is_the_pan_joint_above_the_torso_lift():
     qi, name, _, direction = base_axis(robot)
     assert name == "shoulder_pan_joint" and qi == 1
     np.testing.assert_allclose(np.abs(direction), [0, 0, 1], atol=1e-9)
+
+
+def test_with_limits_equals_loading_with_the_limits_and_keeps_the_others():
+    """``RobotModel.with_limits`` (the axis-limit step's narrowed robot) gives the limits a
+    reload with those software limits gives, keeps every other joint's own (software) limits
+    and leaves the original untouched."""
+    from cara.errors import ModelLoadError
+    from cara.robots import load_builtin
+
+    base = load_builtin("ur5", joint_limits={"elbow_joint": (-1.5, 1.5)})
+    narrowed = base.with_limits({"shoulder_pan_joint": (-1.0, 0.5)})
+    reloaded = load_builtin(
+        "ur5", joint_limits={"elbow_joint": (-1.5, 1.5), "shoulder_pan_joint": (-1.0, 0.5)}
+    )
+    np.testing.assert_array_equal(narrowed.lower, reloaded.lower)
+    np.testing.assert_array_equal(narrowed.upper, reloaded.upper)
+    assert narrowed.lower[0] == -1.0 and narrowed.upper[0] == 0.5
+    assert narrowed.lower[2] == -1.5  # elbow keeps the layout's software limit
+    assert base.lower[0] == base.hardware_lower[0]  # the original is unchanged
+    q = 0.5 * (narrowed.lower + narrowed.upper)
+    np.testing.assert_allclose(narrowed.tcp_pose(q), reloaded.tcp_pose(q), atol=1e-12)
+    # wider than the hardware: the intersection, as when loading
+    wide = base.with_limits({"shoulder_pan_joint": (-10.0, 10.0)})
+    assert wide.lower[0] == base.hardware_lower[0] and wide.upper[0] == base.hardware_upper[0]
+    with pytest.raises(ModelLoadError, match="shoulder_pam"):
+        base.with_limits({"shoulder_pam": (0.0, 1.0)})
+    with pytest.raises(ModelLoadError, match="lower bound above upper"):
+        base.with_limits({"shoulder_pan_joint": (1.0, 0.0)})

@@ -102,7 +102,7 @@ def test_output_that_is_a_file_is_refused(tmp_path, capsys):
     "level, method", [("SIL 2", "iec62061"), ("2", "iec62061"), ("low", "hrn"), ("High", "hrn")]
 )
 def test_fail_on_levels_of_every_scheme(level, method):
-    from cara.pipeline import fail_on_rank
+    from cara.risk.levels import fail_on_rank
 
     assert fail_on_rank(method, level) >= 1
 

@@ -1,5 +1,6 @@
-"""cara.pipeline._effective_mass (one Jacobian and mass matrix per configuration) against the
-robot's own per-direction effective_mass, on the same seeded samples (real pinocchio models)."""
+"""cara.robots.effective_mass.worst_effective_mass (one Jacobian and mass matrix per
+configuration) against the robot's own per-direction effective_mass, on the same seeded samples
+(real pinocchio models)."""
 
 from __future__ import annotations
 
@@ -8,8 +9,13 @@ import math
 import numpy as np
 import pytest
 
-from cara.pipeline import _DIRECTIONS, _effective_mass
 from cara.robots import load_builtin, load_urdf
+from cara.robots.effective_mass import DIRECTIONS as _DIRECTIONS
+
+
+def _effective_mass(robot, seed: int = 0, n: int = 64) -> tuple[float, dict]:
+    bound = robot.worst_effective_mass(seed=seed, n=n)
+    return bound.value_kg, bound.record()
 
 
 def _reference(robot, seed: int, n: int) -> float:

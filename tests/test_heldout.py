@@ -173,8 +173,8 @@ def test_link_surfaces_lie_in_the_written_reach(run, name):
     zones.npz reach."""
     from cara.access import scene_from_layout
     from cara.geometry import GridSpec
+    from cara.geometry.cell import cell_solids
     from cara.geometry.configspace import moving_links
-    from cara.pipeline import cell_solids
     from cara.robots import load_robot
 
     _, _, doc, grids = run(name)

@@ -319,8 +319,8 @@ def test_pressure_is_checked_with_the_tool_contact_area():
 
 
 def test_missing_tcp_speed_takes_the_model_bound_and_warns():
-    from cara.pipeline import _tcp_speed
     from cara.robots import load_builtin
+    from cara.rules.facts import tcp_speed as _tcp_speed
 
     robot = load_builtin("ur5")
     defaults: list[str] = []
@@ -348,8 +348,8 @@ def test_faster_robot_never_gets_a_smaller_field_or_lower_plr():
 def test_layout_max_force_reaches_the_clamping_check():
     """``robots[].max_force`` enters the robot facts (the clamping check's steady force)."""
     from cara.layout import parse_layout
-    from cara.pipeline import _cell_facts
     from cara.robots import load_builtin
+    from cara.rules.facts import cell_facts as _cell_facts
 
     root = Path(__file__).resolve().parents[1] / "layouts"
     text = (root / "ur5_workbench.yaml").read_text()

@@ -96,8 +96,9 @@ def check_output(out: Path) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from cara.layout import load_layout
-    from cara.pipeline import assess, fail_on_rank, residual_at_or_above, write_outputs
+    from cara.pipeline import assess, residual_at_or_above, write_outputs
     from cara.preflight import prepare
+    from cara.risk.levels import fail_on_rank
     from cara.terminal import Progress, print_summary
 
     max_memory = check_arguments(args)

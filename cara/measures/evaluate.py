@@ -57,6 +57,13 @@ SAFETY_FUNCTIONS = MappingProxyType(
 #: first; only these may lower the probability for the one-level PLr reduction).
 INDEPENDENT_MEASURES: frozenset[str] = frozenset({"guard"})
 _LOW_PROBABILITY = ("negligible", "rarely")
+#: The attention item of a zone whose head/face region stays reachable after the measures;
+#: the axis-limit step (:func:`cara.measures.axis_limits.apply_axis_checks`) replaces it
+#: with its outcome.
+HEAD_FACE_ATTENTION = (
+    "head/face can still be reached (power and force limiting is not admissible "
+    "there): confirm the axis limits by re-running the geometry"
+)
 
 
 @dataclass(frozen=True)
@@ -557,10 +564,7 @@ def evaluate(cell_facts: CellFacts, zone_facts, options: Options = _DEFAULT_OPTI
         clamp = _clamping(zone, robot, lim, speed_after)
         attention = []
         if rec_after["head_face_exposed"] and exposed:
-            attention.append(
-                "head/face can still be reached (power and force limiting is not admissible "
-                "there): confirm the axis limits by re-running the geometry"
-            )
+            attention.append(HEAD_FACE_ATTENTION)
         if clamp is not None and clamp.value != 1.0 and exposed:
             attention.append(
                 "clamping not within ISO/TS 15066 Table A.2 (clamping_ok "

@@ -1,13 +1,18 @@
-"""Reading and checking an assessment document (``assessment.json``, ``cara.assessment/1``).
+"""The assessment document (``assessment.json``, ``cara.assessment/1``): building, reading
+and checking it.
 
-The report and ``cara diff`` are strict about the fields they cannot render without and
-tolerant of every optional one. A missing or mistyped required field raises
-:class:`AssessmentError` naming the file, the key path, what was found and what was expected.
+:func:`build_document` assembles it from the results of the assessment steps (it computes
+nothing: every number comes from the step that computed it). The report and ``cara diff``
+are strict about the fields they cannot render without and tolerant of every optional one. A
+missing or mistyped required field raises :class:`AssessmentError` naming the file, the key
+path, what was found and what was expected.
 """
 
 from __future__ import annotations
 
+import datetime as _dt
 import json
+import math
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -17,6 +22,8 @@ from cara.errors import CaraError
 
 __all__ = [
     "SCHEMA",
+    "build_document",
+    "jsonable",
     "AssessmentError",
     "check_document",
     "load_assessment",
@@ -203,3 +210,312 @@ def load_grids(path: str | Path) -> tuple[dict[str, np.ndarray], np.ndarray, flo
     voxel_size = float(np.asarray(arrays.pop("voxel_size")).reshape(-1)[0])
     grids = {k: v.astype(bool) for k, v in arrays.items() if v.ndim == 3}
     return grids, origin, voxel_size
+
+
+# --------------------------------------------------------------------------- building
+
+
+def jsonable(obj):
+    """Plain JSON types (tuples → lists, numpy scalars → Python, non-finite → None)."""
+    if isinstance(obj, Mapping):
+        return {str(k): jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return jsonable(obj.tolist())
+    if isinstance(obj, np.generic):
+        return jsonable(obj.item())
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, Path):
+        return str(obj)
+    return obj
+
+
+def _pose_dict(pose) -> dict:
+    if pose is None:
+        return {"xyz": [0.0, 0.0, 0.0], "rpy": [0.0, 0.0, 0.0]}
+    return {"xyz": [float(v) for v in pose.xyz], "rpy": [float(v) for v in (pose.rpy or (0, 0, 0))]}
+
+
+def _object_dict(o) -> dict:
+    out = {"id": o.id, "kind": o.kind}
+    if o.box is not None:
+        out["box"] = {
+            "size": list(o.box.size),
+            "xyz": list(o.box.xyz),
+            "rpy": list(o.box.rpy or (0, 0, 0)),
+        }
+    else:
+        import trimesh
+
+        from cara.layout.schema import rpy_matrix
+
+        m = trimesh.load(o.mesh.file, force="mesh")
+        m.apply_scale(float(o.mesh.scale or 1.0))
+        T = np.eye(4)
+        T[:3, :3] = rpy_matrix(o.mesh.rpy or (0, 0, 0))
+        T[:3, 3] = o.mesh.xyz
+        m.apply_transform(T)
+        out["bounds"] = [[float(v) for v in m.bounds[0]], [float(v) for v in m.bounds[1]]]
+        out["mesh"] = Path(o.mesh.file).name
+    return out
+
+
+def _device_dict(d) -> dict:
+    out = {"id": d.id, "kind": d.kind, "installed": True}
+    if d.pose is not None:
+        out["xyz"] = [float(v) for v in d.pose.xyz]
+        out["rpy"] = [float(v) for v in (d.pose.rpy or (0, 0, 0))]
+    if d.robots:
+        out["robots"] = list(d.robots)
+    for k in ("response_time", "detection_capability", "approach", "height", "performance_level"):
+        v = getattr(d, k, None)
+        if v is not None:
+            out[k] = v
+    if d.field:
+        out["field"] = [list(map(float, p)) for p in d.field]
+    return out
+
+
+def _robot_dict(spec_r, robot, reach, note) -> dict:
+    ds = {}
+    if robot.datasheet is not None:
+        for name, fig in robot.datasheet.figures().items():
+            ds[name] = fig.to_dict()
+    ds["effective_mass"] = note.effective_mass
+    model = {
+        "id": spec_r.model or (Path(spec_r.urdf or spec_r.mjcf).name),
+        "name": getattr(robot.source, "title", None) or robot.name,
+        "source": "builtin" if spec_r.model else ("urdf" if spec_r.urdf else "mjcf"),
+        "datasheet": ds,
+        "defaults_used": list(note.defaults_used),
+    }
+    tool = None
+    if spec_r.tool is not None:
+        tool = spec_r.tool.model_dump(mode="json", exclude_none=True)
+    return {
+        "id": spec_r.id,
+        "model": model,
+        "base": _pose_dict(spec_r.base),
+        "tool": tool,
+        "payload_kg": float(robot.payload),
+        "tcp_speed": note.tcp_speed,
+        "stopping": {"time": note.stopping[0], "distance": note.stopping[1]},
+        "joint_limits": {
+            n: [math.degrees(a), math.degrees(b)]
+            for n, a, b in zip(robot.joint_names, robot.lower, robot.upper, strict=True)
+        },
+        "reach": {
+            "volume_m3": round(reach.grid.volume_m3, 6),
+            "bounds": reach.grid.bounds(),
+            "voxel_size_m": reach.grid.spec.voxel_size,
+            "dilation_m": reach.dilation_m,
+            "method": reach.method,
+        },
+        "approximations": list(getattr(robot, "approximations", ())),
+        "warnings": list(getattr(robot, "warnings", ())),
+    }
+
+
+def _warnings(loaded, rd, robots, reach_clipped, notes) -> list[str]:
+    warnings = [str(w) for w in loaded.warnings] + [str(w) for w in rd.get("warnings", [])]
+    for r in robots.values():
+        warnings.extend(f"robot {r.name}: {w}" for w in getattr(r, "warnings", ()))
+    for rid, clipped in reach_clipped.items():
+        if clipped:
+            warnings.append(f"robot {rid}: its reach extends beyond the assessment grid")
+    warnings.extend(n.tcp_speed_note for n in notes.values() if n.tcp_speed_note)
+    for m in rd.get("measures", []):
+        chk = (m.get("parameters") or {}).get("installed_field_check")
+        if chk and not chk.get("sufficient", True):
+            warnings.append(f"measure {m['id']}: {chk['text']}")
+    return warnings
+
+
+def _assumptions(access, reaches, robots, notes, rd) -> list[dict]:
+    texts = list(access.assumptions)
+    texts.append(
+        "The voxel grid starts at the floor (z = 0): the floor is solid, so neither the robot "
+        "nor a person can be below it; reach below the floor is not represented."
+    )
+    for rid, rv in reaches.items():
+        texts.append(
+            f"Reach of {rid}: {rv.method}; proven dilation bound {rv.dilation_m * 1000:.1f} mm "
+            "(over-approximates: every reachable point is inside, see docs/reach.md)."
+        )
+    for rid, robot in robots.items():
+        texts.extend(f"Robot {rid}: {a}" for a in getattr(robot, "approximations", ()))
+        ds = getattr(robot, "datasheet", None)
+        texts.extend(f"Robot {rid} model: {n}" for n in (getattr(ds, "notes", ()) or ()))
+    for rid, note in notes.items():
+        texts.append(f"Effective mass of {rid} for PFL: {note.effective_mass['source']}.")
+    out = [
+        {"text": a, "source": "cara model", "unverified": "[unverified]" in a or "[M]" in a}
+        for a in texts
+    ]
+    for rid, note in notes.items():
+        if note.tcp_speed_note:
+            out.append(
+                {
+                    "name": "tcp_speed",
+                    "title": f"TCP speed of {rid}",
+                    "value": note.tcp_speed,
+                    "unit": "m/s",
+                    "text": note.tcp_speed_note,
+                    "source": "robot model (not in the layout)",
+                    "unverified": True,
+                }
+            )
+    out.extend(rd.get("assumptions", []))
+    if getattr(access, "undeclared", None) is not None:
+        from cara.rules.facts import WORST_EXPOSURE
+
+        per_hour, duration = WORST_EXPOSURE
+        out.append(
+            {
+                "name": "undeclared_floor",
+                "title": "accessible floor outside the declared areas",
+                "text": f"Exposure of the undeclared accessible floor (area '{access.undeclared}'): unknown, "
+                f"so continuous presence is assumed ({per_hour:g} entries/h × {duration:g} s, 1 "
+                "person; cara default: the worst case of the exposure element of ISO 12100:2010 "
+                "5.5.2, F2 in the ISO 13849-1 risk graph). Declare the areas people use, with their exposure, or declare floor not "
+                "accessible with the measure that ensures it, to replace this assumption.",
+                "source": "cara default (cara.rules.facts.WORST_EXPOSURE), conservative",
+                "unverified": False,
+            }
+        )
+    return out
+
+
+def _undeclared_area_dict(access) -> list[dict]:
+    """The undeclared accessible floor as one more ``cell.areas`` entry (``declared: false``;
+    no polygon, it has holes: its floor is ``cell.accessible_floor`` less the declared areas)."""
+    from cara.rules.facts import undeclared_area
+
+    area = undeclared_area(access)
+    if area is None:
+        return []
+    return [
+        {
+            "id": area.id,
+            "polygon": [],
+            "activity": area.activity,
+            "persons": area.persons,
+            "exposure": None,
+            "declared": False,
+        }
+    ]
+
+
+def _floor_dict(access) -> dict:
+    """``cell.accessible_floor`` (the floor people can walk onto), ``cell.enclosed_floor``
+    (closed off by fences), ``cell.not_accessible`` (declared), ``cell.undeclared_area``: each
+    floor a list of ``{exterior: [[x, y], ...], holes: [[[x, y], ...], ...]}`` (m, cell frame)."""
+    from cara.hazards.field import polygons_dict
+
+    fl = getattr(access, "floor", None)
+    if fl is None:
+        return {}
+    return {
+        "accessible_floor": polygons_dict(fl.standing),
+        "enclosed_floor": polygons_dict(fl.enclosed),
+        "not_accessible": polygons_dict(fl.closed),
+        "undeclared_area": access.undeclared,
+    }
+
+
+def _population_source(lay) -> str:
+    ha = lay.human_access
+    pop = getattr(ha, "population", None) if ha is not None else None
+    src = getattr(pop, "source", None)
+    if src:
+        return str(src)
+    return (
+        "cara default: P5 female to P95 male statures, British adults 19-65 (Pheasant, via "
+        "CityU online anthropometry), +25 mm shoes"
+    )
+
+
+def _cell_dict(lay, access) -> dict:
+    ha = lay.human_access
+    return {
+        "floor": [list(map(float, p)) for p in lay.cell.floor],
+        "objects": [_object_dict(o) for o in lay.objects],
+        "areas": [
+            {
+                "id": a.id,
+                "polygon": [list(map(float, p)) for p in a.polygon],
+                "activity": a.activity,
+                "persons": a.persons,
+                "exposure": a.exposure.model_dump(mode="json") if a.exposure else None,
+            }
+            for a in (ha.areas if ha is not None and ha.areas else ())
+        ]
+        + _undeclared_area_dict(access),
+        "devices": [_device_dict(d) for d in lay.safety_devices or ()],
+        **_floor_dict(access),
+        "tasks": [
+            {
+                "id": t.id,
+                "robot": t.robot,
+                "region": t.region.model_dump(mode="json", exclude_none=True),
+            }
+            for t in lay.tasks
+        ],
+    }
+
+
+def build_document(
+    loaded,
+    resolution: float,
+    spec,
+    robots: Mapping,
+    reaches: Mapping,
+    access,
+    zones,
+    risk,
+    notes: Mapping,
+    *,
+    footprints: Mapping[str, list],
+    reach_clipped: Mapping[str, bool],
+    version: str,
+) -> dict:
+    """The JSON-able assessment document (``cara.assessment/1``, fields in
+    ``docs/architecture.md``) of one run: ``loaded`` (LoadedLayout), the grid ``spec`` at
+    voxel edge ``resolution`` (m), ``robots`` {id: RobotModel}, ``reaches`` {id: ReachVolume},
+    ``access`` (AccessVolume), ``zones`` (HazardZone, ...), ``risk`` (RiskResult), ``notes``
+    {robot id: :class:`cara.rules.facts.RobotNotes`}, ``footprints`` {zone id: (n, 2) hull},
+    ``reach_clipped`` {robot id: whether its reach box leaves the grid}, cara ``version``.
+    Without ``safety_functions[].verification`` and ``document`` (:mod:`cara.signoff`)."""
+    lay = loaded.layout
+    rd = risk.to_dict()
+    doc = {
+        "schema": SCHEMA,
+        "cara_version": version,
+        "generated": _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat(),
+        "layout": {"name": lay.name, "sha256": loaded.sha256, "path": str(loaded.path)},
+        "assessment": {
+            "method": lay.assessment.method,
+            "resolution": resolution,
+            "iso13855_edition": str(lay.assessment.iso13855_edition),
+            "grid": {
+                "origin": list(spec.origin),
+                "voxel_size": spec.voxel_size,
+                "shape": list(spec.shape),
+            },
+        },
+        "cell": _cell_dict(lay, access),
+        "robots": [_robot_dict(s, robots[s.id], reaches[s.id], notes[s.id]) for s in lay.robots],
+        "hazard_zones": [z.as_dict() | {"footprint": footprints[z.id]} for z in zones],
+        "findings": rd.get("findings", []),
+        "risks": rd.get("risks", []),
+        "measures": rd.get("measures", []),
+        "safety_functions": rd.get("safety_functions", []),
+        "warnings": _warnings(loaded, rd, robots, reach_clipped, notes),
+        "assumptions": _assumptions(access, reaches, robots, notes, rd),
+        "standards": rd.get("standards", []),
+        "unverified": rd.get("unverified", []),
+        "population": access.population.as_dict() | {"source": _population_source(lay)},
+    }
+    return jsonable(doc)

@@ -105,7 +105,10 @@ def tool_from_spec(spec, *, root=None, file=None, key_path: str = "tool") -> Too
     return ToolGeometry(kind=kind, mesh=mesh, tip=tip, mass=mass, edges=edges)
 
 
-def _apply_limits(backend_names, lo, hi, kinds, joint_limits, file, key_path):
+def apply_limits(backend_names, lo, hi, kinds, joint_limits, file, key_path="joint_limits"):
+    """(lo, hi, warnings): the hardware limits ``lo``, ``hi`` (nq,) intersected with the
+    software ``joint_limits`` {joint: (lo, hi)} (rad or m); ModelLoadError naming the joint
+    for an unknown joint, lo > hi or a range outside the hardware."""
     lo, hi = lo.copy(), hi.copy()
     warnings = []
     for name, rng in (joint_limits or {}).items():
@@ -170,7 +173,7 @@ def _assemble(
         raise ModelLoadError(
             "unknown flange link", file=file, found=repr(flange), expected=f"one of {list(links)}"
         )
-    lo, hi, warnings = _apply_limits(
+    lo, hi, warnings = apply_limits(
         backend.joint_names, hw_lo, hw_hi, kinds, joint_limits, file, key_path
     )
     tool = tool_from_spec(tool, file=file)

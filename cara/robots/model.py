@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import copy
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -177,6 +179,30 @@ class RobotModel:
         """(nq,) kind of each joint: 'revolute' | 'continuous' | 'prismatic'."""
         kinds = {j.index: j.kind for j in self._chain if j.index >= 0}
         return tuple(kinds[i] for i in range(self.nq))
+
+    def with_limits(self, limits: Mapping[str, tuple[float, float]]) -> RobotModel:
+        """This robot with the software limits ``{joint: (lo, hi)}`` (rad, m for prismatic
+        joints) in place of its own for the named joints (intersected with the hardware
+        limits, as when loading); every other joint keeps its effective limits. The model,
+        meshes and tool are shared, not reloaded. Raises :class:`cara.errors.ModelLoadError`
+        for an unknown joint, lo > hi or a range outside the hardware."""
+        from cara.robots.loading import apply_limits
+
+        lo, hi, _ = apply_limits(
+            self._joint_names, self._hw_lo, self._hw_hi, self.kinematic_kinds(), limits, None
+        )
+        named = np.array([n in limits for n in self._joint_names], dtype=bool)
+        out = copy.copy(self)
+        out._lo = _ro(np.where(named, lo, self._lo))
+        out._hi = _ro(np.where(named, hi, self._hi))
+        return out
+
+    def worst_effective_mass(self, seed: int = 0, n: int = 64):
+        """The worst effective mass at the TCP over ``n`` seeded configurations within the
+        limits (:func:`cara.robots.effective_mass.worst_effective_mass`)."""
+        from cara.robots.effective_mass import worst_effective_mass
+
+        return worst_effective_mass(self, seed=seed, n=n)
 
     def within_limits(self, q, tol: float = 1e-9) -> bool:
         q = self._q(q)

@@ -1,5 +1,9 @@
-"""Plain fact records the assessment pipeline builds from the geometry; the rule engine, the risk
+"""Plain fact records built from the layout and the geometry; the rule engine, the risk
 estimation and the measures read only these.
+
+:func:`cell_facts` and :func:`zone_facts` build them (the assessment pipeline calls them). They
+read the layout, robot models, reach volumes and hazard zones duck-typed: this module imports
+no geometry, robot or engine module.
 
 Units: metres, kilograms, seconds, m/s, newtons. Frame: the cell frame (x, y on the floor, z up).
 Polygons are tuples of (x, y) floor points in metres.
@@ -11,6 +15,7 @@ import math
 from dataclasses import dataclass, field
 
 from cara.body import BODY_REGIONS
+from cara.errors import ConfigError
 
 __all__ = [
     "TOOL_EDGES",
@@ -24,6 +29,11 @@ __all__ = [
     "DeviceFacts",
     "CellFacts",
     "ZoneFacts",
+    "RobotNotes",
+    "cell_facts",
+    "zone_facts",
+    "undeclared_area",
+    "tcp_speed",
 ]
 
 TOOL_EDGES: tuple[str, ...] = ("blunt", "edged", "pointed")
@@ -256,3 +266,211 @@ class ZoneFacts:
         _check(not bad, f"ZoneFacts({self.id}).body_regions", bad, f"ids from {BODY_REGIONS}")
         if self.min_gap_m is not None:
             _check(self.min_gap_m >= 0, f"ZoneFacts({self.id}).min_gap_m", self.min_gap_m, ">= 0")
+
+
+# --------------------------------------------------------------------------- building the facts
+
+
+@dataclass(frozen=True)
+class RobotNotes:
+    """What the assessment document shows of a robot besides its facts: ``defaults_used``
+    (names of the figures taken from the model), ``effective_mass`` (the datasheet record of
+    the worst effective mass), ``tcp_speed`` (m/s) and, when the layout gives none, the
+    ``tcp_speed_note`` warning; ``stopping`` (time s, distance m)."""
+
+    defaults_used: tuple[str, ...]
+    effective_mass: dict
+    tcp_speed: float
+    tcp_speed_note: str
+    stopping: tuple[float, float]
+
+
+def _fig(robot, name: str):
+    ds = getattr(robot, "datasheet", None)
+    return getattr(ds, name, None) if ds is not None else None
+
+
+def tcp_speed(spec_r, robot, defaults: list[str]) -> tuple[float, str]:
+    """The TCP speed (m/s) for the assessment and, when the layout gives none, the warning.
+    Without ``tcp_speed`` the highest of the model's proven speed bound (joint speed limits ×
+    lever arms) and the datasheet maximum is used: a typical tool speed is no bound."""
+    if spec_r.tcp_speed is not None:
+        return float(spec_r.tcp_speed), ""
+    fig = _fig(robot, "max_tcp_speed")
+    bound = robot.tcp_speed_bound() if hasattr(robot, "tcp_speed_bound") else None
+    cands = {}
+    if bound is not None and math.isfinite(bound) and bound > 0:
+        cands["the model's speed bound from its joint speed limits"] = float(bound)
+    if fig is not None:
+        cands[f"the datasheet figure ({fig.source})"] = float(fig.value)
+    if not cands:
+        raise ConfigError(
+            f"robot {spec_r.id}: no tcp_speed given and the model has no speed bound or datasheet figure",
+            key_path=f"robots[{spec_r.id}].tcp_speed",
+            expected="tcp_speed in the layout (m/s, the safety-rated limited speed)",
+        )
+    src, v = max(cands.items(), key=lambda kv: kv[1])
+    defaults.append("tcp_speed")
+    return v, (
+        f"robot {spec_r.id}: no tcp_speed in the layout: {v:.3g} m/s used, {src}; enter the "
+        "safety-rated limited TCP speed (robots[].tcp_speed), the distances and speed limits "
+        "depend on it"
+    )
+
+
+def undeclared_area(access) -> AreaFacts | None:
+    """AreaFacts of the accessible floor outside the declared areas (None if there is none):
+    exposure unknown, so the rules see continuous presence (``WORST_EXPOSURE``), one person."""
+    aid = getattr(access, "undeclared", None)
+    if aid is None:
+        return None
+    return AreaFacts(
+        id=aid,
+        per_hour=None,
+        duration_s=None,
+        persons=1,
+        activity="undeclared accessible floor (exposure unknown: continuous presence assumed)",
+    )
+
+
+def _pick(value, robot, spec_r, figure_name: str, label: str, defaults: list[str]) -> float:
+    """The layout's ``value``, else the model's datasheet figure (``label`` noted in
+    ``defaults``); ConfigError when neither is given."""
+    if value is not None:
+        return float(value)
+    fig = _fig(robot, figure_name)
+    if fig is None:
+        raise ConfigError(
+            f"robot {spec_r.id}: no {label} given and the model has no default",
+            key_path=f"robots[{spec_r.id}].{label}",
+            expected=f"{label} in the layout",
+        )
+    defaults.append(label)
+    return float(fig.value)
+
+
+def _robot_facts(spec_r, robot, reach) -> tuple[RobotFacts, RobotNotes]:
+    defaults: list[str] = []
+    stopping = spec_r.stopping
+    speed, speed_note = tcp_speed(spec_r, robot, defaults)
+    stop_t = _pick(
+        getattr(stopping, "time", None), robot, spec_r, "stop_time", "stopping.time", defaults
+    )
+    stop_d = _pick(
+        getattr(stopping, "distance", None),
+        robot,
+        spec_r,
+        "stop_distance",
+        "stopping.distance",
+        defaults,
+    )
+    if spec_r.payload is None:
+        defaults.append("payload")
+    tool = spec_r.tool
+    m_eff = robot.worst_effective_mass()
+    lo, hi = reach.grid.bounds() or [[0, 0, 0], [0, 0, 0]]
+    base = robot.base
+    base_xy = (float(base[0][3]), float(base[1][3]))
+    reach_r = max(
+        abs(lo[0] - base_xy[0]),
+        abs(hi[0] - base_xy[0]),
+        abs(lo[1] - base_xy[1]),
+        abs(hi[1] - base_xy[1]),
+    )
+    facts = RobotFacts(
+        id=spec_r.id,
+        tcp_speed=speed,
+        stopping_time=stop_t,
+        stopping_distance=stop_d,
+        payload=float(robot.payload),
+        tool_edges=getattr(tool, "edges", None) or "pointed",
+        tool_mass=float(getattr(tool, "mass", None) or 0.0),
+        effective_mass=m_eff.value_kg,
+        moving_mass=float(robot.moving_mass),
+        reach_radius=float(reach_r),
+        base_xy=base_xy,
+        joint_limits=tuple(
+            (n, float(a), float(b))
+            for n, a, b in zip(robot.joint_names, robot.lower, robot.upper, strict=True)
+        ),
+        max_force=None if spec_r.max_force is None else float(spec_r.max_force),
+        stopping_is_default=any(d.startswith("stopping") for d in defaults),
+        defaults_used=tuple(defaults),
+    )
+    return facts, RobotNotes(tuple(defaults), m_eff.record(), speed, speed_note, (stop_t, stop_d))
+
+
+def _device_facts(d) -> DeviceFacts:
+    return DeviceFacts(
+        id=d.id,
+        kind=d.kind,
+        response_time=d.response_time,
+        detection_capability=d.detection_capability,
+        approach=d.approach,
+        # the scan plane's height H above the floor: the device's height, else its
+        # mounting z (cell frame, floor at z = 0)
+        height=d.height
+        if d.height is not None or d.pose is None
+        else max(0.0, float(d.pose.xyz[2])),
+        heights=tuple(d.heights) if d.heights is not None else None,
+        robots=tuple(d.robots or ()),
+        field=tuple(tuple(map(float, p)) for p in (d.field or ())),
+    )
+
+
+def cell_facts(lay, robots, reaches, access=None) -> tuple[CellFacts, dict[str, RobotNotes]]:
+    """The CellFacts of a layout (``cara.layout`` model) with its robot models ``robots``
+    {id: RobotModel}, reach volumes ``reaches`` {id: ReachVolume} and human access ``access``
+    (an AccessVolume: its undeclared accessible floor is one more area); and {robot id:
+    :class:`RobotNotes`}. ConfigError when a figure is neither in the layout nor the model."""
+    rfs, notes = [], {}
+    for spec_r in lay.robots:
+        facts, notes[spec_r.id] = _robot_facts(spec_r, robots[spec_r.id], reaches[spec_r.id])
+        rfs.append(facts)
+    areas = []
+    ha = lay.human_access
+    for a in ha.areas if ha is not None and ha.areas else ():
+        ex = a.exposure
+        areas.append(
+            AreaFacts(
+                id=a.id,
+                per_hour=getattr(ex, "per_hour", None),
+                duration_s=getattr(ex, "duration_s", None),
+                persons=int(a.persons or 1),
+                polygon=tuple(tuple(map(float, p)) for p in a.polygon),
+                activity=a.activity or "",
+            )
+        )
+    undeclared = undeclared_area(access)
+    if undeclared is not None:
+        areas.append(undeclared)
+    cell = CellFacts(
+        robots=tuple(rfs),
+        areas=tuple(areas),
+        devices=tuple(_device_facts(d) for d in lay.safety_devices or ()),
+        floor=tuple(tuple(map(float, p)) for p in lay.cell.floor),
+        method=lay.assessment.method,
+        iso13855_edition=str(lay.assessment.iso13855_edition),
+    )
+    return cell, notes
+
+
+def zone_facts(zone, robot, footprint) -> ZoneFacts:
+    """ZoneFacts of a hazard zone (``cara.hazards.HazardZone``) of ``robot`` (its RobotModel)
+    with its floor ``footprint`` ((n, 2) polygon exterior, m, cell frame)."""
+    b = zone.bounds
+    return ZoneFacts(
+        id=zone.id,
+        robot=zone.robot,
+        type=zone.type,
+        body_regions=tuple(zone.body_regions),
+        areas=tuple(zone.areas),
+        volume_m3=float(zone.volume_m3),
+        bounds=(tuple(b[0]), tuple(b[1])) if b else None,
+        clamping_objects=tuple(zone.clamping_objects),
+        min_gap_m=zone.min_gap_m,
+        nearest_approach_m=float(zone.nearest_approach_m),
+        height_range_m=tuple(zone.height_range_m),
+        footprint=tuple(tuple(p) for p in footprint),
+        joints=tuple(robot.joint_names),
+    )
