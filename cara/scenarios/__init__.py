@@ -12,7 +12,7 @@ radians. See ``docs/scenarios.md``.
 """
 
 from cara.scenarios.context import ScenarioContext, ZoneInfo, context_from_layout
-from cara.scenarios.dynamics import DynamicObstacleProcess, ObstacleTrajectory
+from cara.scenarios.dynamics import DynamicObstacleProcess, DynamicsParams, ObstacleTrajectory
 from cara.scenarios.files import FORMAT, load_scenarios, save_scenarios
 from cara.scenarios.generate import ScenarioSet, generate
 from cara.scenarios.human import CAPSULE_REGIONS, body_capsules
@@ -22,7 +22,6 @@ from cara.scenarios.types import (
     OBSTACLE_BANDS,
     SPLITS,
     BoxObstacle,
-    DynamicsParams,
     HumanMotion,
     Scenario,
     ScenarioBatch,

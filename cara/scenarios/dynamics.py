@@ -26,16 +26,39 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cara.scenarios.types import DynamicsParams
-
 __all__ = [
     "DynamicObstacleProcess",
+    "DynamicsParams",
     "ObstacleTrajectory",
     "aimed_directions",
     "cone_directions",
     "directions_to",
     "sample_border",
 ]
+
+
+@dataclass(frozen=True)
+class DynamicsParams:
+    """Parameters of the dynamic-obstacle process (shared by a whole scenario set).
+
+    max_speed : float, m/s -- no obstacle ever moves faster (default 0.6).
+    min_speed : float, m/s -- slowest speed drawn at a (re)start or a direction change.
+    change_rate : float, 1/s -- mean rate of random direction changes (Poisson process).
+    toward_probability : float -- probability that a new direction points towards the goal
+        (otherwise away from it).
+    direction_jitter : float, rad -- half-angle of the cone around the goal direction (or the
+        direction away from it) in which a start, replacement or new direction is drawn
+        uniformly.
+    border : float, metres -- width of the band outside the table edge where dynamic obstacles
+        (re)start.
+    """
+
+    max_speed: float = 0.6
+    min_speed: float = 0.1
+    change_rate: float = 0.5
+    toward_probability: float = 0.5
+    direction_jitter: float = 0.35
+    border: float = 0.20
 
 
 def sample_border(

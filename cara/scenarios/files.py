@@ -24,10 +24,11 @@ import numpy as np
 
 from cara.errors import ScenarioError
 from cara.io import atomic_write_bytes
+from cara.scenarios.dynamics import DynamicsParams
 from cara.scenarios.generate import ScenarioSet, WinnabilityRecord
 from cara.scenarios.human import CAPSULE_REGIONS
 from cara.scenarios.strategy import parse_strategy
-from cara.scenarios.types import HUMAN_KINDS, OBSTACLE_BANDS, DynamicsParams, ScenarioBatch
+from cara.scenarios.types import HUMAN_KINDS, OBSTACLE_BANDS, ScenarioBatch
 
 __all__ = ["FORMAT", "save_scenarios", "load_scenarios", "scenarios_to_bytes"]
 

@@ -14,7 +14,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from cara.errors import Issue, ScenarioError
-from cara.scenarios.types import DynamicsParams
+from cara.scenarios.dynamics import DynamicsParams
 
 __all__ = [
     "Strategy",
