@@ -12,14 +12,8 @@ import pytest
 from gymnasium.utils.env_checker import check_env as gym_check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
-from cara.envs import EnvConfig
-from cara.envs.layout_cell import (
-    NO_TOOL_NOTE,
-    TOOL_NOTE,
-    LayoutSafeReachEnv,
-    cell_from_layout,
-    make_env_from_layout,
-)
+from cara.envs import EnvConfig, SafeReachEnv
+from cara.envs.layout_cell import NO_TOOL_NOTE, TOOL_NOTE, cell_from_layout
 from cara.errors import CaraError, LayoutError
 from cara.layout import load_layout
 
@@ -66,7 +60,7 @@ def test_cell_matches_the_layout(ur5_cell):
 
 
 def test_gymnasium_and_sb3_checkers_pass():
-    env = make_env_from_layout(UR5, n_obstacles=2)
+    env = SafeReachEnv.from_layout(UR5, n_obstacles=2)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         gym_check_env(env.unwrapped, skip_render_check=True)
@@ -74,7 +68,7 @@ def test_gymnasium_and_sb3_checkers_pass():
 
 
 def test_scripted_controller_reaches_goals_in_the_task_region(ur5_cell):
-    env = LayoutSafeReachEnv(cell=ur5_cell, n_obstacles=0)
+    env = SafeReachEnv(cell=ur5_cell, n_obstacles=0)
     lo, hi = ur5_cell.goal_lower, ur5_cell.goal_upper
     for seed in range(4):
         obs, info = env.reset(seed=seed)
@@ -111,7 +105,7 @@ def _first_fixture_contact(env, xy, z_stop):
 
 def test_descent_touches_the_table_and_the_jig_where_the_layout_puts_them(ur5_cell):
     cell = replace(ur5_cell, motion_lower=np.array([-1.3, -1.3, 0.5]))
-    env = LayoutSafeReachEnv(cell=cell, n_obstacles=0, step_size=0.005)
+    env = SafeReachEnv(cell=cell, n_obstacles=0, step_size=0.005)
     name, z, tcp_z = _first_fixture_contact(env, (0.6, -0.2), 0.6)
     assert name == "fixture/workbench" and abs(z - 0.80) <= 0.01, (name, z)
     assert 0.78 <= tcp_z <= 0.86  # the flange is the lowest robot point, tool down
@@ -124,7 +118,7 @@ def test_ik_keeps_the_software_joint_limit(ur5_cell):
     target = np.array([-0.45, -0.34, 1.0])
     reached = {}
     for label, cell in (("limited", ur5_cell), ("free", replace(ur5_cell, joint_limits=()))):
-        env = LayoutSafeReachEnv(cell=cell, n_obstacles=0)
+        env = SafeReachEnv(cell=cell, n_obstacles=0)
         obs, _ = env.reset(seed=0)
         pans = []
         for _ in range(100):
@@ -139,7 +133,7 @@ def test_ik_keeps_the_software_joint_limit(ur5_cell):
 
 @pytest.mark.parametrize("name", ["panda_cell", "fetch_cell"])
 def test_other_layouts_start_clear_of_the_table_and_reach(name):
-    env = make_env_from_layout(ROOT / "layouts" / f"{name}.yaml", n_obstacles=0)
+    env = SafeReachEnv.from_layout(ROOT / "layouts" / f"{name}.yaml", n_obstacles=0)
     top = env.cell.table.center[2] + env.cell.table.half_size[2]
     obs, info = env.reset(seed=1)
     assert obs["achieved_goal"][2] > top + 0.05 and info["fixture_contact_force"] == 0.0
@@ -162,7 +156,7 @@ def _copy_layout(tmp_path, text_edit):
 def test_unknown_joint_in_software_limits_is_a_layout_error(tmp_path):
     path = _copy_layout(tmp_path, lambda t: t.replace("shoulder_pan_joint:", "shoulder_pam:"))
     with pytest.raises(LayoutError) as err:
-        make_env_from_layout(path)
+        SafeReachEnv.from_layout(path)
     msg = str(err.value)
     assert "robots[0].joint_limits.shoulder_pam" in msg and "shoulder_pan_joint" in msg
     assert str(path) in msg
@@ -174,13 +168,13 @@ def test_unknown_robot_or_task_is_a_clear_error():
     with pytest.raises(LayoutError, match=r"tasks.*'weld'.*screw_driving"):
         cell_from_layout(UR5, "ur5", task="weld")
     with pytest.raises(CaraError):
-        make_env_from_layout(UR5, config=EnvConfig(step_size=-1.0))
+        SafeReachEnv.from_layout(UR5, config=EnvConfig(step_size=-1.0))
 
 
 def test_pickled_layout_env_keeps_the_limits(ur5_cell):
     import pickle
 
-    env = LayoutSafeReachEnv(cell=ur5_cell, n_obstacles=1)
+    env = SafeReachEnv(cell=ur5_cell, n_obstacles=1)
     env.reset(seed=3)
     env.step(np.array([1.0, 0.0, 0.0]))
     clone = pickle.loads(pickle.dumps(env))  # noqa: S301 (our own object, SubprocVecEnv path)

@@ -11,7 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cara.envs.layout_cell import LayoutSafeReachEnv, cell_from_layout
+from cara.envs import SafeReachEnv
+from cara.envs.layout_cell import cell_from_layout
 from cara.errors import ScenarioError
 from cara.geometry.grid import GridSpec, VoxelGrid
 from cara.hazards.zones import HazardZone
@@ -85,7 +86,7 @@ def test_scenario_context_and_env_cell_agree(ur5, sets):
 def test_training_set_drives_the_env(ur5, sets):
     _, _, cell = ur5
     train, _ = sets
-    env = LayoutSafeReachEnv(cell=cell, scenarios=train, n_obstacles=3)
+    env = SafeReachEnv(cell=cell, scenarios=train, n_obstacles=3)
     goals = train.batch.goal
     for seed in range(6):
         obs, _ = env.reset(seed=seed)
@@ -117,7 +118,7 @@ def test_validation_rollouts_are_reproducible(ur5, sets):
     actions = np.random.default_rng(0).uniform(-1, 1, (40, 3))
     runs = []
     for _ in range(2):
-        env = LayoutSafeReachEnv(cell=cell, scenarios=val, n_obstacles=3)
+        env = SafeReachEnv(cell=cell, scenarios=val, n_obstacles=3)
         runs.append([_rollout(env, val[i], actions) for i in (0, 17, 333)])
     for ep_a, ep_b in zip(runs[0], runs[1], strict=True):
         for (oa, ia), (ob, ib) in zip(ep_a, ep_b, strict=True):
@@ -135,15 +136,15 @@ def test_scenarios_of_another_cell_are_refused(ur5, sets, tmp_path):
     # A set stamped with another layout's digest.
     other = type(train)(**{**train.__dict__, "layout_sha256": "0" * 64})
     with pytest.raises(ScenarioError, match="another layout"):
-        LayoutSafeReachEnv(cell=cell, scenarios=other)
+        SafeReachEnv(cell=cell, scenarios=other)
     # A scenario whose table is not this cell's table (made for the Panda cell).
     panda = load_layout(ROOT / "layouts" / "panda_cell.yaml")
     p_ctx = context_from_layout(panda, ball_reach(np.array([0.0, 0.0, 0.95]), 1.0))
     p_set = generate(p_ctx, "static3", "train", 5, seed=1)
-    env = LayoutSafeReachEnv(cell=cell, n_obstacles=3)
+    env = SafeReachEnv(cell=cell, n_obstacles=3)
     with pytest.raises(ScenarioError) as err:
         env.reset(options={"scenario": p_set[0]})
     msg = str(err.value)
     assert "scenario.table_center" in msg and "[0.6, 0.0, 0.4]" in msg and "another cell" in msg
     with pytest.raises(ScenarioError, match="another layout"):
-        LayoutSafeReachEnv(cell=cell, scenarios=p_set)
+        SafeReachEnv(cell=cell, scenarios=p_set)

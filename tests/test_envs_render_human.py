@@ -24,7 +24,7 @@ _RENDER_SCRIPT = textwrap.dedent(
     import numpy as np
     import gymnasium as gym
     import cara.envs
-    from cara.envs.render import gl_backend
+    from cara.envs.sim import gl_backend
     from cara.errors import ConfigError
     expected = sys.argv[1]
     env = gym.make("cara/UR5SafeReach-v0", render_mode="rgb_array", n_obstacles=2)

@@ -15,7 +15,7 @@ import pytest
 from envs_support import cell_scenario
 
 from cara.envs.cells import BoxSpec, builtin_cell
-from cara.envs.layout_cell import LayoutSafeReachEnv, cell_from_layout
+from cara.envs.layout_cell import cell_from_layout
 from cara.envs.safe_reach import FORCE_INDICATOR_CAP_N, SafeReachEnv
 from cara.envs.scene import TOOL_GEOM, build_scene
 from cara.errors import ConfigError
@@ -139,7 +139,7 @@ def test_only_bodies_no_arm_joint_moves_are_excluded_at_home():
 
 
 def test_every_env_applies_the_cell_joint_limits(ur5_cell):
-    # A plain SafeReachEnv on the layout cell (not LayoutSafeReachEnv) keeps the +-120 deg pan.
+    # A plain SafeReachEnv on the layout cell (not SafeReachEnv) keeps the +-120 deg pan.
     env = SafeReachEnv(cell=ur5_cell, n_obstacles=0)
     assert type(env) is SafeReachEnv
     obs, _ = env.reset(seed=0)
@@ -193,7 +193,7 @@ def test_contact_forces_are_bounded_and_penetration_is_reported():
 
 def test_from_layout_classmethod_and_verify_exports():
     env = SafeReachEnv.from_layout(UR5, n_obstacles=1)
-    assert isinstance(env, LayoutSafeReachEnv) and env.cell.tool is not None
+    assert isinstance(env, SafeReachEnv) and env.cell.tool is not None
     obs, _ = env.reset(seed=0)
     assert env.observation_space.contains(obs)
     import cara.verify as verify

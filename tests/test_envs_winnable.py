@@ -58,7 +58,7 @@ def _env_contacts(env, scenario, q):
     env._sync()
     c = env._contacts()
     tcp = env.sim.data.site_xpos[env.sim.scene.ee_site].copy()
-    return bool(c["contact"].any() or c["fixture_contact"]), tcp
+    return bool(c.contact.any() or c.fixture_contact), tcp
 
 
 @pytest.mark.parametrize("robot", ["ur5", "fetch"])

@@ -15,7 +15,6 @@ import pytest
 from test_envs_layout_scenarios import SHOULDER, ball_reach, zone_in
 
 from cara.envs import EnvConfig, SafeReachEnv
-from cara.envs.layout_cell import make_env_from_layout
 from cara.errors import ConfigError
 from cara.layout import load_layout
 from cara.scenarios import context_from_layout, generate
@@ -115,7 +114,7 @@ def case():
     val = generate(ctx, "human", "validation", None, seed=3)
     picked = [val[i] for i in range(0, 10 * 97, 97)]
     cfg = EnvConfig(n_obstacles=3, human=True, end_at_success="never")
-    envs = [make_env_from_layout(loaded, scenarios=val, config=cfg) for _ in range(3)]
+    envs = [SafeReachEnv.from_layout(loaded, scenarios=val, config=cfg) for _ in range(3)]
     return envs, AxisClippedPolicy(envs[0].config.step_size), picked
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 from test_envs_layout_scenarios import SHOULDER, ball_reach, zone_in
 
-from cara.envs.layout_cell import make_env_from_layout
+from cara.envs import SafeReachEnv
 from cara.errors import ConfigError
 from cara.layout import load_layout
 from cara.scenarios import context_from_layout, generate
@@ -34,7 +34,7 @@ def run():
     ctx = context_from_layout(loaded, reach, (zone,), robot="ur5")
     val = generate(ctx, "human", "validation", None, seed=3)
     picked = [val[i] for i in range(0, len(val), max(1, len(val) // 40))][:12]
-    env = make_env_from_layout(loaded, scenarios=val, n_obstacles=3, human=True)
+    env = SafeReachEnv.from_layout(loaded, scenarios=val, n_obstacles=3, human=True)
     policy = StraightLinePolicy(env.config.step_size)
     return env, policy, picked, verification_rollouts(policy, env, picked)
 

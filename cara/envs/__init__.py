@@ -7,9 +7,10 @@
 - :class:`EnvConfig`, :class:`RewardConfig` (``cara.envs.config``); :class:`CellSpec`,
   :class:`ToolSpec`, :func:`builtin_cell` (``cara.envs.cells``); :class:`RobotSource`,
   :func:`builtin_robot`.
-- Layout files: ``SafeReachEnv.from_layout(path, robot=None, task=None, ...)``, i.e.
-  :func:`cara.envs.layout_cell.make_env_from_layout`, on
+- Layout files: ``SafeReachEnv.from_layout(path, robot=None, task=None, ...)``, on
   :func:`cara.envs.layout_cell.cell_from_layout`.
+- :class:`cara.envs.sim.Sim`: the one module that calls MuJoCo at run time (on the model
+  :func:`cara.envs.scene.build_scene` compiles).
 
 Importing this package registers ``cara/UR5SafeReach-v0``, ``cara/PandaSafeReach-v0``,
 ``cara/FetchSafeReach-v0`` (and UR3 / UR10) with Gymnasium; MuJoCo is imported only when an

@@ -91,7 +91,7 @@ class BatchKinematics:
     """
 
     def __init__(self, scene) -> None:
-        import mujoco
+        from cara.envs.sim import JOINT_HINGE, JOINT_SLIDE
 
         m = scene.model
         self.n = len(scene.arm_qpos)
@@ -119,10 +119,7 @@ class BatchKinematics:
                 int(m.body_jntadr[body]), int(m.body_jntadr[body] + m.body_jntnum[body])
             ):
                 jtype = int(m.jnt_type[j])
-                if jtype not in (
-                    int(mujoco.mjtJoint.mjJNT_HINGE),
-                    int(mujoco.mjtJoint.mjJNT_SLIDE),
-                ):
+                if jtype not in (JOINT_HINGE, JOINT_SLIDE):
                     raise ConfigError(
                         "batched kinematics supports hinge and slide joints only",
                         key_path="robot",
@@ -130,7 +127,7 @@ class BatchKinematics:
                         expected="hinge or slide joints between the world and the TCP",
                     )
                 adr = int(m.jnt_qposadr[j])
-                hinge = jtype == int(mujoco.mjtJoint.mjJNT_HINGE)
+                hinge = jtype == JOINT_HINGE
                 axis = np.array(m.jnt_axis[j], dtype=float)
                 axis /= np.linalg.norm(axis)
                 k = _skew(axis)

@@ -10,12 +10,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from cara.envs.robots import BUILTIN_ROBOTS, RobotSource, builtin_robot
-from cara.errors import ConfigError
+from cara.errors import ConfigError, ScenarioError
 
-__all__ = ["TOOL_KINDS", "BoxSpec", "CellSpec", "ToolSpec", "builtin_cell"]
+__all__ = ["TABLE_TOLERANCE_M", "TOOL_KINDS", "BoxSpec", "CellSpec", "ToolSpec", "builtin_cell"]
 
 #: Tool shapes of the layout (``cara.layout`` ``Tool``).
 TOOL_KINDS: tuple[str, ...] = ("capsule", "box", "sphere", "mesh")
+#: Tolerance (m) when comparing a scenario's table box with a layout cell's.
+TABLE_TOLERANCE_M = 1e-6
 
 
 def _vec(name: str, value, shape=(3,)) -> np.ndarray:
@@ -117,7 +119,9 @@ class CellSpec:
         is the tool tip and the tool's contacts are robot contacts; without one, the TCP is the
         robot's end-effector (``robot.ee``).
     layout_sha256 : hex digest of the layout file the cell was built from ('' for built-in
-        cells); scenario sets made for another layout are refused.
+        cells). A cell from a layout refuses scenario sets made for another layout and
+        scenarios whose table differs (:meth:`check_scenario_set`, :meth:`check_scenario`;
+        every environment applies them).
     approximations : where the cell's geometry approximates the layout (shown in reports).
     """
 
@@ -183,6 +187,36 @@ class CellSpec:
                     key_path=f"cell.{lo}",
                     found=f"{getattr(self, lo).tolist()} vs {getattr(self, hi).tolist()}",
                     expected="lower < upper",
+                )
+
+    def check_scenario_set(self, scenarios) -> None:
+        """Raise ScenarioError if ``scenarios`` (a scenario set or batch, a list, or None)
+        carries a ``layout_sha256`` other than this cell's (both non-empty)."""
+        sha = str(getattr(scenarios, "layout_sha256", "") or "")
+        if sha and self.layout_sha256 and sha != self.layout_sha256:
+            raise ScenarioError(
+                "the scenario set was made for another layout",
+                key_path="scenarios.layout_sha256",
+                found=sha,
+                expected=f"{self.layout_sha256} (the layout of this environment)",
+            )
+
+    def check_scenario(self, scenario) -> None:
+        """For a cell from a layout (``layout_sha256`` set): raise ScenarioError if the table
+        box of ``scenario`` (a :class:`cara.scenarios.Scenario`) differs from this cell's by
+        more than :data:`TABLE_TOLERANCE_M`. Built-in cells accept any table (the scenario's
+        table is not used to build the model)."""
+        if not self.layout_sha256:
+            return
+        table = self.table
+        for name, mine in (("table_center", table.center), ("table_half_size", table.half_size)):
+            theirs = np.asarray(getattr(scenario, name), dtype=float)
+            if theirs.shape != (3,) or np.max(np.abs(theirs - mine)) > TABLE_TOLERANCE_M:
+                raise ScenarioError(
+                    "the scenario was made for another cell (its table differs)",
+                    key_path=f"scenario.{name}",
+                    found=str(np.round(theirs, 6).tolist()),
+                    expected=f"{np.round(mine, 6).tolist()} (the table of this environment)",
                 )
 
 

@@ -1,9 +1,10 @@
 """Environment cells from a layout file: robot, base pose, software limits, objects, task region.
 
-:func:`cell_from_layout` turns one robot of a ``cara.layout`` layout into a :class:`CellSpec`;
-:func:`make_env_from_layout` builds a :class:`LayoutSafeReachEnv` on it (a :class:`SafeReachEnv`
-whose IK keeps the layout's software joint limits and which refuses scenarios made for another
-cell). Everything is in the cell frame (metres, radians; the layout's degrees are converted).
+:func:`cell_from_layout` turns one robot of a ``cara.layout`` layout into a :class:`CellSpec`
+(which carries the layout's hash, so an environment on it refuses scenarios made for another
+layout or table: :meth:`CellSpec.check_scenario`); :meth:`cara.envs.SafeReachEnv.from_layout`
+builds the environment on it. Everything is in the cell frame (metres, radians; the layout's
+degrees are converted).
 
 Where the cell approximates the layout (each listed in ``CellSpec.approximations``):
 
@@ -32,8 +33,7 @@ import numpy as np
 
 from cara.envs.cells import BoxSpec, CellSpec, ToolSpec
 from cara.envs.robots import RobotSource, builtin_robot, robot_spec
-from cara.envs.safe_reach import SafeReachEnv
-from cara.errors import LayoutError, ModelLoadError, ScenarioError
+from cara.errors import LayoutError, ModelLoadError
 from cara.layout.schema import rpy_matrix
 
 __all__ = [
@@ -41,10 +41,8 @@ __all__ = [
     "BORDER_M",
     "NO_TOOL_NOTE",
     "TOOL_NOTE",
-    "LayoutSafeReachEnv",
     "apply_joint_limits",
     "cell_from_layout",
-    "make_env_from_layout",
 ]
 
 #: Width (m) of the band around the table top where obstacles may start (as cara.scenarios'
@@ -54,8 +52,6 @@ BORDER_M = 0.20
 _WORKSPACE_HEIGHT_M = 0.50
 #: The commanded TCP stays this far (m) above the work table top (as the built-in cells).
 _TOP_CLEARANCE_M = 0.03
-#: Tolerance (m) when comparing a scenario's table box with the cell's.
-_TABLE_TOL_M = 1e-6
 # Position of robot0:base_link in its parent (gymnasium-robotics fetch/robot.xml).
 _FETCH_BASE_OFFSET = np.array([0.2869, 0.2641, 0.0])
 #: Upper limit (m) of robot0:torso_lift_joint (gymnasium-robotics fetch/robot.xml).
@@ -529,61 +525,3 @@ def apply_joint_limits(scene, cell: CellSpec):
     base_qpos = scene.base_qpos.copy()
     base_qpos[scene.arm_qpos] = home
     return replace(scene, lower=lower, upper=upper, home=home, base_qpos=base_qpos)
-
-
-# ------------------------------------------------------------------------------- the env
-class LayoutSafeReachEnv(SafeReachEnv):
-    """A :class:`SafeReachEnv` on a layout's cell (see :func:`make_env_from_layout`).
-
-    Adds to the base environment: a scenario set whose ``layout_sha256`` differs from the
-    cell's, or a scenario whose table box differs from the cell's table, raises
-    :class:`ScenarioError`. (The software joint limits and the tool come with the cell: every
-    :class:`SafeReachEnv` applies them.)
-    """
-
-    def __init__(self, cell: CellSpec, scenarios=None, **kwargs) -> None:
-        sha = str(getattr(scenarios, "layout_sha256", "") or "")
-        if sha and cell.layout_sha256 and sha != cell.layout_sha256:
-            raise ScenarioError(
-                "the scenario set was made for another layout",
-                key_path="scenarios.layout_sha256",
-                found=sha,
-                expected=f"{cell.layout_sha256} (the layout of this environment)",
-            )
-        super().__init__(cell=cell, scenarios=scenarios, **kwargs)
-
-    def _check_scenario(self, scenario) -> None:
-        super()._check_scenario(scenario)
-        table = self.cell.table
-        for name, mine in (("table_center", table.center), ("table_half_size", table.half_size)):
-            theirs = np.asarray(getattr(scenario, name), dtype=float)
-            if theirs.shape != (3,) or np.max(np.abs(theirs - mine)) > _TABLE_TOL_M:
-                raise ScenarioError(
-                    "the scenario was made for another cell (its table differs)",
-                    key_path=f"scenario.{name}",
-                    found=str(np.round(theirs, 6).tolist()),
-                    expected=f"{np.round(mine, 6).tolist()} (the table of this environment)",
-                )
-
-
-def make_env_from_layout(
-    layout,
-    robot: str | None = None,
-    task: str | None = None,
-    scenarios=None,
-    config=None,
-    **kwargs,
-) -> LayoutSafeReachEnv:
-    """A :class:`LayoutSafeReachEnv` on :func:`cell_from_layout` (``layout``, ``robot``, ``task``).
-
-    scenarios : None (the internal sampler on the task region), a ``cara.scenarios.ScenarioSet``
-    / ``ScenarioBatch`` / list of ``Scenario``, or the path of a ``cara.scenarios/1`` file.
-    config : :class:`cara.envs.EnvConfig`; further keywords go to :class:`SafeReachEnv`
-    (``n_obstacles``, ``human``, ``reward_mode``, ``render_mode``...).
-    """
-    cell = cell_from_layout(layout, robot, task)
-    if isinstance(scenarios, (str, Path)):
-        from cara.scenarios import load_scenarios
-
-        scenarios = load_scenarios(scenarios)
-    return LayoutSafeReachEnv(cell=cell, scenarios=scenarios, config=config, **kwargs)

@@ -46,6 +46,7 @@ With a tool in the cell, the tool is part of the robot and the TCP is its tip.
 from __future__ import annotations
 
 from dataclasses import replace
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -84,22 +85,6 @@ def _n_capsules() -> int:
     from cara.scenarios.human import CAPSULE_NAMES
 
     return len(CAPSULE_NAMES)
-
-
-class _Sim:
-    """The compiled scene and its data (not pickled; rebuilt from the cell)."""
-
-    def __init__(self, cell: CellSpec, n_obstacles: int, n_capsules: int) -> None:
-        import mujoco
-
-        from cara.envs.scene import build_scene
-
-        self.scene = build_scene(cell, n_obstacles, n_capsules)
-        self.model = self.scene.model
-        self.data = mujoco.MjData(self.model)
-        self.force6 = np.zeros(6)
-        self.robot_geoms = np.flatnonzero(self.scene.robot_geom)
-        self.robot_rbound = np.array(self.model.geom_rbound[self.robot_geoms])
 
 
 class SafeReachEnv(gym.Env):
@@ -158,6 +143,7 @@ class SafeReachEnv(gym.Env):
             )
         self.render_mode = render_mode
         self.cell = cell if cell is not None else builtin_cell(robot)
+        self.cell.check_scenario_set(scenarios)
         self._scenarios = scenarios
         self._width, self._height = int(width), int(height)
         self._ik = IKSolver(
@@ -179,7 +165,7 @@ class SafeReachEnv(gym.Env):
         )
         self.action_space = spaces.Box(-1.0, 1.0, (3,), dtype=np.float32)
         self.n_components = self.config.reward.n_components(self.config.n_collision_objects)
-        self._sim: _Sim | None = None
+        self._sim = None  # cara.envs.sim.Sim, built on first use
         self._frame: tuple[np.ndarray, np.ndarray] | None = None
         self._renderer = None
         self._state: dict | None = None
@@ -193,24 +179,35 @@ class SafeReachEnv(gym.Env):
     def from_layout(
         cls, layout, robot: str | None = None, task: str | None = None, scenarios=None, **kwargs
     ):
-        """The environment of one robot and task of a layout file.
+        """The environment of one robot and task of a layout file: this class on
+        :func:`cara.envs.layout_cell.cell_from_layout` (``layout``, ``robot``, ``task``).
 
-        Delegates to :func:`cara.envs.layout_cell.make_env_from_layout` and returns its
-        :class:`cara.envs.layout_cell.LayoutSafeReachEnv` (a subclass of this class): layout is
-        a path or a ``cara.layout.LoadedLayout``; robot, task : ids (default: the only one);
-        scenarios : None, a scenario set / batch / list, or a ``cara.scenarios/1`` file;
-        further keywords as for :class:`SafeReachEnv` (``config``, ``n_obstacles``...).
+        layout : a path or a ``cara.layout.LoadedLayout``; robot, task : ids (default: the only
+        one); scenarios : None (the env's own sampler on the task region), a
+        ``cara.scenarios.ScenarioSet`` / ``ScenarioBatch`` / list of ``Scenario``, or the path
+        of a ``cara.scenarios/1`` file; further keywords as for :class:`SafeReachEnv`
+        (``config``, ``n_obstacles``, ``human``, ``reward_mode``, ``render_mode``...). The cell
+        carries the layout's hash: scenarios made for another layout or table are refused
+        (:meth:`cara.envs.cells.CellSpec.check_scenario`).
         """
-        from cara.envs.layout_cell import make_env_from_layout
+        from cara.envs.layout_cell import cell_from_layout
 
-        return make_env_from_layout(layout, robot=robot, task=task, scenarios=scenarios, **kwargs)
+        cell = cell_from_layout(layout, robot, task)
+        if isinstance(scenarios, (str, Path)):
+            from cara.scenarios import load_scenarios
+
+            scenarios = load_scenarios(scenarios)
+        return cls(cell=cell, scenarios=scenarios, **kwargs)
 
     # ----------------------------------------------------------------- simulation
     @property
-    def sim(self) -> _Sim:
-        """The MuJoCo model and data, built on first use (also after unpickling)."""
+    def sim(self):
+        """The :class:`cara.envs.sim.Sim` (MuJoCo model and data), built on first use (also
+        after unpickling)."""
         if self._sim is None:
-            self._sim = _Sim(self.cell, self._k, self._c)
+            from cara.envs.sim import Sim
+
+            self._sim = Sim(self.cell, self._k, self._c)
             if self._state is not None:
                 self._sync()
         return self._sim
@@ -227,13 +224,8 @@ class SafeReachEnv(gym.Env):
         self.__dict__.update(state)
 
     def _home_tcp(self) -> tuple[np.ndarray, np.ndarray]:
-        import mujoco
-
-        sim = self.sim
-        sim.data.qpos[:] = sim.scene.base_qpos
-        mujoco.mj_kinematics(sim.model, sim.data)
-        site = sim.scene.ee_site
-        return sim.data.site_xpos[site].copy(), sim.data.site_xmat[site].reshape(3, 3).copy()
+        """``(position (3,) m, rotation (3, 3))`` of the home TCP, cell frame."""
+        return self.sim.home_tcp()
 
     def winnability_check(self):
         """The :class:`cara.envs.winnable.WinnabilityCheck` of this env's cell (built on first
@@ -257,14 +249,8 @@ class SafeReachEnv(gym.Env):
         key = float(margin)
         cache = self._keepout
         if key not in cache:
-            self._home_tcp()  # runs mj_kinematics at the home qpos
-            sim = self.sim
-            m, d = sim.model, sim.data
-            g = np.flatnonzero(sim.scene.robot_geom)
-            rot = d.geom_xmat[g].reshape(-1, 3, 3)
-            aabb = np.asarray(m.geom_aabb[g])
-            centers = d.geom_xpos[g] + np.einsum("jab,jb->ja", rot, aabb[:, :3])
-            cache[key] = capsules_enclosing_boxes(centers, rot, aabb[:, 3:], key)
+            centers, rot, half = self.sim.home_geom_boxes()
+            cache[key] = capsules_enclosing_boxes(centers, rot, half, key)
         return cache[key]
 
     def frame_pose(self) -> tuple[np.ndarray, np.ndarray]:
@@ -281,12 +267,8 @@ class SafeReachEnv(gym.Env):
         kind = self.config.observation_frame
         if kind == "cell":
             return np.zeros(3), np.eye(3)
-        tcp, _ = self._home_tcp()  # also runs mj_kinematics at the home qpos
-        sim = self.sim
-        m = sim.model
-        adr = int(sim.scene.arm_qpos[0])
-        jid = int(np.flatnonzero(np.asarray(m.jnt_qposadr) == adr)[0])
-        shoulder = sim.data.xanchor[jid].copy()
+        tcp, _ = self._home_tcp()
+        shoulder = self.sim.home_shoulder()
         goal_mid = 0.5 * (np.asarray(self.cell.goal_lower) + np.asarray(self.cell.goal_upper))
         dx, dy = goal_mid[:2] - shoulder[:2]
         if np.hypot(dx, dy) < 1e-6:
@@ -355,6 +337,7 @@ class SafeReachEnv(gym.Env):
                 found=scenario.human.kind,
                 expected="None, or an environment with human=True",
             )
+        self.cell.check_scenario(scenario)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -408,27 +391,10 @@ class SafeReachEnv(gym.Env):
         return obs, info
 
     def _sync(self) -> None:
-        """Write the Python-side state into MuJoCo and run ``mj_forward``."""
-        import mujoco
-
-        sim, st = self._sim, self._state
-        m, d, sc = sim.model, sim.data, sim.scene
-        d.qpos[:] = st["qpos"]
-        for j in range(self._k):
-            g = sc.obstacle_geom[j]
-            mid = sc.obstacle_mocap[j]
-            if st["active"][j]:
-                h = st["half"][j]
-                m.geom_size[g] = h
-                m.geom_rbound[g] = float(np.linalg.norm(h))
-                m.geom_aabb[g, 3:] = h
-                d.mocap_pos[mid] = st["center"][j]
-            else:
-                d.mocap_pos[mid] = (0.0, 0.0, -10.0 - j)
-        if self._c:
-            self._sync_human(m, d, sc)
-        d.mocap_pos[m.body_mocapid[m.site_bodyid[sc.goal_site]]] = st["goal"]
-        mujoco.mj_forward(m, d)
+        """Write the episode state into MuJoCo and run ``mj_forward``."""
+        st = self._state
+        caps = self._capsules() if self._c else None
+        self._sim.sync(st["qpos"], st["center"], st["half"], st["active"], caps, st["goal"])
 
     def _capsules(self):
         st = self._state
@@ -436,29 +402,6 @@ class SafeReachEnv(gym.Env):
             return None
         seg, radii, _ = st["human"].capsules_at(st["time"])
         return np.asarray(seg, dtype=float), np.asarray(radii, dtype=float)
-
-    def _sync_human(self, m, d, sc) -> None:
-        import mujoco
-
-        caps = self._capsules()
-        for c in range(self._c):
-            g, mid = sc.human_geom[c], sc.human_mocap[c]
-            if caps is None or c >= len(caps[1]):
-                d.mocap_pos[mid] = (5.0, 0.0, -10.0 - c)
-                continue
-            a, b = caps[0][c]
-            r = float(caps[1][c])
-            axis = b - a
-            length = float(np.linalg.norm(axis))
-            hl = max(0.5 * length, 1e-6)
-            m.geom_size[g, :2] = (r, hl)
-            m.geom_rbound[g] = r + hl
-            m.geom_aabb[g, 3:] = (r, r, r + hl)
-            d.mocap_pos[mid] = 0.5 * (a + b)
-            quat = np.array([1.0, 0.0, 0.0, 0.0])
-            if length > 1e-9:
-                mujoco.mju_quatZ2Vec(quat, axis / length)
-            d.mocap_quat[mid] = quat
 
     def step(self, action):
         if self._state is None:
@@ -473,10 +416,7 @@ class SafeReachEnv(gym.Env):
         target = np.clip(
             st["tcp"] + rot @ a * cfg.step_size, self.cell.motion_lower, self.cell.motion_upper
         )
-        d = sim.data
-        d.qpos[:] = st["qpos"]
-        st["ik_error"] = self._ik.solve(sim.scene, d, target, st["rot"])
-        st["qpos"] = d.qpos.copy()
+        st["qpos"], st["ik_error"] = sim.solve_ik(self._ik, st["qpos"], target, st["rot"])
         dt = cfg.control_dt
         if st["process"] is not None:
             st["process"].step(dt)
@@ -490,7 +430,7 @@ class SafeReachEnv(gym.Env):
         st["steps"] += 1
         self._sync()
         st["tcp_prev"] = st["tcp"]
-        st["tcp"] = d.site_xpos[sim.scene.ee_site].copy()
+        st["tcp"] = sim.tcp()
         obs = self._observation()
         info = self._info(obs)
         reward = float(np.sum(info["reward_components"]))
@@ -565,92 +505,19 @@ class SafeReachEnv(gym.Env):
             "desired_goal": vec(goal - origin).astype(np.float64),
         }
 
-    def _contacts(self) -> dict:
-        """Robot contacts of the current state, per collision object and with fixtures.
-
-        Returns ``forces`` (K [+1],) N (sum of the solver's normal forces), ``contact``
-        (K [+1],) bool (any robot contact), ``depth`` (K [+1],) m (deepest penetration), and
-        ``fixture_force`` (N, largest), ``fixture_contact`` (bool), ``fixture_depth`` (m).
-        """
-        import mujoco
-
-        sim = self._sim
-        m, d, sc = sim.model, sim.data, sim.scene
-        n_obj = self.config.n_collision_objects
-        out = {
-            "forces": np.zeros(n_obj),
-            "contact": np.zeros(n_obj, dtype=bool),
-            "depth": np.zeros(n_obj),
-            "fixture_force": 0.0,
-            "fixture_contact": False,
-            "fixture_depth": 0.0,
-        }
-        ncon = d.ncon
-        if ncon == 0:
-            return out
-        g1 = d.contact.geom1[:ncon]
-        g2 = d.contact.geom2[:ncon]
-        robot = sc.robot_geom[g1] | sc.robot_geom[g2]
-        obj = np.maximum(sc.geom_object[g1], sc.geom_object[g2])
-        fix = sc.fixture_geom[g1] | sc.fixture_geom[g2]
-        depth = np.maximum(-d.contact.dist[:ncon], 0.0)
-        f6 = sim.force6
-        for i in np.flatnonzero(robot & ((obj >= 0) | fix)):
-            mujoco.mj_contactForce(m, d, int(i), f6)
-            fn = abs(float(f6[0]))
-            if obj[i] >= 0:
-                k = int(obj[i])
-                out["forces"][k] += fn
-                out["contact"][k] = True
-                out["depth"][k] = max(out["depth"][k], float(depth[i]))
-            else:
-                out["fixture_force"] = max(out["fixture_force"], fn)
-                out["fixture_contact"] = True
-                out["fixture_depth"] = max(out["fixture_depth"], float(depth[i]))
-        return out
+    def _contacts(self):
+        """The :class:`cara.envs.sim.Contacts` of the current state."""
+        return self._sim.contacts(self.config.n_collision_objects)
 
     def _clearance(self) -> tuple[float, int]:
-        """``(distance m, object)``: the smallest signed distance between any robot (or tool)
-        collision geom and any box or person capsule (negative: penetration depth), from
-        ``mj_geomDistance``, capped at :data:`DISTANCE_CAP_M`; ``object`` is the collision
-        object it belongs to (box slot 0..K-1, K the person), -1 when nothing is within the cap.
-
-        Robot-object geom pairs are visited in the order of their bounding-sphere lower bound
-        (centre distance minus both ``geom_rbound``) and the search stops once the bound
-        exceeds the best distance found, so only the few nearest pairs are measured exactly."""
-        import mujoco
-
-        sim, st = self._sim, self._state
-        m, d, sc = sim.model, sim.data, sim.scene
-        slots = np.flatnonzero(st["active"])
-        geoms = [int(g) for g in sc.obstacle_geom[slots]]
-        owner = slots.tolist()
-        if self._c and st["human"] is not None:
-            geoms += [int(g) for g in sc.human_geom]
-            owner += [self._k] * len(sc.human_geom)
-        best, which = DISTANCE_CAP_M, -1
-        if not geoms:
-            return best, which
-        robot, xr, rr = sim.robot_geoms, d.geom_xpos[sim.robot_geoms], sim.robot_rbound
-        diff = xr[:, None] - d.geom_xpos[geoms][None]
-        bound = (
-            np.sqrt((diff * diff).sum(axis=-1)) - rr[:, None] - m.geom_rbound[geoms][None]
-        ).ravel()
-        order = np.argsort(bound).tolist()
-        bound = bound.tolist()
-        n = len(geoms)
-        for flat in order:
-            if bound[flat] >= best:
-                break
-            i, j = divmod(flat, n)
-            dist = mujoco.mj_geomDistance(m, d, int(robot[i]), geoms[j], best, None)
-            if dist < best:
-                best, which = dist, owner[j]
-        return float(best), int(which)
+        """``(distance m, object)`` to the nearest box or person capsule
+        (:meth:`cara.envs.sim.Sim.clearance`, capped at :data:`DISTANCE_CAP_M`)."""
+        st = self._state
+        return self._sim.clearance(st["active"], st["human"] is not None, DISTANCE_CAP_M)
 
     def _info(self, obs: dict) -> dict:
         c = self._contacts()
-        forces = np.minimum(c["forces"], FORCE_INDICATOR_CAP_N)
+        forces = np.minimum(c.forces, FORCE_INDICATOR_CAP_N)
         rcfg = self.config.reward
         comps = reward_components(obs["achieved_goal"], obs["desired_goal"], forces, rcfg)
         fmax = float(forces.max()) if forces.size else 0.0
@@ -663,8 +530,8 @@ class SafeReachEnv(gym.Env):
         return {
             "obstacle_forces": forces,
             "max_contact_force": fmax,
-            "contact": c["contact"],
-            "penetration_m": c["depth"],
+            "contact": c.contact,
+            "penetration_m": c.depth,
             "collided": collided,
             "cost": 1.0 if collided else 0.0,
             "is_success": success,
@@ -673,9 +540,9 @@ class SafeReachEnv(gym.Env):
             "min_obstacle_distance_m": clearance,
             "nearest_obstacle": nearest,
             "reward_components": comps,
-            "fixture_contact": bool(c["fixture_contact"]),
-            "fixture_penetration_m": float(c["fixture_depth"]),
-            "fixture_contact_force": min(float(c["fixture_force"]), FORCE_INDICATOR_CAP_N),
+            "fixture_contact": bool(c.fixture_contact),
+            "fixture_penetration_m": float(c.fixture_depth),
+            "fixture_contact_force": min(float(c.fixture_force), FORCE_INDICATOR_CAP_N),
             "ik_error": float(self._state["ik_error"]),
         }
 
@@ -696,12 +563,11 @@ class SafeReachEnv(gym.Env):
     def render(self):
         if self.render_mode != "rgb_array":
             return None
-        from cara.envs.render import make_renderer
+        from cara.envs.sim import make_renderer
 
         if self._renderer is None:
             self._renderer = make_renderer(self.sim.model, self._width, self._height)
-        self._renderer.update_scene(self.sim.data, camera=-1)
-        return self._renderer.render()
+        return self.sim.render(self._renderer)
 
     def close(self) -> None:
         if self._renderer is not None:

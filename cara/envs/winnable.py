@@ -90,22 +90,19 @@ class WinnabilityCheck:
     )
 
     def __init__(self, cell, n_obstacles: int = 3, config=None) -> None:
-        import mujoco
-
         from cara.envs.config import EnvConfig
-        from cara.envs.scene import build_scene
+        from cara.envs.sim import Sim
 
         cfg = config if config is not None else EnvConfig()
-        self.scene = build_scene(cell, int(n_obstacles), 0)
-        self.model = self.scene.model
-        self.data = mujoco.MjData(self.model)
+        self.sim = Sim(cell, int(n_obstacles), 0)
+        self.scene = self.sim.scene
+        self.model = self.sim.model
+        self.data = self.sim.data
         self._kin = BatchKinematics(self.scene)
         self._damping = float(cfg.ik_damping)
         self._weight = float(cfg.orientation_weight)
         sc, d = self.scene, self.data
-        d.qpos[:] = sc.base_qpos
-        mujoco.mj_kinematics(self.model, d)
-        self.home_rot = d.site_xmat[sc.ee_site].reshape(3, 3).copy()
+        self.home_rot = self.sim.home_tcp()[1]
         lo = np.where(np.isfinite(sc.lower), sc.lower, sc.home - np.pi)
         hi = np.where(np.isfinite(sc.upper), sc.upper, sc.home + np.pi)
         rng = np.random.default_rng(0)
@@ -214,14 +211,9 @@ class WinnabilityCheck:
 
         In the check's model (no person slots, no explicit contact pairs) every contact MuJoCo
         reports is a robot geom against a box or a fixture (``cara.envs.scene`` gives only
-        robot geoms a contype), so "no contact" is ``ncon == 0``."""
-        import mujoco
-
-        m, d = self.model, self.data
-        self._qpos[self.scene.arm_qpos] = q
-        mujoco.mj_kinematics(m, d)
-        mujoco.mj_collision(m, d)
-        return d.ncon == 0
+        robot geoms a contype), so "no contact" is ``ncon == 0``
+        (:meth:`cara.envs.sim.Sim.contact_free`)."""
+        return self.sim.contact_free(q)
 
     def goal_configurations(
         self,

@@ -37,6 +37,7 @@ class ArmModel:
 
         from cara.envs.ik import IKSolver
         from cara.envs.scene import build_scene
+        from cara.envs.sim import solve_ik
 
         if not margin >= 0:
             raise ValueError(f"margin must be >= 0 m; got {margin!r}")
@@ -52,6 +53,7 @@ class ArmModel:
             tolerance=1e-5,
         )
         self._mj = mujoco
+        self._solve_ik = solve_ik
         d = self.data
         d.qpos[:] = self.scene.base_qpos
         mujoco.mj_kinematics(self.model, d)
@@ -122,7 +124,7 @@ class ArmModel:
         the home orientation, iterated from the home pose."""
         d = self.data
         d.qpos[:] = self.home_q
-        err = self._ik.solve(self.scene, d, np.asarray(tcp, float), self.home_rot)
+        err = self._solve_ik(self._ik, self.scene, d, np.asarray(tcp, float), self.home_rot)
         return d.qpos.copy(), err
 
     def touches(self, qpos: np.ndarray) -> bool:
