@@ -65,8 +65,9 @@ VERIFICATION = VerificationStats(
         ("person", 10000.0),
     ),
     zones=(
-        ("ur5-impact-1", ZoneCounts(6, 2, 2, 10000.0)),
-        ("ur5-impact-2", ZoneCounts(1, 1, 1, 60.60771076670112)),
+        # safe_successes (added later): every contact-free episode of the ten reached its goal.
+        ("ur5-impact-1", ZoneCounts(6, 2, 2, 10000.0, 4)),
+        ("ur5-impact-2", ZoneCounts(1, 1, 1, 60.60771076670112, 0)),
     ),
     mean_return=-28.2,
 )
@@ -164,7 +165,9 @@ def test_evaluate_and_verification_agree_per_episode(case):
         assert max(f for _, f in v.max_contact_force_n) == e.max_contact_force
         assert close(
             dict(v.zones),
-            {zone: ZoneCounts(1, int(collided), int(forces[3] > 0), fmax)} if zone else {},
+            {zone: ZoneCounts(1, int(collided), int(forces[3] > 0), fmax, int(ok and not collided))}
+            if zone
+            else {},
         )
 
 

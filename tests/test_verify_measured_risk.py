@@ -61,6 +61,8 @@ def test_rollout_counts_agree_with_evaluate_and_zones(run):
     zones = dict(stats.zones)
     assert zoned > 0 and zones[ZONE].episodes == zoned
     assert 0 <= zones[ZONE].person_contacts <= zones[ZONE].contacts <= zoned
+    # A safe success has no contact: at most the zone's contact-free episodes.
+    assert 0 <= zones[ZONE].safe_successes <= zoned - zones[ZONE].contacts
 
 
 def test_measured_risk_section_is_json_and_consistent(run):
@@ -75,8 +77,15 @@ def test_measured_risk_section_is_json_and_consistent(run):
     assert lo <= section["collision_rate"] <= hi
     assert section["hazard_zones"][ZONE]["episodes"] == dict(stats.zones)[ZONE].episodes
     # An untested zone is listed with no episodes (and the widest interval), not as safe.
-    assert section["hazard_zones"]["ur5-crushing-1"]["episodes"] == 0
-    assert section["hazard_zones"]["ur5-crushing-1"]["contact_rate_ci95"] == [0.0, 1.0]
+    untested = section["hazard_zones"]["ur5-crushing-1"]
+    assert untested["episodes"] == 0 and untested["collision_rate_ci95"] == [0.0, 1.0]
+    assert untested["collision_rate"] is None and untested["safe_success"] is None
+    tested, counts = section["hazard_zones"][ZONE], dict(stats.zones)[ZONE]
+    assert tested["collision_rate"] == counts.contacts / counts.episodes
+    assert tested["safe_success"] == counts.safe_successes / counts.episodes
+    assert tested["person_contacts"] == counts.person_contacts
+    lo, hi = tested["collision_rate_ci95"]
+    assert lo <= tested["collision_rate"] <= hi
     assert section["note"] == FORCE_NOTE and "not ISO/TS 15066" in section["note"]
 
 
@@ -88,11 +97,15 @@ def test_per_zone_rollout_stats_are_summed(run):
     assert section["episodes"] == len(picked)
     total = round(a.collision * 4) + round(b.collision * (len(picked) - 4))
     assert section["collisions"] == total
+    k = round(a.collision * 4)
     assert section["hazard_zones"]["z-a"] == {
-        "contacts": round(a.collision * 4),
+        "contacts": k,
         "episodes": 4,
         "max_contact_force_n": a.max_contact_force,
-        "contact_rate_ci95": list(wilson_interval(round(a.collision * 4), 4)),
+        "collision_rate": k / 4,
+        "collision_rate_ci95": list(wilson_interval(k, 4)),
+        "safe_successes": round(a.safe_success * 4),
+        "safe_success": round(a.safe_success * 4) / 4,
     }
 
 

@@ -18,6 +18,16 @@ size takes N evenly spaced scenarios, above it further grid passes with seeds S+
 ``blocked`` -- ``-n`` (default 500) scenarios of :func:`cara.planning.blocked.blocked_split`
 (seed ``--seed``; minutes to generate: the set is also written to ``DIR/scenarios.npz``).
 ``--scenarios FILE`` uses a ``cara scenarios`` file (or that one) instead (its first N).
+
+``--assessment DIR`` (a ``cara assess`` output folder of the same layout, checked by sha256,
+else exit 2): rolls the policy out on the validation split (strategy ``human`` unless
+``--strategy``: a person in every scenario, half of them at a hazard zone) and the blocked split
+(``--blocked-n``, default 50, strategy ``static3``; 0 skips it; the generated set is kept as
+``DIR/verification_blocked.npz`` and reused while layout, robot, task, seed and size match),
+then writes the ``verification`` section (:func:`cara.verify.report_section.verification_section`)
+into ``DIR/assessment.json`` and re-renders ``DIR/report.html`` with it, as one set
+(:func:`cara.io.write_file_set`; an earlier ``report.pdf``, which lacks the section, is removed).
+``-o`` is then not used.
 """
 
 from __future__ import annotations
@@ -39,12 +49,25 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--policy", required=True, help=" | ".join(_SCRIPTED) + " | MODEL.zip (cara train)"
     )
     parser.add_argument("--split", choices=("validation", "blocked"), default="validation")
-    parser.add_argument("--strategy", default="static3", help="strategy name or YAML file")
+    parser.add_argument(
+        "--strategy",
+        default=None,
+        help="strategy name or YAML file (default static3; human with --assessment)",
+    )
     parser.add_argument("-n", type=int, default=None, help="episodes (see the split)")
     parser.add_argument("--seed", type=int, default=0, help="seed (integer >= 0)")
     parser.add_argument("--zones", help="zones.npz of the layout (from cara assess)")
     parser.add_argument("--scenarios", help="a cara scenarios file to use instead of the split")
-    parser.add_argument("-o", "--output", required=True, help="output folder")
+    parser.add_argument("-o", "--output", help="output folder (verification.json)")
+    parser.add_argument(
+        "--assessment",
+        metavar="DIR",
+        help="cara assess folder of LAYOUT: write the verification section into its "
+        "assessment.json and report.html (validation and blocked splits)",
+    )
+    parser.add_argument(
+        "--blocked-n", type=int, default=50, help="blocked episodes with --assessment (0: none)"
+    )
 
 
 def _bad(what: str, key: str, found, expected: str):
@@ -56,6 +79,29 @@ def _bad(what: str, key: str, found, expected: str):
 def _check_args(args) -> None:
     from cara.envs.robots import BUILTIN_ROBOTS
 
+    if args.assessment is None and args.output is None:
+        raise _bad("no output folder", "-o", "nothing", "-o DIR (or --assessment DIR)")
+    if args.assessment is not None:
+        if args.output is not None:
+            raise _bad(
+                "-o and --assessment exclude each other",
+                "-o / --assessment",
+                "both",
+                "one: --assessment writes into the assessment folder",
+            )
+        if args.layout is None:
+            raise _bad(
+                "--assessment needs the layout", "LAYOUT", "none", "the layout file assessed"
+            )
+        if args.scenarios:
+            raise _bad(
+                "--scenarios and --assessment exclude each other",
+                "--scenarios",
+                args.scenarios,
+                "no --scenarios (--assessment runs both splits)",
+            )
+        if args.blocked_n < 0:
+            raise _bad("--blocked-n must not be negative", "--blocked-n", args.blocked_n, ">= 0")
     if args.n is not None and args.n < 1:
         raise _bad("-n must be at least 1", "-n", args.n, "an integer >= 1")
     if args.seed < 0:
@@ -84,6 +130,9 @@ def _check_args(args) -> None:
         raise _bad(
             "--task and --zones need a layout", "--task/--zones", "no LAYOUT", "a layout file"
         )
+    args._default_strategy = args.strategy is None
+    if args.strategy is None:
+        args.strategy = "human" if args.assessment is not None else "static3"
 
 
 def _run_config(model: Path):
@@ -104,8 +153,14 @@ def _run_config(model: Path):
     )
 
 
-def _env_and_policy(args):
-    """(env, policy, context or None, description)."""
+def _has_person(strategy: str) -> bool:
+    from cara.scenarios.strategy import load_strategy
+
+    return load_strategy(strategy).human.share > 0
+
+
+def _env_and_policy(args, loaded=None):
+    """(env, policy, context). ``loaded``: the layout, when the caller has loaded it."""
     from cara.envs import EnvConfig, SafeReachEnv
 
     policy_name = args.policy
@@ -117,14 +172,16 @@ def _env_and_policy(args):
         proto = make_env(tcfg)
         cfg = proto.config
         robot = args.robot or tcfg.env.robot
+        if getattr(args, "_default_strategy", False) and not cfg.human:
+            args.strategy = "static3"  # the model's env has no person slots
     else:
-        cfg = EnvConfig(n_obstacles=3)
+        cfg = EnvConfig(n_obstacles=3, human=_has_person(args.strategy))
         robot = args.robot
     if args.layout:
         from cara.commands.scenarios import layout_context
         from cara.layout import load_layout
 
-        loaded = load_layout(args.layout)
+        loaded = loaded or load_layout(args.layout)
         ctx, probe = layout_context(loaded, args.robot, args.task, args.zones)
         probe.close()
         env = SafeReachEnv.from_layout(loaded, robot=ctx.robot_id, task=ctx.task_id, config=cfg)
@@ -206,14 +263,12 @@ def _scenarios(args, env, ctx):
             return out, notes
 
 
-def run(args: argparse.Namespace) -> int:
-    from cara.io import atomic_write_json
-    from cara.verify.measured_risk import measured_risk, verification_counts
+def _roll(args, env, policy, ctx, split: str, n):
+    """One split: (scenarios, records, stats, totals, notes, wall_s) (see :func:`_scenarios`)."""
+    from cara.verify.measured_risk import verification_counts
     from cara.verify.rollout import RolloutStats, rollout_episodes
 
-    _check_args(args)
-    out = Path(args.output)
-    env, policy, ctx = _env_and_policy(args)
+    args.split, args.n = split, n
     t0 = time.perf_counter()
     scenarios, notes = _scenarios(args, env, ctx)
     t_scen = time.perf_counter() - t0
@@ -222,7 +277,34 @@ def run(args: argparse.Namespace) -> int:
     t_roll = time.perf_counter() - t1
     stats = verification_counts(env, scenarios, records)
     totals = RolloutStats.from_episodes(records)
-    name = args.policy if args.policy in _SCRIPTED else Path(args.policy).name
+    wall = {"scenarios": round(t_scen, 3), "rollouts": round(t_roll, 3)}
+    return scenarios, records, stats, totals, notes, wall
+
+
+def _policy_name(args) -> str:
+    return args.policy if args.policy in _SCRIPTED else Path(args.policy).name
+
+
+def _summary_line(name, n, split, ctx, doc, wall_s) -> str:
+    lo, hi = doc["collision_rate_ci95"]
+    return (
+        f"{name} on {n} {split} episodes ({ctx.robot_id}): safe success "
+        f"{doc['safe_success']:.3f}  success {doc['success']:.3f}  collision "
+        f"{doc['collision_rate']:.3f} [{lo:.3f}, {hi:.3f}]  ({wall_s:.1f} s)"
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    from cara.io import atomic_write_json
+    from cara.verify.measured_risk import measured_risk
+
+    _check_args(args)
+    if args.assessment is not None:
+        return _run_assessment(args)
+    out = Path(args.output)
+    env, policy, ctx = _env_and_policy(args)
+    scenarios, _, stats, totals, notes, wall = _roll(args, env, policy, ctx, args.split, args.n)
+    name = _policy_name(args)
     doc = {"format": "cara.verification/1"}
     doc.update(measured_risk(stats, policy=name))
     doc.update(
@@ -237,7 +319,7 @@ def run(args: argparse.Namespace) -> int:
             "success": stats.successes / stats.episodes,
             "reached_before_contact": totals.reached_before_contact,
             "scenario_notes": notes,
-            "wall_s": {"scenarios": round(t_scen, 3), "rollouts": round(t_roll, 3)},
+            "wall_s": wall,
         }
     )
     plans = getattr(policy, "plans", None)
@@ -251,13 +333,129 @@ def run(args: argparse.Namespace) -> int:
         save_scenarios(generated, out / "scenarios.npz")
         doc["scenarios_file"] = "scenarios.npz"
     atomic_write_json(out / "verification.json", doc)
-    print(
-        f"{name} on {len(scenarios)} {args.split} episodes ({ctx.robot_id}): safe success "
-        f"{doc['safe_success']:.3f}  success {doc['success']:.3f}  collision "
-        f"{doc['collision_rate']:.3f} [{doc['collision_rate_ci95'][0]:.3f}, "
-        f"{doc['collision_rate_ci95'][1]:.3f}]  ({t_roll:.1f} s) -> {out / 'verification.json'}"
-    )
+    line = _summary_line(name, len(scenarios), args.split, ctx, doc, wall["rollouts"])
+    print(f"{line} -> {out / 'verification.json'}")
     return 0
+
+
+#: The blocked set ``--assessment`` keeps in the assessment folder for the next run.
+BLOCKED_FILE = "verification_blocked.npz"
+
+
+def _reusable_blocked(path: Path, ctx, args):
+    """The blocked set kept in the assessment folder, when it fits this run (same layout
+    sha256, robot, task, seed, strategy name and at least ``--blocked-n`` scenarios), else
+    None (it is then generated afresh)."""
+    from cara.errors import CaraError
+    from cara.scenarios import load_scenarios
+
+    if not path.is_file():
+        return None
+    try:
+        s = load_scenarios(path)
+    except CaraError:
+        return None
+    same = (s.split, s.layout_sha256, s.robot_id, s.task_id, s.seed) == (
+        "blocked",
+        ctx.layout_sha256,
+        ctx.robot_id,
+        ctx.task_id,
+        args.seed,
+    )
+    return (
+        s
+        if same and s.strategy.name == Path(args.blocked_strategy).stem and len(s) >= args.blocked_n
+        else None
+    )
+
+
+def _run_assessment(args) -> int:
+    """``--assessment DIR``: both splits, the section into assessment.json, report.html."""
+    from cara.io import json_bytes, write_file_set
+    from cara.layout import load_layout
+    from cara.report import render_report
+    from cara.report.document import load_assessment, load_grids, resolve_assessment_path
+    from cara.verify.report_section import check_same_layout, verification_section
+
+    folder = Path(args.assessment)
+    apath = resolve_assessment_path(folder)
+    folder = apath.parent
+    document = load_assessment(apath)
+    loaded = load_layout(args.layout)
+    check_same_layout(document, apath, loaded, args.layout)
+    zones_file = folder / "zones.npz"
+    if args.zones is None and zones_file.is_file():
+        args.zones = str(zones_file)
+    env, policy, ctx = _env_and_policy(args, loaded)
+    name = _policy_name(args)
+    val = _roll(args, env, policy, ctx, "validation", args.n)
+    val_strategy = args.strategy
+    print(_summary_line(name, len(val[0]), "validation", ctx, _rates(val[2]), val[5]["rollouts"]))
+    blocked = None
+    kept = None
+    if args.blocked_n > 0:
+        args.blocked_strategy = "static3"
+        kept = _reusable_blocked(folder / BLOCKED_FILE, ctx, args)
+        args.strategy = args.blocked_strategy
+        if kept is not None:
+            args.scenarios = str(folder / BLOCKED_FILE)
+        blocked = _roll(args, env, policy, ctx, "blocked", args.blocked_n)
+        args.scenarios = None
+        print(
+            _summary_line(
+                name, len(blocked[0]), "blocked", ctx, _rates(blocked[2]), blocked[5]["rollouts"]
+            )
+        )
+    section = verification_section(
+        policy=name,
+        ctx=ctx,
+        document=document,
+        validation=dict(
+            stats=val[2], totals=val[3], notes=val[4], strategy=val_strategy, seed=args.seed
+        ),
+        blocked=None
+        if blocked is None
+        else dict(
+            stats=blocked[2],
+            totals=blocked[3],
+            notes=blocked[4],
+            strategy=args.blocked_strategy,
+            seed=args.seed,
+        ),
+    )
+    from cara.verify.measured_risk import attach_verification
+
+    new_doc = attach_verification(document, section)
+    grids = origin = voxel = None
+    if zones_file.is_file():
+        grids, origin, voxel = load_grids(zones_file)
+    html = render_report(new_doc, grids, origin, voxel, file=apath)
+    files = {"assessment.json": json_bytes(new_doc), "report.html": html.encode("utf-8")}
+    generated = getattr(args, "_generated", None)
+    if generated is not None:
+        from cara.scenarios.files import scenarios_to_bytes
+
+        files[BLOCKED_FILE] = scenarios_to_bytes(generated)
+    if (folder / "report.pdf").exists():  # an earlier PDF lacks the section: print it anew
+        from cara.report.pdf import pdf_bytes
+
+        files["report.pdf"] = pdf_bytes(html)
+    write_file_set(folder, files)
+    print(f"verification section -> {apath}; report -> {folder / 'report.html'}")
+    return 0
+
+
+def _rates(stats) -> dict:
+    """The rates :func:`_summary_line` prints, from a VerificationStats."""
+    from cara.verify.measured_risk import wilson_interval
+
+    n = stats.episodes
+    return {
+        "safe_success": stats.safe_successes / n,
+        "success": stats.successes / n,
+        "collision_rate": stats.collisions / n,
+        "collision_rate_ci95": wilson_interval(stats.collisions, n),
+    }
 
 
 def _plan_summary(plans) -> dict:

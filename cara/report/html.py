@@ -33,6 +33,7 @@ from cara.report.plan import OBJECT_STYLE, REACH_COLOUR, floor_plan_svg, zone_an
 from cara.report.scene import DEFAULT_MAX_QUADS, build_scene
 from cara.report.signoff_html import badge, justification_for
 from cara.report.static_view import static_view
+from cara.report.verification_html import verification_section
 
 __all__ = ["render_report", "write_report", "check_grids"]
 
@@ -678,7 +679,8 @@ def render_report(
         '<nav class="toc"><a href="#cover">Cover</a><a href="#revisions">Revisions</a>'
         '<a href="#summary">Summary</a><a href="#risktable">Risk table</a>'
         '<a href="#safetyfunctions">Safety functions</a><a href="#plan">Floor plan</a>'
-        '<a href="#view3d">3D view</a><a href="#hazards">Hazards</a><a href="#findings">Findings</a>'
+        '<a href="#view3d">3D view</a><a href="#hazards">Hazards</a>'
+        '<a href="#verification">Verification</a><a href="#findings">Findings</a>'
         '<a href="#measures">Measures</a><a href="#validation">Validation plan</a>'
         '<a href="#residual">Residual risks</a><a href="#assumptions">Assumptions</a>'
         '<a href="#standards">Standards</a></nav><main>',
@@ -691,6 +693,7 @@ def render_report(
         _viewer(scene),
         static_view(document, residual),
         _hazards(document, before, after),
+        verification_section(document),
         _lists(document, report_notes),
         so.validation_plan(document),
         so.residual_and_information(document),

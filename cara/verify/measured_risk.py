@@ -49,12 +49,14 @@ _REQUIRED = ("policy", "episodes", "safe_success", "collision_rate", "collision_
 class ZoneCounts:
     """Episodes of one hazard zone: ``episodes`` placed there, ``contacts`` of them with any
     robot contact, ``person_contacts`` with contact with the person, ``max_contact_force_n``
-    (N, simulation indicator)."""
+    (N, simulation indicator), ``safe_successes`` (goal reached with no contact in the whole
+    episode; -1: not counted)."""
 
     episodes: int
     contacts: int
     person_contacts: int = 0
     max_contact_force_n: float = 0.0
+    safe_successes: int = -1
 
 
 @dataclass(frozen=True)
@@ -135,11 +137,12 @@ def verification_counts(env, scenarios: list, records) -> VerificationStats:
         fmax = np.maximum(fmax, rec.object_forces)
         zone = getattr(getattr(scenario, "human", None), "zone", "") or ""
         if zone:
-            z = zones.setdefault(zone, [0, 0, 0, 0.0])
+            z = zones.setdefault(zone, [0, 0, 0, 0.0, 0])
             z[0] += 1
             z[1] += rec.collided
             z[2] += person >= 0 and rec.object_forces[person] > 0
             z[3] = max(z[3], rec.max_contact_force)
+            z[4] += rec.safe_success
     return VerificationStats(
         episodes=len(records),
         successes=sum(r.success for r in records),
@@ -147,8 +150,8 @@ def verification_counts(env, scenarios: list, records) -> VerificationStats:
         collisions=sum(r.collided for r in records),
         max_contact_force_n=tuple((name, float(f)) for name, f in zip(names, fmax, strict=True)),
         zones=tuple(
-            (zid, ZoneCounts(int(a), int(b), int(c), float(d)))
-            for zid, (a, b, c, d) in sorted(zones.items())
+            (zid, ZoneCounts(int(a), int(b), int(c), float(d), int(e)))
+            for zid, (a, b, c, d, e) in sorted(zones.items())
         ),
         mean_return=float(np.mean([r.episode_return for r in records])),
     )
@@ -177,6 +180,21 @@ def _counts(stats) -> tuple[int, int, int, float, dict]:
     )
 
 
+def _zone_record(n: int, contacts: int, force: float, *, safe: int = -1, person=None) -> dict:
+    """One zone's entry of the section: counts, collision rate (``None`` when untested) with
+    its Wilson 95 % interval, safe success (``None`` when untested or not counted)."""
+    rec = {"contacts": int(contacts), "episodes": int(n)}
+    if person is not None:
+        rec["person_contacts"] = int(person)
+    rec["max_contact_force_n"] = float(force)
+    rec["collision_rate"] = contacts / n if n else None
+    rec["collision_rate_ci95"] = list(wilson_interval(int(contacts), int(n)))
+    if safe >= 0:
+        rec["safe_successes"] = int(safe)
+    rec["safe_success"] = safe / n if n and safe >= 0 else None
+    return rec
+
+
 def measured_risk(stats, *, policy: str, zones: Iterable[str] = ()) -> dict:
     """The JSON-able ``verification`` section of the assessment document.
 
@@ -186,9 +204,12 @@ def measured_risk(stats, *, policy: str, zones: Iterable[str] = ()) -> dict:
     policy : the policy's name; zones : hazard-zone ids to list even when no episode tested them
         (they then show ``episodes: 0``: untested, not safe).
 
-    Returns ``{"policy", "episodes", "safe_success", "collision_rate", "collision_rate_ci95"
-    (Wilson, 95 %), "max_contact_force_n" ({object: N}), "hazard_zones" ({zone id:
-    {"contacts", "episodes", ...}}), "note"}``.
+    Returns ``{"policy", "episodes", "safe_success", "collisions", "collision_rate",
+    "collision_rate_ci95" (Wilson, 95 %), "max_contact_force_n" ({object: N}), "hazard_zones"
+    ({zone id: {"contacts", "episodes", "person_contacts" (when counted),
+    "max_contact_force_n", "collision_rate" (None: untested), "collision_rate_ci95",
+    "safe_successes" (when counted), "safe_success" (None: untested or not counted)}}),
+    "note"}``.
     """
     if not isinstance(policy, str) or not policy:
         raise ConfigError(
@@ -207,25 +228,24 @@ def measured_risk(stats, *, policy: str, zones: Iterable[str] = ()) -> dict:
             n, safe, coll, top = n + zn, safe + zsafe, coll + zcoll, max(top, ztop)
             for name, f in zf.items():
                 forces[name] = max(forces.get(name, 0.0), f)
-            per_zone[str(zid)] = {"contacts": zcoll, "episodes": zn, "max_contact_force_n": ztop}
+            per_zone[str(zid)] = _zone_record(zn, zcoll, ztop, safe=zsafe)
     else:
         n, safe, coll, top, forces = _counts(stats)
         for zid, zc in getattr(stats, "zones", ()):
-            per_zone[zid] = {
-                "contacts": zc.contacts,
-                "episodes": zc.episodes,
-                "person_contacts": zc.person_contacts,
-                "max_contact_force_n": zc.max_contact_force_n,
-            }
+            per_zone[zid] = _zone_record(
+                zc.episodes,
+                zc.contacts,
+                zc.max_contact_force_n,
+                safe=zc.safe_successes,
+                person=zc.person_contacts,
+            )
     for zid in zones:
-        per_zone.setdefault(str(zid), {"contacts": 0, "episodes": 0, "max_contact_force_n": 0.0})
+        per_zone.setdefault(str(zid), _zone_record(0, 0, 0.0))
     if n <= 0:
         raise ConfigError(
             "no verification episodes", key_path="stats.episodes", found=str(n), expected=">= 1"
         )
     lo, hi = wilson_interval(coll, n)
-    for rec in per_zone.values():
-        rec["contact_rate_ci95"] = list(wilson_interval(rec["contacts"], rec["episodes"]))
     return {
         "policy": policy,
         "episodes": int(n),
