@@ -239,41 +239,15 @@ def load_layout_robot(loaded, i, spec_r):
     """Robot ``i`` of the layout (``spec_r``, its entry); without a layout ``payload`` the
     model's rated payload (its worst case) is carried, so the effective mass and the PFL
     speeds are on the safe side."""
-    from cara.robots import load_robot
+    from cara.robots import load_robot_entry
 
-    robot = load_robot(spec_r, loaded.root, file=loaded.path, key_path=f"robots[{i}]")
+    robot = load_robot_entry(loaded, i, spec_r)
     ds = getattr(robot, "datasheet", None)
     rated = getattr(ds, "payload", None) if ds is not None else None
     if spec_r.payload is None and rated is not None and float(rated.value) > 0:
         spec_r = spec_r.model_copy(update={"payload": float(rated.value)})
-        robot = load_robot(spec_r, loaded.root, file=loaded.path, key_path=f"robots[{i}]")
+        robot = load_robot_entry(loaded, i, spec_r)
     return robot
-
-
-def _robot(loaded, i, spec, load):
-    """``load(loaded, i, spec)``; a model error raised about another file (the URDF, MJCF or
-    a mesh) is re-raised naming the layout and the key path of the robot entry as well."""
-    from cara.errors import Issue, ModelLoadError
-
-    try:
-        return load(loaded, i, spec)
-    except ModelLoadError as exc:
-        if exc.file is None or Path(exc.file) == Path(loaded.path):
-            raise
-        key = f"robots[{i}]." + next(k for k in ("urdf", "mjcf", "model") if getattr(spec, k))
-        issues = [
-            Issue(
-                key,
-                f"in {exc.file}"
-                + (f":{it.line}" if it.line is not None else "")
-                + (f" ({it.key_path})" if it.key_path else "")
-                + f": {it.message}",
-                it.found,
-                it.expected,
-            )
-            for it in exc.issues
-        ]
-        raise ModelLoadError(str(exc), file=loaded.path, issues=issues) from None
 
 
 def prepare(layout, *, resolution: float | None = None, max_memory: int | None = None) -> Prepared:
@@ -293,7 +267,7 @@ def prepare(layout, *, resolution: float | None = None, max_memory: int | None =
 
     lay = loaded.layout
     res, res_key = _resolution(lay, resolution, loaded.path)
-    robots = {r.id: _robot(loaded, i, r, load_layout_robot) for i, r in enumerate(lay.robots)}
+    robots = {r.id: load_layout_robot(loaded, i, r) for i, r in enumerate(lay.robots)}
     boxes = {rid: reach_bounds(robot) for rid, robot in robots.items()}
     spec = assessment_grid_spec(lay.cell.floor, robots.values(), res, bounds=list(boxes.values()))
     if max_memory is None:

@@ -14,7 +14,7 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 from cara.envs import EnvConfig, SafeReachEnv
 from cara.envs.layout_cell import NO_TOOL_NOTE, TOOL_NOTE, cell_from_layout
-from cara.errors import CaraError, LayoutError
+from cara.errors import CaraError, LayoutError, ModelLoadError
 from cara.layout import load_layout
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -153,13 +153,19 @@ def _copy_layout(tmp_path, text_edit):
     return path
 
 
-def test_unknown_joint_in_software_limits_is_a_layout_error(tmp_path):
+def test_unknown_joint_in_software_limits_is_the_assessment_error(tmp_path):
+    """The env reads the robot entry through cara.robots: the same error as `cara assess`."""
+    from cara.preflight import prepare
+
     path = _copy_layout(tmp_path, lambda t: t.replace("shoulder_pan_joint:", "shoulder_pam:"))
-    with pytest.raises(LayoutError) as err:
+    with pytest.raises(ModelLoadError) as err:
         SafeReachEnv.from_layout(path)
     msg = str(err.value)
     assert "robots[0].joint_limits.shoulder_pam" in msg and "shoulder_pan_joint" in msg
     assert str(path) in msg
+    with pytest.raises(ModelLoadError) as assess_err:
+        prepare(path)
+    assert str(assess_err.value) == msg
 
 
 def test_unknown_robot_or_task_is_a_clear_error():

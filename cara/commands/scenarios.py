@@ -135,7 +135,7 @@ def _compute_reach(loaded, robot_id):
 
     try:
         from cara.geometry.reach import cell_grid_spec, reach_volume
-        from cara.robots import load_robot
+        from cara.robots import load_robot_entry
     except ImportError as exc:
         raise ScenarioError(
             "the reach computation is not available in this build",
@@ -144,8 +144,8 @@ def _compute_reach(loaded, robot_id):
             expected="--zones reports/<layout>/zones.npz from `cara assess`",
         ) from None
     layout = loaded.layout
-    spec_robot = next((r for r in layout.robots if r.id == robot_id), None)
-    if spec_robot is None:
+    index = next((i for i, r in enumerate(layout.robots) if r.id == robot_id), None)
+    if index is None:
         raise ScenarioError(
             "no robot with this id",
             file=loaded.path,
@@ -153,7 +153,7 @@ def _compute_reach(loaded, robot_id):
             found=repr(robot_id),
             expected=f"one of {[r.id for r in layout.robots]}",
         )
-    robot = load_robot(spec_robot, loaded.root)
+    robot = load_robot_entry(loaded, index)
     res = layout.assessment.resolution if layout.assessment else 0.02
     spec = cell_grid_spec(layout.cell.floor, [robot], res)
     return reach_volume(robot, spec).grid

@@ -77,7 +77,7 @@ def _bad(what: str, key: str, found, expected: str):
 
 
 def _check_args(args) -> None:
-    from cara.envs.robots import BUILTIN_ROBOTS
+    from cara.robots.builtin import BUILTIN_MODEL_IDS
 
     if args.assessment is None and args.output is None:
         raise _bad("no output folder", "-o", "nothing", "-o DIR (or --assessment DIR)")
@@ -117,14 +117,14 @@ def _check_args(args) -> None:
             "no cell",
             "LAYOUT / --robot",
             "neither",
-            "a layout file or --robot " + "|".join(BUILTIN_ROBOTS),
+            "a layout file or --robot " + "|".join(BUILTIN_MODEL_IDS),
         )
-    if args.layout is None and args.robot is not None and args.robot not in BUILTIN_ROBOTS:
+    if args.layout is None and args.robot is not None and args.robot not in BUILTIN_MODEL_IDS:
         raise _bad(
             "no built-in cell for this robot",
             "--robot",
             repr(args.robot),
-            " | ".join(BUILTIN_ROBOTS),
+            " | ".join(BUILTIN_MODEL_IDS),
         )
     if args.layout is None and (args.task or args.zones):
         raise _bad(

@@ -5,8 +5,9 @@
   the seed paper's sparse / HRA-2 / HRA-n rewards, ``compute_reward`` and
   ``compute_reward_components`` for HER.
 - :class:`EnvConfig`, :class:`RewardConfig` (``cara.envs.config``); :class:`CellSpec`,
-  :class:`ToolSpec`, :func:`builtin_cell` (``cara.envs.cells``); :class:`RobotSource`,
-  :func:`builtin_robot`.
+  :class:`ToolSpec`, :func:`builtin_cell` (``cara.envs.cells``). The robot of a cell is a
+  ``cara.robots`` ``RobotModel``'s :attr:`~cara.robots.RobotModel.sim` (``cara.robots`` is the
+  one reader of robot entries and files and holds the one registry of built-in ids).
 - Layout files: ``SafeReachEnv.from_layout(path, robot=None, task=None, ...)``, on
   :func:`cara.envs.layout_cell.cell_from_layout`.
 - :class:`cara.envs.sim.Sim`: the one module that calls MuJoCo at run time (on the model
@@ -23,10 +24,8 @@ import gymnasium as gym
 
 from cara.envs.cells import BoxSpec, CellSpec, ToolSpec, builtin_cell
 from cara.envs.config import FORCE_INDICATOR_CAP_N, REWARD_MODES, EnvConfig, RewardConfig
-from cara.envs.robots import BUILTIN_ROBOTS, RobotSource, builtin_robot
 
 __all__ = [
-    "BUILTIN_ROBOTS",
     "ENV_IDS",
     "FORCE_INDICATOR_CAP_N",
     "REWARD_MODES",
@@ -34,15 +33,13 @@ __all__ = [
     "CellSpec",
     "EnvConfig",
     "RewardConfig",
-    "RobotSource",
     "SafeReachEnv",
     "ToolSpec",
     "builtin_cell",
-    "builtin_robot",
     "register_envs",
 ]
 
-#: Registered environment id -> built-in robot.
+#: Registered environment id -> built-in robot (an id of ``cara.robots.BUILTIN_MODELS``).
 ENV_IDS: dict[str, str] = {
     "cara/UR5SafeReach-v0": "ur5",
     "cara/PandaSafeReach-v0": "panda",

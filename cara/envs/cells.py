@@ -9,8 +9,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from cara.envs.robots import BUILTIN_ROBOTS, RobotSource, builtin_robot
 from cara.errors import ConfigError, ScenarioError
+from cara.robots.sim import SimRobot
 
 __all__ = ["TABLE_TOLERANCE_M", "TOOL_KINDS", "BoxSpec", "CellSpec", "ToolSpec", "builtin_cell"]
 
@@ -105,8 +105,9 @@ class ToolSpec:
 class CellSpec:
     """Everything static in an environment.
 
-    robot : :class:`RobotSource`; base : (4, 4) pose of a URDF robot's root in the cell frame
-        (ignored for MJCF scenes, which are placed by their own file).
+    robot : :class:`cara.robots.sim.SimRobot` (``RobotModel.sim``); base : (4, 4) pose of a
+        URDF robot's root in the cell frame (ignored for MJCF scenes, which are placed by their
+        own file).
     table : the table box; fixtures : further fixed boxes (machines, jigs).
     goal_lower, goal_upper : (3,) -- box the internal sampler draws goals from.
     motion_lower, motion_upper : (3,) -- box the commanded TCP target is clipped to.
@@ -125,7 +126,7 @@ class CellSpec:
     approximations : where the cell's geometry approximates the layout (shown in reports).
     """
 
-    robot: RobotSource
+    robot: SimRobot
     base: np.ndarray
     table: BoxSpec
     goal_lower: np.ndarray
@@ -226,7 +227,7 @@ def _translation(xyz) -> np.ndarray:
     return t
 
 
-def _table_cell(robot: RobotSource, reach: float) -> CellSpec:
+def _table_cell(robot: SimRobot, reach: float) -> CellSpec:
     # Robot on a 0.8 m high bench at the cell origin; the work area lies in front (+x).
     top = 0.80
     table = BoxSpec("table", center=(0.35, 0.0, top / 2), half_size=(0.55, 0.65, top / 2))
@@ -244,7 +245,7 @@ def _table_cell(robot: RobotSource, reach: float) -> CellSpec:
     )
 
 
-def _fetch_cell(robot: RobotSource) -> CellSpec:
+def _fetch_cell(robot: SimRobot) -> CellSpec:
     # FetchReach's own frame and table (gymnasium-robotics fetch/reach.xml).
     table = BoxSpec("table", center=(1.3, 0.75, 0.2), half_size=(0.25, 0.35, 0.2))
     return CellSpec(
@@ -260,16 +261,13 @@ def _fetch_cell(robot: RobotSource) -> CellSpec:
     )
 
 
-_REACH = {"ur3": 0.50, "ur5": 0.85, "ur10": 1.30, "panda": 0.855}
-
-
 def builtin_cell(robot: str) -> CellSpec:
-    """The built-in cell of a built-in robot (one of :data:`cara.envs.robots.BUILTIN_ROBOTS`)."""
-    source = builtin_robot(robot)
-    if source.name == "fetch":
-        return _fetch_cell(source)
-    if source.name in _REACH:
-        return _table_cell(source, _REACH[source.name])
-    raise ConfigError(
-        "no built-in cell", key_path="robot", found=repr(robot), expected=" | ".join(BUILTIN_ROBOTS)
-    )
+    """The built-in cell of a built-in robot (an id of ``cara.robots.BUILTIN_MODELS``): the
+    FetchReach frame and table for ``fetch``, else the robot on a 0.8 m bench with the work
+    area scaled by its datasheet reach. Raises ModelLoadError for an unknown id."""
+    from cara.robots import load_builtin
+
+    model = load_builtin(str(robot).lower())
+    if model.name == "fetch":
+        return _fetch_cell(model.sim)
+    return _table_cell(model.sim, float(model.datasheet.reach.value))

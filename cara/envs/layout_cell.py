@@ -18,23 +18,28 @@ Where the cell approximates the layout (each listed in ``CellSpec.approximations
   frame, mesh and tip as :func:`cara.robots.load_robot`): the convex hull of its
   circumscribed tessellation, which contains the layout shape (the safe side). The TCP
   (``achieved_goal``, scenario goals) is then the tool tip, as in ``cara.robots``. Without a
-  tool the TCP is the robot's end-effector (URDF ``tool0`` / the built-in end-effector).
+  tool the TCP is the robot's end effector (``RobotModel.sim``: a built-in's from the registry,
+  a layout URDF's or MJCF's the flange link of ``cara.robots``).
+
+The robot entry is read once, by :func:`cara.robots.load_robot_entry` (the reader of ``cara
+assess``): its errors, joint-limit conversion and tool are those of the assessment.
 - an MJCF robot other than the built-in Fetch keeps its file's own placement: its layout base
   must be the identity.
 """
 
 from __future__ import annotations
 
-import xml.etree.ElementTree as ET
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 from cara.envs.cells import BoxSpec, CellSpec, ToolSpec
-from cara.envs.robots import RobotSource, builtin_robot, robot_spec
-from cara.errors import LayoutError, ModelLoadError
+from cara.envs.robots import robot_spec
+from cara.errors import LayoutError
 from cara.layout.schema import rpy_matrix
+from cara.robots.loading import load_robot_entry
+from cara.robots.sim import SimRobot
 
 __all__ = [
     "APPROXIMATIONS",
@@ -196,204 +201,66 @@ def _object_boxes(loaded) -> list[tuple[object, BoxSpec]]:
 
 
 # ------------------------------------------------------------------------------- robots
-def _urdf_source(spec, ri: int, file) -> RobotSource:
-    """A generic URDF robot: the arm is the movable-joint chain to the leaf link with the most
-    movable joints (first in file order on ties); its home is q = 0 (clipped to the limits)."""
-    path = Path(spec.urdf)
-    try:
-        root = ET.parse(path).getroot()
-    except (OSError, ET.ParseError) as exc:
-        raise ModelLoadError(
-            "cannot read the URDF",
-            file=str(path),
-            key_path=f"robots[{ri}].urdf",
-            found=str(exc),
-            expected="a readable URDF file",
-        ) from exc
-    parent_joint = {}
-    for joint in root.findall("joint"):
-        child = joint.find("child")
-        if child is None:
-            continue
-        parent_joint[child.get("link")] = (
-            joint.get("name"),
-            joint.get("type"),
-            joint.find("parent").get("link"),
-        )
-    parents = {p for _, _, p in parent_joint.values()}
-    best: tuple[int, str, tuple[str, ...]] | None = None
-    for link in root.findall("link"):
-        name = link.get("name")
-        if name in parents:
-            continue
-        chain, cur = [], name
-        while cur in parent_joint:
-            jname, jtype, cur = parent_joint[cur]
-            if jtype in ("revolute", "continuous", "prismatic"):
-                chain.append(jname)
-        if best is None or len(chain) > best[0]:
-            best = (len(chain), name, tuple(reversed(chain)))
-    if best is None or best[0] == 0:
-        raise ModelLoadError(
-            "the URDF has no movable joint chain",
-            file=str(path),
-            key_path=f"robots[{ri}].urdf",
-            found="no revolute, continuous or prismatic joint",
-            expected="an arm",
-        )
-    dirs = tuple(getattr(spec, "package_dirs", ()) or ())
-    return RobotSource(
-        name=str(spec.id),
-        kind="urdf",
-        path=path,
-        arm_joints=best[2],
-        ee=best[1],
-        home=(0.0,) * best[0],
-        package_root=Path(dirs[0]) if dirs else None,
-    )
-
-
-def _mjcf_source(spec, ri: int, file) -> RobotSource:
-    """A generic MJCF robot: the arm is the hinge/slide chain to the deepest body carrying a
-    site (that site is the TCP); home q = 0 (clipped to the limits)."""
-    import mujoco
-
-    path = Path(spec.mjcf)
-    try:
-        model = mujoco.MjModel.from_xml_path(str(path))
-    except ValueError as exc:
-        raise ModelLoadError(
-            "MuJoCo cannot load the MJCF",
-            file=str(path),
-            key_path=f"robots[{ri}].mjcf",
-            found=str(exc),
-            expected="a valid MJCF file",
-        ) from exc
-    if model.nsite == 0:
-        raise ModelLoadError(
-            "the MJCF has no site to use as the TCP",
-            file=str(path),
-            key_path=f"robots[{ri}].mjcf",
-            found="no <site>",
-            expected="a site on the end-effector body",
-        )
-
-    def depth(body: int) -> int:
-        d = 0
-        while body > 0:
-            body, d = int(model.body_parentid[body]), d + 1
-        return d
-
-    site = max(range(model.nsite), key=lambda s: (depth(int(model.site_bodyid[s])), -s))
-    chain, body = [], int(model.site_bodyid[site])
-    movable = (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE)
-    while body > 0:
-        start, n = int(model.body_jntadr[body]), int(model.body_jntnum[body])
-        for j in range(start + n - 1, start - 1, -1):
-            if n and int(model.jnt_type[j]) in [int(m) for m in movable]:
-                chain.append(model.joint(j).name)
-        body = int(model.body_parentid[body])
-    if not chain:
-        raise ModelLoadError(
-            "the MJCF has no movable joint chain to its TCP site",
-            file=str(path),
-            key_path=f"robots[{ri}].mjcf",
-            found=f"site {model.site(site).name!r} on a fixed body",
-            expected="hinge or slide joints",
-        )
-    return RobotSource(
-        name=str(spec.id),
-        kind="mjcf",
-        path=path,
-        arm_joints=tuple(reversed(chain)),
-        ee=model.site(site).name,
-        home=(0.0,) * len(chain),
-    )
-
-
-def _robot_source(spec, ri: int, file) -> RobotSource:
+def _placed(sim: SimRobot, spec, ri: int, file) -> SimRobot:
+    """``sim`` placed at the layout base: a URDF robot is attached at ``base`` by the scene;
+    the built-in Fetch stands on its planar slides (translation only); any other MJCF robot
+    keeps its file's own placement (its layout base must be the identity)."""
     base = spec.base.matrix()
     identity = np.allclose(base, np.eye(4), atol=1e-12)
-    if spec.model is not None:
-        source = builtin_robot(spec.model)
-    elif spec.urdf is not None:
-        source = _urdf_source(spec, ri, file)
-    else:
-        source = _mjcf_source(spec, ri, file)
-    if source.kind != "mjcf" or (identity and source.name != "fetch"):
-        return source
-    if source.name == "fetch" and np.allclose(base[:3, :3], np.eye(3), atol=1e-12):
+    if sim.kind != "mjcf" or (identity and sim.name != "fetch"):
+        return sim
+    if sim.name == "fetch" and np.allclose(base[:3, :3], np.eye(3), atol=1e-12):
         # Fetch stands on its planar slides: place it by setting them.
         slides = base[:3, 3] - _FETCH_BASE_OFFSET
-        fixed = dict(source.fixed_qpos)
-        fixed.update({f"robot0:slide{k}": float(slides[k]) for k in range(3)})
+        held = dict(sim.held)
+        held.update({f"robot0:slide{k}": float(slides[k]) for k in range(3)})
         # Torso fully up, so that the arm's home is above a work table (the built-in home was
         # made for FetchReach's 0.4 m table).
-        fixed["robot0:torso_lift_joint"] = _FETCH_TORSO_UP
-        return replace(source, fixed_qpos=tuple(fixed.items()))
+        held["robot0:torso_lift_joint"] = _FETCH_TORSO_UP
+        return replace(sim, held=tuple(held.items()))
     raise LayoutError(
         "an MJCF robot is placed by its own file in cara.envs (Fetch: translation only)",
         file=str(file),
         key_path=f"robots[{ri}].base",
         found=f"xyz {list(spec.base.xyz)}, rpy {list(spec.base.rpy)}",
-        expected="xyz [0, 0, 0], rpy [0, 0, 0]" + (" or rpy [0, 0, 0]" * (source.name == "fetch")),
+        expected="xyz [0, 0, 0], rpy [0, 0, 0]" + (" or rpy [0, 0, 0]" * (sim.name == "fetch")),
     )
 
 
-def _robot_facts(source: RobotSource, spec, ri: int, file):
-    """Effective software limits ((joint, lo, hi), ...) of the arm, the home clipped to them,
-    and a proven bound (m) on the TCP's distance from the robot's root body origin."""
-    import mujoco
-
-    model = robot_spec(source).compile()
-    prefix = "robot0:" if source.name == "fetch" else ""
+def _joint_limits(model, sim: SimRobot, spec, ri: int, file):
+    """((sim joint, lo, hi), ...): the effective limits of ``cara.robots`` (hardware ∩
+    software, converted once there) of the joints the layout limits; the simulation supports
+    software limits on the arm joints only."""
     limits = []
-    for name, rng in dict(spec.joint_limits).items():
-        jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
-        if jid < 0 and prefix:
-            jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, prefix + name)
-        key = f"robots[{ri}].joint_limits.{name}"
-        if jid < 0:
-            raise LayoutError(
-                "no joint with this name in the robot model",
-                file=str(file),
-                key_path=key,
-                found=repr(name),
-                expected=f"one of {list(source.arm_joints)}",
-            )
-        jname = model.joint(jid).name
-        if jname not in source.arm_joints:
+    for name in dict(spec.joint_limits):
+        jname = sim.sim_name(name)
+        if jname not in sim.arm_joints:
             raise LayoutError(
                 "software limits are supported on arm joints only",
                 file=str(file),
-                key_path=key,
+                key_path=f"robots[{ri}].joint_limits.{name}",
                 found=repr(name),
-                expected=f"one of {list(source.arm_joints)}",
+                expected=f"one of {[j.removeprefix(sim.prefix) for j in sim.arm_joints]}",
             )
-        jtype = int(model.jnt_type[jid])
-        lo, hi = (float(v) for v in rng)
-        if jtype == int(mujoco.mjtJoint.mjJNT_HINGE):
-            lo, hi = float(np.deg2rad(lo)), float(np.deg2rad(hi))
-        if model.jnt_limited[jid]:
-            lo = max(lo, float(model.jnt_range[jid, 0]))
-            hi = min(hi, float(model.jnt_range[jid, 1]))
-        if not lo <= hi:
-            raise LayoutError(
-                "software limits do not overlap the joint's hardware range",
-                file=str(file),
-                key_path=key,
-                found=f"{list(rng)}",
-                expected=f"within {np.rad2deg(model.jnt_range[jid]).round(1).tolist()} deg",
-            )
-        limits.append((jname, lo, hi))
-    # Bound on |TCP - root|: sum of body offsets along the chain plus slide travel.
-    if source.kind == "urdf":
-        body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, source.ee)
-        bound = 0.0
-    else:
+        i = model.joint_names.index(name)
+        limits.append((jname, float(model.lower[i]), float(model.upper[i])))
+    return tuple(limits)
+
+
+def _reach_bound(source: SimRobot):
+    """A proven bound (m) on the TCP's distance from the robot's root body origin, and that
+    origin in the root's parent (the sum of body offsets along the chain plus slide travel, on
+    the compiled MuJoCo model)."""
+    import mujoco
+
+    model = robot_spec(source).compile()
+    if source.ee_site:
         site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, source.ee)
         body = int(model.site_bodyid[site])
         bound = float(np.linalg.norm(model.site_pos[site]))
+    else:
+        body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, source.ee)
+        bound = 0.0
     root_offset = np.zeros(3)
     while body > 0:
         parent = int(model.body_parentid[body])
@@ -408,24 +275,19 @@ def _robot_facts(source: RobotSource, spec, ri: int, file):
                 r = model.jnt_range[j]
                 bound += float(np.max(np.abs(r))) if model.jnt_limited[j] else 10.0
         body = parent
-    return tuple(limits), bound, root_offset
+    return bound, root_offset
 
 
-def _tool_spec(spec, ri: int, loaded, source: RobotSource) -> ToolSpec | None:
-    """The layout tool of robot ``spec`` on the flange link of ``cara.robots`` (or None)."""
-    if spec.tool is None:
+def _tool_spec(model, sim: SimRobot) -> ToolSpec | None:
+    """The layout tool of ``model`` on its flange link (or None)."""
+    if model.tool is None:
         return None
-    from cara.robots import load_robot
     from cara.robots.chain import TOOL_LINK
 
-    model = load_robot(spec, loaded.root, file=loaded.path, key_path=f"robots[{ri}]")
     poses = model.link_poses(np.clip(np.zeros(model.nq), model.lower, model.upper))
     frame = np.linalg.inv(poses[model.flange_link]) @ poses[TOOL_LINK]
-    body = model.flange_link
-    if source.kind == "mjcf" and source.name == "fetch":
-        body = "robot0:" + body  # gymnasium-robotics reach.xml names Fetch's bodies robot0:*
     return ToolSpec(
-        body=body,
+        body=sim.sim_name(model.flange_link),
         frame=frame,
         vertices=np.asarray(model.tool.mesh.vertices, dtype=float),
         tip=np.asarray(model.tool.tip, dtype=float),
@@ -450,8 +312,10 @@ def cell_from_layout(layout, robot_id: str | None = None, task: str | None = Non
     file = loaded.path
     ri, spec = _find_robot(loaded, robot_id)
     _ti, task_obj = _find_task(loaded, spec.id, task)
-    source = _robot_source(spec, ri, file)
-    limits, bound, root_offset = _robot_facts(source, spec, ri, file)
+    model = load_robot_entry(loaded, ri)
+    source = _placed(model.sim, spec, ri, file)
+    limits = _joint_limits(model, source, spec, ri, file)
+    bound, root_offset = _reach_bound(source)
     base = spec.base.matrix()
     if source.kind == "mjcf":
         base_point = base[:3, 3] + (_FETCH_BASE_OFFSET if source.name == "fetch" else root_offset)
@@ -486,7 +350,7 @@ def cell_from_layout(layout, robot_id: str | None = None, task: str | None = Non
     w_hi = np.array(
         [t_hi[0] + BORDER_M, t_hi[1] + BORDER_M, max(top + _WORKSPACE_HEIGHT_M, g_hi[2])]
     )
-    tool = _tool_spec(spec, ri, loaded, source)
+    tool = _tool_spec(model, source)
     notes = [*APPROXIMATIONS, TOOL_NOTE if tool is not None else NO_TOOL_NOTE]
     if source.kind == "mjcf" and source.name != "fetch":
         notes.append("the MJCF robot keeps its file's placement (layout base is the identity)")

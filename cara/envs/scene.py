@@ -7,7 +7,7 @@ obstacle and person geoms have conaffinity ``ROBOT_HITS_OBSTACLE``; table and fi
 
 Contacts in the home pose: MuJoCo never collides two bodies that are both welded to the world
 (a fixed robot base and its table). A robot body that no arm joint moves but that is not
-welded to the world (e.g. Fetch's base on its slide joints, held at ``fixed_qpos``) and touches
+welded to the world (e.g. Fetch's base on its slide joints, held at ``held``) and touches
 a fixture at home is excluded from contact with that fixture only (it stands on it, and cannot
 move off it). A body that an arm joint moves and that touches a fixture at home makes the home
 pose invalid: :func:`build_scene` raises :class:`cara.errors.ConfigError` naming the link and
@@ -118,7 +118,7 @@ def _compose(cell: CellSpec, n_obstacles: int, n_capsules: int, excludes=()):
             geom.conaffinity = 0
     if cell.tool is not None:
         _add_tool(robot, cell.tool, src)
-    if src.kind == "urdf":
+    if not src.ee_site:
         ee_body = robot.body(src.ee)
         if ee_body is None:
             raise ModelLoadError(
@@ -126,9 +126,10 @@ def _compose(cell: CellSpec, n_obstacles: int, n_capsules: int, excludes=()):
                 file=str(src.path),
                 key_path="robot.ee",
                 found=repr(src.ee),
-                expected="a link of the URDF",
+                expected="a link of the robot model",
             )
         ee_body.add_site(name="cara_ee", size=[0.01, 0.01, 0.01], rgba=[1, 1, 0, 1])
+    if src.kind == "urdf":
         world = mujoco.MjSpec()
         world.compiler.degree = False
         frame = world.worldbody.add_frame(
@@ -139,8 +140,7 @@ def _compose(cell: CellSpec, n_obstacles: int, n_capsules: int, excludes=()):
     else:
         world = robot
         prefix = ""
-        site = world.site(src.ee)
-        if site is None:
+        if src.ee_site and world.site(src.ee) is None:
             raise ModelLoadError(
                 "end-effector site not found",
                 file=str(src.path),
@@ -203,7 +203,7 @@ def _compose(cell: CellSpec, n_obstacles: int, n_capsules: int, excludes=()):
     if cell.tool is not None:
         ee_name = prefix + TCP_SITE
     else:
-        ee_name = prefix + "cara_ee" if src.kind == "urdf" else src.ee
+        ee_name = src.ee if src.ee_site else prefix + "cara_ee"
     return world, prefix, ee_name
 
 
@@ -350,13 +350,13 @@ def _index(
     upper = np.where(limited, model.jnt_range[jids, 1], np.inf)
     _apply_joint_limits(model, cell, jids, lower, upper)
     base_qpos = model.qpos0.copy()
-    for name, value in src.fixed_qpos:
+    for name, value in src.held:
         jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, prefix + name)
         if jid < 0:
             raise ModelLoadError(
                 "fixed joint not found",
                 file=str(src.path),
-                key_path="robot.fixed_qpos",
+                key_path="robot.held",
                 found=repr(name),
                 expected="a joint of the model",
             )

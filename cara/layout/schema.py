@@ -33,6 +33,10 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
+# Built-in robot model ids a layout may name in ``robots[].model``: the keys of the one
+# registry, ``cara.robots.BUILTIN_MODELS`` (re-exported here for the schema's users).
+from cara.robots.builtin import BUILTIN_MODEL_IDS
+
 __all__ = [
     "FORMAT_VERSION",
     "BUILTIN_MODEL_IDS",
@@ -74,9 +78,6 @@ __all__ = [
 
 FORMAT_VERSION = 1
 
-#: Built-in robot model ids a layout may name in ``robots[].model``. The one list of them:
-#: ``cara.robots`` keeps its registry keys equal to this tuple (tested there).
-BUILTIN_MODEL_IDS: tuple[str, ...] = ("ur3", "ur5", "ur10", "panda", "fetch")
 
 OBJECT_KINDS: tuple[str, ...] = ("table", "fixture", "machine", "wall", "fence", "box")
 EDGE_KINDS: tuple[str, ...] = ("blunt", "edged", "pointed")

@@ -26,7 +26,9 @@ __all__ = [
     "Figure",
     "Datasheet",
     "BuiltinModel",
+    "BuiltinSim",
     "BUILTIN_MODELS",
+    "BUILTIN_MODEL_IDS",
     "DATASHEETS_PATH",
     "example_robot_data_dir",
     "fetch_assets_dir",
@@ -77,6 +79,30 @@ class Datasheet:
 
 
 @dataclass(frozen=True)
+class BuiltinSim:
+    """How ``cara.envs`` drives a built-in model in MuJoCo (the ``sim`` block of the registry).
+
+    ee : end-effector body (``ee_site``: site) of the simulated file, the TCP without a tool;
+    home : start configuration of ``arm_joints`` (rad or m); arm_joints : joints the env's IK
+    moves (empty: every joint of the :class:`~cara.robots.RobotModel`); held : {joint: value}
+    joints the simulation holds fixed (rad or m); kind / file : a simulated file other than the
+    description (``file`` relative to the gymnasium-robotics assets folder); prefix : what the
+    simulated file puts before the model's joint and link names; remove_bodies : bodies of that
+    file's scene that are not the robot. Names are those of the simulated file.
+    """
+
+    ee: str
+    home: tuple[float, ...]
+    ee_site: bool = False
+    arm_joints: tuple[str, ...] = ()
+    held: tuple[tuple[str, float], ...] = ()
+    kind: str | None = None
+    file: str | None = None
+    prefix: str = ""
+    remove_bodies: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
 class BuiltinModel:
     """One built-in model.
 
@@ -84,7 +110,7 @@ class BuiltinModel:
     file : description path relative to its package data folder; flange : link name of the
     flange (tool mounting) frame; flange_rpy : (3,) degrees, fixed-axis XYZ, turning the
     flange link frame so that z points out of the flange; locked_joints : {joint: value}
-    joints held fixed (rad or m); datasheet : :class:`Datasheet`.
+    joints held fixed (rad or m); datasheet : :class:`Datasheet`; sim : :class:`BuiltinSim`.
     """
 
     id: str
@@ -93,6 +119,7 @@ class BuiltinModel:
     file: str
     flange: str
     datasheet: Datasheet
+    sim: BuiltinSim
     flange_rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
     locked_joints: Mapping[str, float] = field(default_factory=lambda: MappingProxyType({}))
 
@@ -214,6 +241,12 @@ def fetch_arm_mjcf() -> Path:
     return path
 
 
+def _bad_entry(what: str, where: str, raw, expected: str) -> ModelLoadError:
+    return ModelLoadError(
+        what, file=DATASHEETS_PATH, key_path=where, found=repr(raw), expected=expected
+    )
+
+
 def _figure(raw: dict, where: str) -> Figure:
     try:
         return Figure(
@@ -223,12 +256,30 @@ def _figure(raw: dict, where: str) -> Figure:
             bool(raw.get("default", False)),
         )
     except (KeyError, TypeError, ValueError) as exc:
-        raise ModelLoadError(
-            "bad datasheet figure",
-            file=DATASHEETS_PATH,
-            key_path=where,
-            found=repr(raw),
-            expected="{value, unit, source[, default]}",
+        raise _bad_entry(
+            "bad datasheet figure", where, raw, "{value, unit, source[, default]}"
+        ) from exc
+
+
+def _sim(raw: dict, where: str) -> BuiltinSim:
+    try:
+        return BuiltinSim(
+            ee=str(raw["ee"]),
+            home=tuple(float(v) for v in raw["home"]),
+            ee_site=bool(raw.get("ee_site", False)),
+            arm_joints=tuple(str(j) for j in raw.get("arm_joints", ())),
+            held=tuple((str(k), float(v)) for k, v in raw.get("held", {}).items()),
+            kind=raw.get("kind"),
+            file=raw.get("file"),
+            prefix=str(raw.get("prefix", "")),
+            remove_bodies=tuple(str(b) for b in raw.get("remove_bodies", ())),
+        )
+    except (KeyError, TypeError, ValueError, AttributeError) as exc:
+        raise _bad_entry(
+            "bad simulation block",
+            where,
+            raw,
+            "{ee, home[, ee_site, arm_joints, held, kind, file, prefix, remove_bodies]}",
         ) from exc
 
 
@@ -245,6 +296,7 @@ def _load_registry(path: Path = DATASHEETS_PATH) -> Mapping[str, BuiltinModel]:
             file=raw["description"]["file"],
             flange=raw["flange"],
             datasheet=sheet,
+            sim=_sim(raw.get("sim", {}), f"models.{mid}.sim"),
             flange_rpy=tuple(float(v) for v in raw.get("flange_rpy", (0, 0, 0))),
             locked_joints=MappingProxyType(
                 {k: float(v) for k, v in raw.get("locked_joints", {}).items()}
@@ -253,5 +305,8 @@ def _load_registry(path: Path = DATASHEETS_PATH) -> Mapping[str, BuiltinModel]:
     return MappingProxyType(out)
 
 
-#: id -> :class:`BuiltinModel` (read-only).
+#: id -> :class:`BuiltinModel` (read-only): the one registry of built-in robot ids.
 BUILTIN_MODELS: Mapping[str, BuiltinModel] = _load_registry()
+#: The built-in model ids in registry order (``cara.layout``'s ``robots[].model``, the envs'
+#: built-in cells, ``cara train``'s ``env.robot``, ``cara verify --robot``).
+BUILTIN_MODEL_IDS: tuple[str, ...] = tuple(BUILTIN_MODELS)

@@ -20,7 +20,14 @@ from cara.robots.chain import TOOL_LINK, JointInfo
 from cara.robots.meshes import box_mesh, capsule_mesh, load_mesh_file, sphere_mesh
 from cara.robots.model import RobotModel, RobotSource, ToolGeometry
 
-__all__ = ["load_builtin", "load_urdf", "load_mjcf", "load_robot", "tool_from_spec"]
+__all__ = [
+    "load_builtin",
+    "load_robot_entry",
+    "load_urdf",
+    "load_mjcf",
+    "load_robot",
+    "tool_from_spec",
+]
 
 _FLANGE_GUESSES = ("tool0", "flange", "ee_link", "tcp", "end_effector")
 
@@ -368,6 +375,34 @@ def load_builtin(name: str, base=None, joint_limits=None, tool=None, payload=Non
     )
 
 
+def _check_layout_limit(probe, i, given, converted, kind, file, key_path) -> None:
+    """Refuse a layout joint limit with lo > hi or outside the hardware range, in the
+    layout's own units (degrees for revolute joints, metres for prismatic)."""
+    unit = "m" if kind == "prismatic" else "deg"
+    a, b = (float(v) for v in converted)
+    hw_lo, hw_hi = float(probe.hardware_lower[i]), float(probe.hardware_upper[i])
+    if unit == "deg":
+        hw = [float(v) for v in np.rad2deg([hw_lo, hw_hi])]
+    else:
+        hw = [hw_lo, hw_hi]
+    if not a <= b:
+        raise ModelLoadError(
+            "joint limit lower bound above upper bound",
+            file=file,
+            key_path=key_path,
+            found=f"[{given[0]:.6g}, {given[1]:.6g}] {unit}",
+            expected="lo <= hi",
+        )
+    if b < hw_lo or a > hw_hi:
+        raise ModelLoadError(
+            "software limit outside the hardware range",
+            file=file,
+            key_path=key_path,
+            found=f"[{given[0]:.6g}, {given[1]:.6g}] {unit}",
+            expected=f"a range overlapping the hardware [{hw[0]:.6g}, {hw[1]:.6g}] {unit}",
+        )
+
+
 def load_robot(spec, root, *, file=None, key_path: str = "robot") -> RobotModel:
     """Load a layout robot entry (dict or the cara.layout pydantic model, read duck-typed).
 
@@ -445,6 +480,7 @@ def load_robot(spec, root, *, file=None, key_path: str = "robot") -> RobotModel:
                 )
             i = probe.joint_names.index(jn)
             limits[jn] = vals if kinds[i] == "prismatic" else list(np.deg2rad(vals))
+            _check_layout_limit(probe, i, vals, limits[jn], kinds[i], file, f"{kp}.{jn}")
         return build(limits)
     except ModelLoadError as exc:
         if exc.file is None and file is not None:
@@ -454,3 +490,40 @@ def load_robot(spec, root, *, file=None, key_path: str = "robot") -> RobotModel:
             exc.issues = []
             exc.__post_init__()
         raise
+
+
+def load_robot_entry(loaded, index: int, spec=None) -> RobotModel:
+    """Robot ``index`` of a loaded layout (``cara.layout.LoadedLayout``): the one reader of a
+    layout's robot entry, for the assessment, ``cara scenarios``, ``cara verify`` and the envs.
+
+    spec : the entry to load instead of ``loaded.layout.robots[index]`` (an edited copy, e.g.
+    with a default payload or narrowed limits). Errors name the layout file and the key path
+    ``robots[index]...``; a model error about another file (the URDF, MJCF or a mesh) is
+    re-raised naming the layout and the robot entry's source key, with that file in the
+    message. Raises :class:`~cara.errors.ModelLoadError`.
+    """
+    from cara.errors import Issue
+
+    if spec is None:
+        spec = loaded.layout.robots[index]
+    try:
+        return load_robot(spec, loaded.root, file=loaded.path, key_path=f"robots[{index}]")
+    except ModelLoadError as exc:
+        if exc.file is None or Path(exc.file) == Path(loaded.path):
+            raise
+        key = f"robots[{index}]." + next(
+            (k for k in ("urdf", "mjcf", "model") if _field(spec, k)), "model"
+        )
+        issues = [
+            Issue(
+                key,
+                f"in {exc.file}"
+                + (f":{it.line}" if it.line is not None else "")
+                + (f" ({it.key_path})" if it.key_path else "")
+                + f": {it.message}",
+                it.found,
+                it.expected,
+            )
+            for it in exc.issues
+        ]
+        raise ModelLoadError(str(exc), file=loaded.path, issues=issues) from None

@@ -54,7 +54,9 @@ class RobotModel:
         (tuple of :class:`~cara.robots.chain.JointInfo`, parents first, fixed edges
         included), link_names (root 'mount' first), flange_link, tool
         (:class:`ToolGeometry` or None), payload (kg), datasheet (or None), warnings,
-        approximations (tuple of str: where results approximate, all on the safe side).
+        approximations (tuple of str: where results approximate, all on the safe side),
+        sim (:class:`~cara.robots.sim.SimRobot`: what a simulator needs to drive it -- arm
+        joints, home pose, end effector, MuJoCo-ready model file).
     """
 
     def __init__(
@@ -104,6 +106,14 @@ class RobotModel:
         self._joint_names = tuple(j.name for j in sorted(movers, key=lambda j: j.index))
 
     # ------------------------------------------------------------ plain attributes
+    @property
+    def sim(self):
+        """:class:`~cara.robots.sim.SimRobot` of this model (``cara.envs`` builds its MuJoCo
+        cell from it): arm joints, home, end effector, the simulated file."""
+        from cara.robots.sim import sim_robot
+
+        return sim_robot(self)
+
     @property
     def joint_names(self) -> tuple[str, ...]:
         return self._joint_names

@@ -24,6 +24,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from cara.errors import ConfigError, Issue
+from cara.robots.builtin import BUILTIN_MODEL_IDS
 
 __all__ = ["ALGOS", "EnvSection", "RewardSection", "AgentSection", "TrainConfig", "load_config"]
 
@@ -44,7 +45,7 @@ class RewardSection(_Model):
 
 
 class EnvSection(_Model):
-    robot: Literal["ur5", "panda", "fetch", "ur3", "ur10"] = "ur5"
+    robot: Literal[BUILTIN_MODEL_IDS] = "ur5"  # type: ignore[valid-type]
     n_obstacles: int = Field(3, ge=0, le=8)
     dynamic: bool = False
     human: bool = False

@@ -9,6 +9,9 @@ models:
     title: Universal Robots UR3 (CB3 kinematics)
     description: {kind: urdf, file: ur_description/urdf/ur3_robot.urdf}
     flange: tool0
+    # How cara.envs drives it in MuJoCo: end-effector body (the TCP without a tool) and the
+    # start pose (tool pointing down, elbow up; rad); the IK moves every joint of the model.
+    sim: {ee: tool0, home: [0.0, -1.9, 1.9, -1.5708, -1.5708, 0.0]}
     figures:
       reach: {value: 0.500, unit: m, source: "UR3 CB3 technical specifications (reach 500 mm)"}
       payload: {value: 3.0, unit: kg, source: "UR3 CB3 technical specifications"}
@@ -19,6 +22,9 @@ models:
     title: Universal Robots UR5 (CB3 kinematics)
     description: {kind: urdf, file: ur_description/urdf/ur5_robot.urdf}
     flange: tool0
+    # How cara.envs drives it in MuJoCo: end-effector body (the TCP without a tool) and the
+    # start pose (tool pointing down, elbow up; rad); the IK moves every joint of the model.
+    sim: {ee: tool0, home: [0.0, -1.9, 1.9, -1.5708, -1.5708, 0.0]}
     figures:
       reach: {value: 0.850, unit: m, source: "UR5 CB3 technical specifications (reach 850 mm)"}
       payload: {value: 5.0, unit: kg, source: "UR5 CB3 technical specifications"}
@@ -29,6 +35,9 @@ models:
     title: Universal Robots UR10 (CB3 kinematics)
     description: {kind: urdf, file: ur_description/urdf/ur10_robot.urdf}
     flange: tool0
+    # How cara.envs drives it in MuJoCo: end-effector body (the TCP without a tool) and the
+    # start pose (tool pointing down, elbow up; rad); the IK moves every joint of the model.
+    sim: {ee: tool0, home: [0.0, -1.9, 1.9, -1.5708, -1.5708, 0.0]}
     figures:
       reach: {value: 1.300, unit: m, source: "UR10 CB3 technical specifications (reach 1300 mm)"}
       payload: {value: 10.0, unit: kg, source: "UR10 CB3 technical specifications"}
@@ -40,6 +49,12 @@ models:
     description: {kind: urdf, file: panda_description/urdf/panda.urdf}
     flange: panda_link8
     locked_joints: {panda_finger_joint1: 0.04, panda_finger_joint2: 0.04}
+    # cara.envs: TCP body, start pose (rad), fingers held at 0.02 m in the simulation (the
+    # assessment above holds them at 0.04 m, the widest geometry).
+    sim:
+      ee: panda_hand_tcp
+      home: [0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785]
+      held: {panda_finger_joint1: 0.02, panda_finger_joint2: 0.02}
     figures:
       reach: {value: 0.855, unit: m, source: "Franka Emika Panda datasheet (reach 855 mm)"}
       payload: {value: 3.0, unit: kg, source: "Franka Emika Panda datasheet"}
@@ -57,6 +72,26 @@ models:
     # lift stays a (prismatic) joint: the assessment must cover the raised torso.
     locked_joints: {head_pan_joint: 0.0, head_tilt_joint: 0.0,
                     r_gripper_finger_joint: 0.05, l_gripper_finger_joint: 0.05}
+    # cara.envs simulates gymnasium-robotics' FetchReach scene (its names carry the prefix
+    # `robot0:`), not the arm file above: the IK moves the seven arm joints, the base slides
+    # and the torso are held (FetchReach's initial placement), the scene's own floor, table
+    # and mocap are removed; the TCP is the site robot0:grip. Home: gripper pointing down
+    # above the FetchReach table (found by the env's IK from the zero pose towards
+    # (1.34, 0.75, 0.60), gripper x axis along -z).
+    sim:
+      kind: mjcf
+      file: fetch/reach.xml
+      prefix: "robot0:"
+      arm_joints: ["robot0:shoulder_pan_joint", "robot0:shoulder_lift_joint",
+                   "robot0:upperarm_roll_joint", "robot0:elbow_flex_joint",
+                   "robot0:forearm_roll_joint", "robot0:wrist_flex_joint",
+                   "robot0:wrist_roll_joint"]
+      ee: "robot0:grip"
+      ee_site: true
+      home: [0.0106, -0.875, -0.0019, 1.4317, 0.0015, 1.014, 0.0083]
+      held: {"robot0:slide0": 0.4049, "robot0:slide1": 0.48, "robot0:slide2": 0.0,
+             "robot0:torso_lift_joint": 0.0386}
+      remove_bodies: [floor0, table0, "robot0:mocap"]
     notes:
       - "torso lift kept as a prismatic joint over its whole MJCF range, so the reach covers every torso height (the gymnasium-robotics Fetch envs leave it at 0 m)"
       - "base fixed: the three base slide joints of the env model are removed"
