@@ -20,6 +20,7 @@ __all__ = [
     "REWARD_MODES",
     "RewardConfig",
     "EnvConfig",
+    "check_end_at_success",
 ]
 
 #: Upper bound (N) of the contact-force indicators in ``info`` (``obstacle_forces``,
@@ -43,6 +44,17 @@ OBSERVATION_FRAMES: tuple[str, ...] = ("cell", "base", "tcp")
 
 #: When episodes end at their first safe success (see :class:`EnvConfig`).
 END_AT_SUCCESS: tuple[str, ...] = ("dynamic", "always", "never")
+
+
+def check_end_at_success(rule: str) -> None:
+    """Raise ConfigError unless ``rule`` is one of :data:`END_AT_SUCCESS`."""
+    if rule not in END_AT_SUCCESS:
+        raise ConfigError(
+            "unknown end_at_success rule",
+            key_path="env.end_at_success",
+            found=repr(rule),
+            expected=" | ".join(END_AT_SUCCESS),
+        )
 
 
 def _positive(owner: str, name: str, value: float, allow_zero: bool = False) -> None:
@@ -148,13 +160,7 @@ class EnvConfig:
     end_at_success: str = "dynamic"
 
     def __post_init__(self) -> None:
-        if self.end_at_success not in END_AT_SUCCESS:
-            raise ConfigError(
-                "unknown end_at_success rule",
-                key_path="env.end_at_success",
-                found=repr(self.end_at_success),
-                expected=" | ".join(END_AT_SUCCESS),
-            )
+        check_end_at_success(self.end_at_success)
         if self.observation_frame not in OBSERVATION_FRAMES:
             raise ConfigError(
                 "unknown observation frame",

@@ -55,7 +55,7 @@ from gymnasium import spaces
 from cara.envs.cells import CellSpec, builtin_cell
 from cara.envs.config import END_AT_SUCCESS, FORCE_INDICATOR_CAP_N, EnvConfig, RewardConfig
 from cara.envs.ik import IKSolver
-from cara.envs.rewards import goal_distance, obstacle_forces_from_info, reward_components
+from cara.envs.task import SafeReachTask
 from cara.errors import ScenarioError
 from cara.scenarios.placement import capsules_enclosing_boxes
 
@@ -164,7 +164,8 @@ class SafeReachEnv(gym.Env):
             }
         )
         self.action_space = spaces.Box(-1.0, 1.0, (3,), dtype=np.float32)
-        self.n_components = self.config.reward.n_components(self.config.n_collision_objects)
+        self.task = SafeReachTask.from_config(self.config)
+        self.n_components = self.task.n_components
         self._sim = None  # cara.envs.sim.Sim, built on first use
         self._frame: tuple[np.ndarray, np.ndarray] | None = None
         self._renderer = None
@@ -434,16 +435,12 @@ class SafeReachEnv(gym.Env):
         obs = self._observation()
         info = self._info(obs)
         reward = float(np.sum(info["reward_components"]))
-        terminated = bool(info["safe_success"] and self._ends_at_success())
+        terminated = self.task.terminates(info["safe_success"], self._moving_scene())
         truncated = st["steps"] >= cfg.max_steps and not terminated
         return obs, reward, terminated, truncated, info
 
-    def _ends_at_success(self) -> bool:
-        """Whether this episode ends at its first safe success (``EnvConfig.end_at_success``:
-        ``always``, ``never``, or ``dynamic`` -- a moving box or a person in the scenario)."""
-        rule = self.config.end_at_success
-        if rule != "dynamic":
-            return rule == "always"
+    def _moving_scene(self) -> bool:
+        """Whether this episode's scenario has a moving box or a person."""
         st = self._state
         return st["process"] is not None or st["human"] is not None
 
@@ -517,29 +514,23 @@ class SafeReachEnv(gym.Env):
 
     def _info(self, obs: dict) -> dict:
         c = self._contacts()
-        forces = np.minimum(c.forces, FORCE_INDICATOR_CAP_N)
-        rcfg = self.config.reward
-        comps = reward_components(obs["achieved_goal"], obs["desired_goal"], forces, rcfg)
-        fmax = float(forces.max()) if forces.size else 0.0
-        collided = bool(fmax > rcfg.force_threshold)
-        dist = float(goal_distance(obs["achieved_goal"], obs["desired_goal"]))
-        success = bool(dist <= rcfg.distance_threshold)
+        out = self.task.evaluate(obs["achieved_goal"], obs["desired_goal"], c.forces)
         st = self._state
-        st["collided_so_far"] = bool(st.get("collided_so_far", False) or collided)
+        st["collided_so_far"] = bool(st.get("collided_so_far", False) or out.collided)
         clearance, nearest = self._clearance()
         return {
-            "obstacle_forces": forces,
-            "max_contact_force": fmax,
+            "obstacle_forces": out.forces,
+            "max_contact_force": out.max_force,
             "contact": c.contact,
             "penetration_m": c.depth,
-            "collided": collided,
-            "cost": 1.0 if collided else 0.0,
-            "is_success": success,
-            "safe_success": success and not st["collided_so_far"],
-            "distance": dist,
+            "collided": out.collided,
+            "cost": 1.0 if out.collided else 0.0,
+            "is_success": out.success,
+            "safe_success": out.success and not st["collided_so_far"],
+            "distance": out.distance,
             "min_obstacle_distance_m": clearance,
             "nearest_obstacle": nearest,
-            "reward_components": comps,
+            "reward_components": out.components,
             "fixture_contact": bool(c.fixture_contact),
             "fixture_penetration_m": float(c.fixture_depth),
             "fixture_contact_force": min(float(c.fixture_force), FORCE_INDICATOR_CAP_N),
@@ -550,15 +541,14 @@ class SafeReachEnv(gym.Env):
         """(batch, n_components) (or (n_components,) for one transition) reward components.
 
         The collision terms come from ``info["obstacle_forces"]`` (recorded at the step), so a
-        relabelled ``desired_goal`` changes the goal term only.
+        relabelled ``desired_goal`` changes the goal term only
+        (:meth:`cara.envs.task.SafeReachTask.compute_reward_components`).
         """
-        forces = obstacle_forces_from_info(info)
-        return reward_components(achieved_goal, desired_goal, forces, self.config.reward)
+        return self.task.compute_reward_components(achieved_goal, desired_goal, info)
 
     def compute_reward(self, achieved_goal, desired_goal, info):
         """The step reward, vectorised: (batch,) float, or a float for one transition."""
-        total = self.compute_reward_components(achieved_goal, desired_goal, info).sum(axis=-1)
-        return float(total) if np.ndim(total) == 0 else total
+        return self.task.compute_reward(achieved_goal, desired_goal, info)
 
     def render(self):
         if self.render_mode != "rgb_array":
