@@ -11,6 +11,7 @@ from test_scenarios_support import UR5_LAYOUT, write_layout
 
 from cara.cli import main
 from cara.report import render_report
+from cara.report.diff_verification import verification_changes
 from cara.verify.measured_risk import wilson_interval
 from cara.verify.report_section import EVIDENCE
 
@@ -138,3 +139,45 @@ def test_bad_arguments_with_assessment_exit_2(assessed, tmp_path, capsys, extra,
     )
     err = capsys.readouterr().err
     assert rc == 2 and message in err and "Traceback" not in err
+
+
+def _section(rate, ci, zones):
+    return {
+        "policy": "p",
+        "episodes": 100,
+        "collision_rate": rate,
+        "collision_rate_ci95": ci,
+        "safe_success": 1 - rate,
+        "hazard_zones": zones,
+        "blocked": None,
+    }
+
+
+def test_diff_of_verification_sections_pairs_renamed_zones_and_reads_the_intervals():
+    zone = {"episodes": 10, "contacts": 1, "collision_rate": 0.1}
+    old = {"verification": _section(0.10, [0.055, 0.174], {"z-old": zone})}
+    new = {"verification": _section(0.40, [0.309, 0.498], {"z-new": dict(zone, contacts=2)})}
+    changes = verification_changes(old, new, [("z-old", "z-new")])
+    by = {(c.scope, c.item): c for c in changes}
+    # Disjoint intervals: a real change; the renamed zone keeps its counts (1 -> 2 contacts).
+    assert by[("validation", "collision_rate")].significant is True
+    assert by[("validation", "collision_rate")].old == "0.100 [0.055, 0.174]"
+    assert (by[("zone z-new", "contacts")].old, by[("zone z-new", "contacts")].new) == ("1", "2")
+    assert ("zone z-new", "episodes") not in by  # same episodes: no change listed
+    near = {"verification": _section(0.12, [0.070, 0.198], {"z-old": zone})}
+    c = {(c.scope, c.item): c for c in verification_changes(old, near)}
+    assert c[("validation", "collision_rate")].significant is False
+    assert "overlap" in c[("validation", "collision_rate")].describe()
+    assert verification_changes(old, old) == () and verification_changes({}, {}) == ()
+    (gone,) = verification_changes(old, {})
+    assert gone.scope == "section" and gone.item.startswith("removed")
+
+
+def test_cara_diff_shows_the_added_section(verified, tmp_path, capsys):
+    _, pristine, folder, _ = verified
+    html = tmp_path / "diff.html"
+    rc = main(["diff", str(pristine), str(folder), "--html", str(html)])
+    out = capsys.readouterr().out
+    assert rc == 1 and "1 verification figure changed" in out
+    assert "Verification in simulation" in out and "section: added" in out
+    assert "section" in html.read_text() and main(["diff", str(folder), str(folder)]) == 0

@@ -8,8 +8,8 @@ when its risk differs, or its volume moved by more than one voxel (``s³``) or a
 than one voxel edge ``s`` (the coarser grid of the two), or its body regions or areas differ;
 else ``same``. Measures are matched by id, else by kind. The layout inputs the documents
 record (assessment options, cell floor, objects, areas, devices, tasks, and each robot's
-model, base, tool, payload, speed, stopping and joint limits) are compared entry by entry.
-Nothing is re-assessed: levels and quantities are compared as the documents give them.
+model, base, tool, payload, speed, stopping and joint limits) are compared entry by entry, and
+so are the ``verification`` sections (:mod:`cara.report.diff_verification`). Nothing is re-assessed: levels and quantities are compared as the documents give them.
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from cara.report.diff_verification import VerificationChange, verification_changes
 from cara.report.document import check_document
 from cara.report.levels import level_of, level_rank
 
@@ -121,6 +122,7 @@ class AssessmentDiff:
     robots_removed: tuple[str, ...]
     inputs: tuple[str, ...] = ()
     voxel_size: float | None = None
+    verification: tuple[VerificationChange, ...] = ()
 
     @property
     def reshaped(self) -> tuple[ZoneChange, ...]:
@@ -150,7 +152,8 @@ class AssessmentDiff:
     @property
     def identical(self) -> bool:
         """True when no hazard appeared, disappeared or changed, no measure changed and no
-        layout input differs (``cara diff`` exits 0 exactly then, else 1)."""
+        layout input and no figure of the verification sections differs (``cara diff`` exits
+        0 exactly then, else 1)."""
         return not (
             self.appeared
             or self.disappeared
@@ -159,6 +162,7 @@ class AssessmentDiff:
             or self.robots_added
             or self.robots_removed
             or self.inputs
+            or self.verification
         )
 
     def to_dict(self) -> dict:
@@ -524,4 +528,5 @@ def diff_assessments(old: Mapping, new: Mapping) -> AssessmentDiff:
         robots_removed=tuple(r for r in ids_o if r not in ids_n),
         inputs=input_changes(old, new),
         voxel_size=voxel,
+        verification=verification_changes(old, new, [(z.old_id, z.new_id) for z in zones]),
     )

@@ -13,14 +13,17 @@ __all__ = ["format_diff_text", "render_diff_html", "summary_line"]
 
 def summary_line(diff: AssessmentDiff) -> str:
     """``1 appeared, 0 disappeared, 2 changed (1 in risk, 1 in place or extent), 3 unchanged;
-    2 measures to revise; 1 layout input changed``."""
+    2 measures to revise; 1 layout input changed`` (and ``; 3 verification figures changed``
+    when the verification sections differ)."""
     n_in = len(diff.inputs)
+    n_v = len(diff.verification)
     return (
         f"{len(diff.appeared)} appeared, {len(diff.disappeared)} disappeared, "
         f"{len(diff.changed)} changed ({len(diff.risk_changed)} in risk, "
         f"{len(diff.reshaped)} in place or extent), {len(diff.by_status('same'))} unchanged; "
         f"{len(diff.measures)} measures to revise; "
         f"{n_in} layout input{'' if n_in == 1 else 's'} changed"
+        + (f"; {n_v} verification figure{'' if n_v == 1 else 's'} changed" if n_v else "")
     )
 
 
@@ -73,6 +76,9 @@ def format_diff_text(diff: AssessmentDiff) -> str:
                 lines.append(f"      {q.describe()}")
             for p in m.parameters:
                 lines.append(f"      {p}")
+    if diff.verification:
+        lines += ["", "Verification in simulation (measured, not a PL)"]
+        lines += [f"  {c.describe()}" for c in diff.verification]
     return "\n".join(lines) + "\n"
 
 
@@ -80,6 +86,12 @@ def _level(v: str | None) -> str:
     if v is None:
         return "–"
     return f'<span class="level" style="background:{level_colour(v)}">{t(v)}</span>'
+
+
+def _significance(sig: bool | None) -> str:
+    if sig is None:
+        return ""
+    return "95 % intervals disjoint" if sig else "95 % intervals overlap"
 
 
 def render_diff_html(diff: AssessmentDiff) -> str:
@@ -133,6 +145,18 @@ def render_diff_html(diff: AssessmentDiff) -> str:
             "<ul>" + "".join(f"<li><code>{t(c)}</code></li>" for c in diff.inputs) + "</ul>"
             if diff.inputs
             else "<p>None.</p>"
+        )
+        + "<h2>Verification in simulation (measured, not a PL)</h2>"
+        + (
+            "<table><tr><th>scope</th><th>figure</th><th>old</th><th>new</th><th>change</th></tr>"
+            + "".join(
+                f"<tr><td>{t(c.scope)}</td><td>{t(c.item)}</td><td>{t(c.old)}</td>"
+                f"<td>{t(c.new)}</td><td>{t(_significance(c.significant))}</td></tr>"
+                for c in diff.verification
+            )
+            + "</table>"
+            if diff.verification
+            else "<p>No change.</p>"
         )
         + "</main></body></html>"
     )
