@@ -33,6 +33,7 @@ python benchmarks/bench_training.py transfer-matrix RUN_DIR [RUN_DIR ...] [--epi
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import subprocess
 import sys
@@ -514,7 +515,7 @@ PAPER_TRANSFER = {
 
 
 def _target_config(cfg, robot: str):
-    return cfg.model_copy(update={"env": cfg.env.model_copy(update={"robot": robot})})
+    return cfg.model_copy(update={"env": dataclasses.replace(cfg.env, robot=robot)})
 
 
 def _evaluate_on(run: Path, robot: str, episodes: int, grid: bool, model_path: Path | None = None):

@@ -40,7 +40,8 @@ def _yaml_loader():
 
 #: The safe YAML loader of cara's data files: libyaml's ``CSafeLoader`` where PyYAML was built
 #: with it (same resolvers and results as ``yaml.SafeLoader``, about 8x faster), else
-#: ``yaml.SafeLoader``. Layouts keep their own loader (``cara.layout.yamlsource``).
+#: ``yaml.SafeLoader``. Configuration files (layouts, strategies, training configs, sweeps,
+#: rule files) have their own reader, :mod:`cara.config`.
 YAML_LOADER = _yaml_loader()
 
 

@@ -27,7 +27,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from cara.cli import main
-from cara.layout.yamlsource import parse_yaml
+from cara.config.yamlsource import parse_yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 UR5 = ROOT / "layouts" / "ur5_workbench.yaml"

@@ -164,8 +164,8 @@ def test_bad_rule_files_give_precise_errors(tmp_path, old, new, key, words):
 
 def test_yaml_error_and_missing_file(tmp_path):
     e = _err(tmp_path, "cara_rules: 1\nrules: [\n")
-    assert "not valid YAML" in str(e) and e.line is not None
-    with pytest.raises(RuleError, match="cannot read"):
+    assert "YAML syntax error" in str(e) and e.line is not None
+    with pytest.raises(RuleError, match="nope.yaml: file not found.*expected an existing rule file"):
         load_rules(tmp_path / "nope.yaml")
 
 

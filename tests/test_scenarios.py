@@ -363,7 +363,10 @@ def test_strategy_files_and_errors(tmp_path):
     )
     with pytest.raises(ScenarioError) as e:
         parse_strategy({"obstacles": {"cout": 3}}, file="s.yaml")
-    assert "s.yaml: obstacles.cout: unknown key; found 3" in str(e.value)
+    assert (
+        "s.yaml: obstacles.cout: unknown key 'cout' (did you mean 'count'?); found 'cout'; "
+        "expected one of: count," in str(e.value)
+    )
     with pytest.raises(ScenarioError) as e:
         parse_strategy({"obstacles": {"dynamics": {"max_speed": 0.8}}}, file="s.yaml")
     assert "obstacles.dynamics.max_speed" in str(e.value) and "expected a number <= 0.6" in str(
@@ -376,5 +379,12 @@ def test_strategy_files_and_errors(tmp_path):
     assert "static3" in str(e.value) and "found 'nonexistent'" in str(e.value)
     bad = tmp_path / "bad.yaml"
     bad.write_text("obstacles: [1, 2\n", encoding="utf-8")
-    with pytest.raises(ScenarioError, match="not valid YAML"):
+    with pytest.raises(ScenarioError, match="YAML syntax error"):
+        load_strategy(bad)
+    # read through the one config reader: the line of the bad key, duplicate keys refused
+    bad.write_text("name: x\nobstacles:\n  count: 2\n  cout: 3\n", encoding="utf-8")
+    with pytest.raises(ScenarioError, match=r"bad.yaml:4: obstacles.cout: unknown key"):
+        load_strategy(bad)
+    bad.write_text("name: x\nname: y\n", encoding="utf-8")
+    with pytest.raises(ScenarioError, match=r"bad.yaml:2: name: key 'name' given twice"):
         load_strategy(bad)

@@ -16,7 +16,7 @@ from cara.envs.safe_reach import SafeReachEnv
 from cara.errors import ConfigError
 from cara.scenarios.types import BoxObstacle, DynamicsParams, Scenario
 from cara.training.buffers import ComponentHerReplayBuffer
-from cara.training.config import load_config, parse_config
+from cara.training.config import TrainConfig, load_config, parse_config
 from cara.training.run import _model_class, make_env, train
 from cara.verify import StraightLinePolicy, evaluate
 
@@ -314,3 +314,23 @@ def test_sigterm_checkpoints_and_resume_continues(tmp_path):
     assert 200 <= steps == summary["steps"] < 100_000
     resumed = train(parse_config({**cfg, "total_steps": steps + 200}), output=out)
     assert resumed.status == "completed" and resumed.steps == steps + 200
+
+
+def test_env_section_is_the_env_config_and_its_checks_name_the_key_and_line(tmp_path):
+    p = tmp_path / "c.yaml"
+    p.write_text("name: x\nagent: {algo: her_td3}\ntotal_steps: 100\nenv:\n  robot: panda\n")
+    cfg = load_config(p)
+    assert cfg.env == EnvConfig(robot="panda")  # every other key at the env's own default
+    assert make_env(cfg).cell.robot.name == "panda"
+    # a checkpoint's config dump validates back to the same config
+    assert TrainConfig.model_validate(cfg.model_dump()) == cfg
+    for env, line, words in (
+        ("  robot: ur7\n", 5, "env.robot: unknown built-in robot; found 'ur7'"),
+        ("  reward: {mode: hrax}\n", 5, "env.reward.mode: unknown reward mode; found 'hrax'"),
+        ("  n_obstacles: 9\n", 5, "env.n_obstacles: too many obstacle slots; found 9"),
+        ("  robot: ur5\n  nobstacles: 2\n", 6, "env.nobstacles: unknown key 'nobstacles' (did"),
+    ):
+        p.write_text("name: x\nagent: {algo: her_td3}\ntotal_steps: 100\nenv:\n" + env)
+        with pytest.raises(ConfigError) as exc:
+            load_config(p)
+        assert f"c.yaml:{line}: {words}" in str(exc.value)

@@ -9,7 +9,7 @@ import sys
 import pytest
 
 from cara.cli import main
-from cara.layout.yamlsource import MAX_DEPTH, MAX_NODES, parse_yaml
+from cara.config.yamlsource import MAX_DEPTH, MAX_NODES, parse_yaml
 
 
 def _bomb(levels: int = 9) -> str:

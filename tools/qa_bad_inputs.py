@@ -14,7 +14,7 @@ from pathlib import Path
 import yaml
 
 from cara.cli import main
-from cara.layout.yamlsource import parse_yaml
+from cara.config.yamlsource import parse_yaml
 
 Q = Path(tempfile.mkdtemp(prefix="cara-qa-"))
 R = Path(__file__).resolve().parents[1]

@@ -142,9 +142,9 @@ def _run_config(model: Path):
     for folder in (model.parent, model.parent.parent):
         state = folder / "checkpoint" / "state.json"
         if state.is_file():
-            from cara.training.config import TrainConfig
+            from cara.training.run import checkpoint_config
 
-            return TrainConfig.model_validate(json.loads(state.read_text())["config"])
+            return checkpoint_config(json.loads(state.read_text()), state)
     raise _bad(
         "the model's training config was not found",
         "--policy",

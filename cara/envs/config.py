@@ -12,6 +12,7 @@ import math
 from dataclasses import dataclass, field
 
 from cara.errors import ConfigError
+from cara.robots.builtin import BUILTIN_MODEL_IDS
 
 __all__ = [
     "END_AT_SUCCESS",
@@ -46,15 +47,16 @@ OBSERVATION_FRAMES: tuple[str, ...] = ("cell", "base", "tcp")
 END_AT_SUCCESS: tuple[str, ...] = ("dynamic", "always", "never")
 
 
+def _one_of(key_path: str, what: str, value: object, choices: tuple[str, ...]) -> None:
+    if value not in choices:
+        raise ConfigError(
+            f"unknown {what}", key_path=key_path, found=repr(value), expected=" | ".join(choices)
+        )
+
+
 def check_end_at_success(rule: str) -> None:
     """Raise ConfigError unless ``rule`` is one of :data:`END_AT_SUCCESS`."""
-    if rule not in END_AT_SUCCESS:
-        raise ConfigError(
-            "unknown end_at_success rule",
-            key_path="env.end_at_success",
-            found=repr(rule),
-            expected=" | ".join(END_AT_SUCCESS),
-        )
+    _one_of("env.end_at_success", "end_at_success rule", rule, END_AT_SUCCESS)
 
 
 def _positive(owner: str, name: str, value: float, allow_zero: bool = False) -> None:
@@ -88,13 +90,7 @@ class RewardConfig:
     force_threshold: float = 0.0
 
     def __post_init__(self) -> None:
-        if self.mode not in REWARD_MODES:
-            raise ConfigError(
-                "unknown reward mode",
-                key_path="reward.mode",
-                found=repr(self.mode),
-                expected=" | ".join(REWARD_MODES),
-            )
+        _one_of("reward.mode", "reward mode", self.mode, REWARD_MODES)
         _positive("reward", "alpha_goal", self.alpha_goal, allow_zero=True)
         _positive("reward", "alpha_collision", self.alpha_collision, allow_zero=True)
         _positive("reward", "distance_threshold", self.distance_threshold)
@@ -143,6 +139,9 @@ class EnvConfig:
     strategy : None (the env's sampler draws ``n_obstacles`` boxes, all static or all dynamic
         per ``dynamic``, with cara.scenarios' default bands, sizes and clearances), or a
         ``cara.scenarios`` strategy name or YAML path for the env's own sampler.
+    robot : built-in robot id (:data:`cara.robots.BUILTIN_MODEL_IDS`) whose built-in cell an
+        env given no ``cell`` and no ``robot`` argument uses (a training config's
+        ``env.robot``).
     """
 
     n_obstacles: int = 3
@@ -158,16 +157,14 @@ class EnvConfig:
     observation_frame: str = "cell"
     strategy: str | None = None
     end_at_success: str = "dynamic"
+    robot: str = "ur5"
 
     def __post_init__(self) -> None:
+        _one_of("env.robot", "built-in robot", self.robot, BUILTIN_MODEL_IDS)
         check_end_at_success(self.end_at_success)
-        if self.observation_frame not in OBSERVATION_FRAMES:
-            raise ConfigError(
-                "unknown observation frame",
-                key_path="env.observation_frame",
-                found=repr(self.observation_frame),
-                expected=" | ".join(OBSERVATION_FRAMES),
-            )
+        _one_of(
+            "env.observation_frame", "observation frame", self.observation_frame, OBSERVATION_FRAMES
+        )
         for name in ("n_obstacles", "max_steps", "ik_iterations"):
             value = getattr(self, name)
             if not isinstance(value, int) or isinstance(value, bool) or value < 0:

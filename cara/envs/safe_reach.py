@@ -91,7 +91,7 @@ class SafeReachEnv(gym.Env):
     """Goal-conditioned safe reaching (seed paper, section IV.A).
 
     robot : built-in robot id (``ur5``, ``panda``, ``fetch``, ``ur3``, ``ur10``), used when
-        ``cell`` is None; cell : a :class:`CellSpec` (any robot file); config : :class:`EnvConfig`
+        ``cell`` is None (default: ``config.robot``, itself ``ur5`` by default); cell : a :class:`CellSpec` (any robot file); config : :class:`EnvConfig`
         (overridden by the keyword shortcuts ``n_obstacles``, ``dynamic``, ``human``,
         ``reward_mode``, ``step_size``); scenarios : None (the internal sampler), a
         :class:`cara.scenarios.ScenarioBatch` or a sequence of :class:`cara.scenarios.Scenario`
@@ -102,7 +102,7 @@ class SafeReachEnv(gym.Env):
 
     def __init__(
         self,
-        robot: str = "ur5",
+        robot: str | None = None,
         cell: CellSpec | None = None,
         config: EnvConfig | None = None,
         scenarios=None,
@@ -142,7 +142,9 @@ class SafeReachEnv(gym.Env):
                 expected="None | 'rgb_array'",
             )
         self.render_mode = render_mode
-        self.cell = cell if cell is not None else builtin_cell(robot)
+        self.cell = (
+            cell if cell is not None else builtin_cell(robot if robot is not None else cfg.robot)
+        )
         self.cell.check_scenario_set(scenarios)
         self._scenarios = scenarios
         self._width, self._height = int(width), int(height)

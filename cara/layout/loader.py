@@ -14,18 +14,24 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from pydantic import ValidationError
 
+from cara.config import (
+    MAX_CONFIG_BYTES,
+    format_key_path,
+    parse_config_text,
+    read_config_text,
+    render_value,
+    require_mapping,
+    validate_model,
+)
 from cara.errors import Issue, LayoutError
 from cara.layout.checks import check_layout
-from cara.layout.issues import render_value, validation_issues
 from cara.layout.schema import FORMAT_VERSION, Layout
-from cara.layout.yamlsource import format_key_path, parse_yaml
 
 __all__ = ["LoadedLayout", "load_layout", "parse_layout", "MAX_LAYOUT_BYTES"]
 
 #: A layout file larger than this is refused (a layout is a short hand-written file).
-MAX_LAYOUT_BYTES = 4 * 1024 * 1024
+MAX_LAYOUT_BYTES = MAX_CONFIG_BYTES
 
 
 @dataclass(frozen=True)
@@ -58,26 +64,18 @@ def parse_layout(text: str, path: str | Path) -> LoadedLayout:
     """
     path = Path(os.path.abspath(path))
     root = path.parent
-    doc, issues = parse_yaml(text)
-    if doc.root is None and not issues:
-        issues = [Issue("", "empty file", "nothing", "a layout mapping starting with 'cara: 1'")]
-    if issues:
-        _raise(path, issues)
-    if not isinstance(doc.data, dict):
-        _raise(
-            path,
-            [
-                Issue(
-                    "",
-                    "the document is not a mapping",
-                    render_value(doc.data),
-                    "a mapping of keys (cara, name, cell, robots, ...)",
-                    doc.line(()),
-                )
-            ],
-        )
-    version = doc.data.get("cara", None)
-    if "cara" in doc.data and (isinstance(version, bool) or version != FORMAT_VERSION):
+    doc = parse_config_text(text, path, LayoutError, what="layout")
+    data = require_mapping(
+        doc,
+        path,
+        LayoutError,
+        what="layout",
+        expected="a layout mapping starting with 'cara: 1'"
+        if doc.root is None
+        else "a mapping of keys (cara, name, cell, robots, ...)",
+    )
+    version = data.get("cara", None)
+    if "cara" in data and (isinstance(version, bool) or version != FORMAT_VERSION):
         _raise(
             path,
             [
@@ -94,10 +92,9 @@ def parse_layout(text: str, path: str | Path) -> LoadedLayout:
     # checks still decide (such a layout is refused or warned about), so numpy's overflow
     # warnings would only print noise before the message.
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        try:
-            layout = Layout.model_validate(doc.data, context={"root": root})
-        except ValidationError as exc:
-            _raise(path, validation_issues(exc, doc))
+        layout = validate_model(
+            data, Layout, LayoutError, file=path, doc=doc, context={"root": root}, what="layout"
+        )
         findings = check_layout(layout, root)
     errors = [
         Issue(format_key_path(f.loc), f.message, f.found, f.expected, doc.line(f.loc))
@@ -122,28 +119,7 @@ def load_layout(path: str | Path) -> LoadedLayout:
     Raises :class:`LayoutError` (file missing, unreadable, not UTF-8, too large, or invalid).
     ``sha256`` is of the file's bytes.
     """
-    path = Path(os.path.abspath(path))
-    try:
-        if path.is_dir():
-            _raise(path, [Issue("", "is a folder", str(path), "a layout file (.yaml)")])
-        size = path.stat().st_size
-        if size > MAX_LAYOUT_BYTES:
-            _raise(
-                path,
-                [Issue("", "file too large", f"{size} bytes", f"at most {MAX_LAYOUT_BYTES} bytes")],
-            )
-        data = path.read_bytes()
-    except FileNotFoundError:
-        _raise(path, [Issue("", "file not found", str(path), "an existing layout file")])
-    except OSError as exc:
-        _raise(
-            path,
-            [Issue("", f"cannot read the file ({exc.strerror})", str(path), "a readable file")],
-        )
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        _raise(path, [Issue("", f"not UTF-8 text (byte {exc.start})", None, "a UTF-8 YAML file")])
+    path, data, text = read_config_text(path, LayoutError, what="layout file")
     loaded = parse_layout(text, path)
     sha = hashlib.sha256(data).hexdigest()
     return LoadedLayout(loaded.layout, loaded.path, loaded.root, sha, loaded.warnings)

@@ -33,8 +33,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
-import yaml
-
+from cara.io import load_yaml_data
 from cara.risk.tables import load_standard, marked
 
 __all__ = [
@@ -209,7 +208,7 @@ def figure5(category: str, dc: str, mttfd: str) -> tuple[str | None, bool, str]:
 @functools.cache
 def _builtin() -> MappingProxyType:
     with open(_BUILTIN, encoding="utf-8") as fh:
-        raw = yaml.safe_load(fh)
+        raw = load_yaml_data(fh)
     return MappingProxyType(raw)
 
 

@@ -27,10 +27,8 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
-import yaml
-
+from cara.config import parse_key_path, read_yaml_document
 from cara.errors import RuleError
-from cara.io import YAML_LOADER, load_yaml_data
 from cara.risk.elements import SCALES
 from cara.rules.parser_tables import import_rule_engine
 from cara.rules.record import FACT_FIELDS
@@ -206,31 +204,6 @@ def _merge(sets) -> RuleSet:
     return RuleSet(tuple(seen.values()))
 
 
-def _lines(text: str):
-    """Map key paths to 1-based lines using the YAML node tree."""
-    try:
-        root = yaml.compose(text, Loader=YAML_LOADER)
-    except yaml.YAMLError:
-        return {}
-    lines: dict[str, int] = {}
-
-    def walk(node, path):
-        lines[path] = node.start_mark.line + 1
-        if isinstance(node, yaml.MappingNode):
-            for k, v in node.value:
-                key = f"{path}.{k.value}" if path else str(k.value)
-                lines[key] = k.start_mark.line + 1
-                walk(v, key)
-                lines[key] = k.start_mark.line + 1
-        elif isinstance(node, yaml.SequenceNode):
-            for i, v in enumerate(node.value):
-                walk(v, f"{path}[{i}]")
-
-    if root is not None:
-        walk(root, "")
-    return lines
-
-
 def _syntax_position(exc: rule_engine.RuleSyntaxError, expr: str) -> str:
     tok = getattr(exc, "token", None)
     if tok is None:
@@ -242,29 +215,18 @@ def _syntax_position(exc: rule_engine.RuleSyntaxError, expr: str) -> str:
 def load_rules(path: str | Path) -> RuleSet:
     """Load and validate one rule file. Raises :class:`cara.errors.RuleError` naming the file,
     the key path (``rules[3].when``), the line, what was found and what was expected."""
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise RuleError(
-            "cannot read rule file", file=path, found=str(exc), expected="a readable YAML file"
-        ) from None
-    try:
-        doc = load_yaml_data(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        raise RuleError(
-            "not valid YAML",
-            file=path,
-            line=None if mark is None else mark.line + 1,
-            found=str(getattr(exc, "problem", exc)),
-            expected="a YAML mapping with cara_rules: 1 and rules: [...]",
-        ) from None
-    lines = _lines(text)
+    path = Path(path)  # as given: rules name their file in findings
+    ydoc = read_yaml_document(path, RuleError, what="rule file")[1]
+    doc = ydoc.data
 
     def err(key: str, message: str, found: Any, expected: str) -> RuleError:
         return RuleError(
-            message, file=path, key_path=key, line=lines.get(key), found=found, expected=expected
+            message,
+            file=path,
+            key_path=key,
+            line=ydoc.line(parse_key_path(key)),
+            found=found,
+            expected=expected,
         )
 
     if not isinstance(doc, dict):
@@ -383,7 +345,7 @@ def load_rules(path: str | Path) -> RuleSet:
                 phase,
                 str(path),
                 i,
-                lines.get(kp),
+                ydoc.line(("rules", i)),
                 compiled,
             )
         )

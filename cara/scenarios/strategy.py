@@ -10,10 +10,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from cara.errors import Issue, ScenarioError
+from cara.config import YamlDocument, read_yaml_document, validate_model
+from cara.errors import ScenarioError
 from cara.scenarios.dynamics import DynamicsParams
 
 __all__ = [
@@ -202,18 +202,11 @@ class Strategy(_Model):
         )
 
 
-def _key_path(loc) -> str:
-    out = ""
-    for part in loc:
-        if isinstance(part, int):
-            out += f"[{part}]"
-        else:
-            out += ("." if out else "") + str(part)
-    return out
-
-
-def parse_strategy(data, file: str | Path | None = None) -> Strategy:
-    """Validate a strategy mapping; raises :class:`ScenarioError` naming key path, found, expected."""
+def parse_strategy(
+    data, file: str | Path | None = None, doc: YamlDocument | None = None
+) -> Strategy:
+    """Validate a strategy mapping (``doc``: the YAML document it came from, for line numbers);
+    raises :class:`ScenarioError` naming key path, line, found, expected."""
     if data is None:
         data = {}
     if not isinstance(data, dict):
@@ -223,27 +216,7 @@ def parse_strategy(data, file: str | Path | None = None) -> Strategy:
             found=type(data).__name__,
             expected="a YAML mapping of keys such as obstacles, human, validation",
         )
-    try:
-        return Strategy.model_validate(data)
-    except ValidationError as exc:
-        issues = []
-        for err in exc.errors():
-            loc = tuple(p for p in err["loc"] if p not in ("function-after",))
-            found = err.get("input")
-            if err["type"] == "extra_forbidden":
-                msg, expected = "unknown key", "one of the documented keys (docs/scenarios.md)"
-            else:
-                msg = err["msg"]
-                expected = None
-                ctx = err.get("ctx") or {}
-                for key, sym in (("ge", ">="), ("gt", ">"), ("le", "<="), ("lt", "<")):
-                    if key in ctx:
-                        expected = f"a number {sym} {ctx[key]}"
-            text = repr(found)
-            if len(text) > 80:
-                text = text[:77] + "..."
-            issues.append(Issue(_key_path(loc), msg, text, expected))
-        raise ScenarioError(file=file, issues=issues) from None
+    return validate_model(data, Strategy, ScenarioError, file=file, doc=doc, what="strategy")
 
 
 def strategy_names() -> tuple[str, ...]:
@@ -267,17 +240,5 @@ def load_strategy(name_or_path: str | Path) -> Strategy:
                 expected=f"one of {list(names)} or a YAML file path",
             )
         path = STRATEGY_DIR / f"{text_name}.yaml"
-    if not path.is_file():
-        raise ScenarioError("strategy file not found", file=path, found="no such file")
-    try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        raise ScenarioError(
-            "not valid YAML",
-            file=path,
-            line=(mark.line + 1) if mark else None,
-            found=str(getattr(exc, "problem", exc)),
-            expected="a YAML mapping",
-        ) from None
-    return parse_strategy(data, file=path)
+    path, doc = read_yaml_document(path, ScenarioError, what="strategy file")
+    return parse_strategy(doc.data, file=path, doc=doc)

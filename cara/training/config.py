@@ -12,7 +12,10 @@ A config names the environment, the agent and the budget::
     seed: 0
     validation: {episodes: 100, seed: 10000}
 
-Units: steps are environment steps (summed over vectorised envs).
+``env`` is :class:`cara.envs.config.EnvConfig` itself (every key of it may be given; its own
+checks apply, with their key paths under ``env``). Read through :mod:`cara.config`, the one
+reader of cara's configuration files. Units: steps are environment steps (summed over
+vectorised envs).
 """
 
 from __future__ import annotations
@@ -20,13 +23,23 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, Literal
 
-import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, field_validator
+from pydantic_core import PydanticCustomError
 
-from cara.errors import ConfigError, Issue
-from cara.robots.builtin import BUILTIN_MODEL_IDS
+from cara.config import (
+    YamlDocument,
+    parse_key_path,
+    read_yaml_document,
+    require_mapping,
+    validate_model,
+)
+from cara.envs.config import EnvConfig
+from cara.errors import CaraError, ConfigError
 
-__all__ = ["ALGOS", "EnvSection", "RewardSection", "AgentSection", "TrainConfig", "load_config"]
+__all__ = ["ALGOS", "MAX_OBSTACLES", "AgentSection", "TrainConfig", "load_config"]
+
+#: Most obstacle slots a training config may ask for.
+MAX_OBSTACLES = 8
 
 #: her_ddpg: the paper's baseline (HER + DDPG, sparse reward); her_td3, her_sac: HER with TD3 /
 #: SAC; hra: HRA-HER (reward mode hra2 or hran; base ddpg or td3); ppo: on-policy baseline.
@@ -35,25 +48,6 @@ ALGOS = ("her_ddpg", "her_td3", "her_sac", "hra", "ppo")
 
 class _Model(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-class RewardSection(_Model):
-    mode: Literal["sparse", "hra2", "hran"] = "sparse"
-    alpha_goal: float = Field(1.0, ge=0)
-    alpha_collision: float = Field(1.0, ge=0, description="the paper's punish weight")
-    distance_threshold: float = Field(0.05, gt=0, description="metres")
-
-
-class EnvSection(_Model):
-    robot: Literal[BUILTIN_MODEL_IDS] = "ur5"  # type: ignore[valid-type]
-    n_obstacles: int = Field(3, ge=0, le=8)
-    dynamic: bool = False
-    human: bool = False
-    step_size: float = Field(0.05, gt=0, description="metres per unit action")
-    reward: RewardSection = RewardSection()
-    observation_frame: Literal["cell", "base", "tcp"] = Field(
-        "cell", description="cara.envs.config.OBSERVATION_FRAMES"
-    )
 
 
 class AgentSection(_Model):
@@ -96,7 +90,7 @@ class ValidationSection(_Model):
 class TrainConfig(_Model):
     cara_training: Literal[1] = 1
     name: str
-    env: EnvSection = EnvSection()
+    env: EnvConfig = EnvConfig()
     agent: AgentSection
     total_steps: int = Field(gt=0)
     epoch_steps: int = Field(5000, gt=0)
@@ -108,6 +102,36 @@ class TrainConfig(_Model):
         1, ge=1, description="torch intra-op threads (1: no oversubscription of shared cores)"
     )
     validation: ValidationSection = ValidationSection()
+
+    @field_validator("env", mode="wrap")
+    @classmethod
+    def _env_checks(cls, value, handler):
+        """EnvConfig's own checks (a :class:`ConfigError` from its ``__post_init__``) as
+        validation errors at their key path under ``env``, like every other field's."""
+        try:
+            env = handler(value)
+        except CaraError as exc:
+            sub = parse_key_path(exc.key_path)
+            raise PydanticCustomError(
+                "cara",
+                exc.message,
+                {
+                    "found": exc.found,
+                    "expected": exc.expected,
+                    "loc": sub[1:] if sub[:1] == ("env",) else sub,
+                },
+            ) from None
+        if env.n_obstacles > MAX_OBSTACLES:
+            raise PydanticCustomError(
+                "cara",
+                "too many obstacle slots",
+                {
+                    "found": repr(env.n_obstacles),
+                    "expected": f"at most {MAX_OBSTACLES}",
+                    "loc": ("n_obstacles",),
+                },
+            )
+        return env
 
     def check(self, file: str | Path | None = None) -> TrainConfig:
         """Cross-field checks (reward mode vs algorithm)."""
@@ -132,17 +156,14 @@ class TrainConfig(_Model):
         return self
 
 
-def _loc(loc) -> str:
-    out = ""
-    for part in loc:
-        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
-    return out
-
-
 def parse_config(
-    data: Any, file: str | Path | None = None, overrides: dict | None = None
+    data: Any,
+    file: str | Path | None = None,
+    overrides: dict | None = None,
+    doc: YamlDocument | None = None,
 ) -> TrainConfig:
-    """Validate a mapping as a :class:`TrainConfig` (``overrides`` merged at the top level)."""
+    """Validate a mapping as a :class:`TrainConfig` (``overrides`` merged at the top level;
+    ``doc``: the YAML document ``data`` came from, for line numbers)."""
     if not isinstance(data, dict):
         raise ConfigError(
             "a training config must be a mapping",
@@ -152,13 +173,8 @@ def parse_config(
         )
     if overrides:
         data = _merge(data, overrides)
-    try:
-        return TrainConfig.model_validate(data).check(file)
-    except ValidationError as exc:
-        issues = [
-            Issue(_loc(e["loc"]), e["msg"], found=repr(e.get("input"))[:80]) for e in exc.errors()
-        ]
-        raise ConfigError(file=file, issues=issues) from None
+    cfg = validate_model(data, TrainConfig, ConfigError, file=file, doc=doc, what="training config")
+    return cfg.check(file)
 
 
 def _merge(base: dict, extra: dict) -> dict:
@@ -170,25 +186,17 @@ def _merge(base: dict, extra: dict) -> dict:
     return out
 
 
-def read_yaml(path: Path):
-    """The YAML document of ``path`` (safe loader); ConfigError naming the file and line."""
-    try:
-        return yaml.safe_load(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ConfigError("no such file", file=path) from None
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        raise ConfigError(
-            f"not valid YAML: {getattr(exc, 'problem', exc)}",
-            file=path,
-            line=mark.line + 1 if mark else None,
-        ) from None
+def read_mapping(path: str | Path, what: str) -> tuple[Path, YamlDocument, dict]:
+    """``(absolute path, document, mapping)`` of a training or sweep YAML file; ConfigError
+    naming the file, the line and what was found."""
+    path, doc = read_yaml_document(path, ConfigError, what=what)
+    return path, doc, require_mapping(doc, path, ConfigError, expected="a YAML mapping", what=what)
 
 
 def load_config(path: str | Path, overrides: dict | None = None) -> TrainConfig:
     """Read and validate a training config YAML file."""
-    path = Path(path)
-    cfg = parse_config(read_yaml(path), path, overrides)
+    path, doc, data = read_mapping(path, "training config")
+    cfg = parse_config(data, path, overrides, doc=doc)
     scen = cfg.validation.scenarios
     if scen is not None and not Path(scen).is_absolute():
         val = cfg.validation.model_copy(update={"scenarios": str(path.parent / scen)})

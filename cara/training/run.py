@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from cara.config import validate_model
 from cara.errors import ConfigError
 from cara.io import atomic_write_json, atomic_write_text
 from cara.training.config import TrainConfig, load_config
@@ -72,24 +73,20 @@ class TrainSummary:
 
 def make_env(cfg: TrainConfig, seed: int | None = None):
     """One safe-reach env for ``cfg.env`` (not vectorised)."""
-    from cara.envs.config import EnvConfig, RewardConfig
     from cara.envs.safe_reach import SafeReachEnv
 
-    e = cfg.env
-    env = SafeReachEnv(
-        robot=e.robot,
-        config=EnvConfig(
-            n_obstacles=e.n_obstacles,
-            dynamic=e.dynamic,
-            human=e.human,
-            step_size=e.step_size,
-            reward=RewardConfig(**e.reward.model_dump()),
-            observation_frame=e.observation_frame,
-        ),
-    )
+    env = SafeReachEnv(config=cfg.env)
     if seed is not None:
         env.reset(seed=seed)
     return env
+
+
+def checkpoint_config(state: dict, path: Path) -> TrainConfig:
+    """The config a checkpoint's ``state.json`` was written with, validated again (so a file
+    written before ``env`` held every EnvConfig key compares equal to the same config now)."""
+    return validate_model(
+        state.get("config"), TrainConfig, ConfigError, file=path, what="checkpoint config"
+    )
 
 
 def _vec_env(cfg: TrainConfig):
@@ -345,9 +342,9 @@ def train(
     state_path = out / "checkpoint" / "state.json"
     if resume and state_path.exists():
         state = json.loads(state_path.read_text())
-        now = cfg.model_dump()
+        before = checkpoint_config(state, state_path)
         for section in ("agent", "env"):
-            if state.get("config", {}).get(section) != now[section]:
+            if getattr(before, section) != getattr(cfg, section):
                 raise ConfigError(
                     f"the checkpoint was written by a different {section} config",
                     file=state_path,

@@ -30,11 +30,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field
 
-from cara.errors import ConfigError, Issue
+from cara.config import validate_model
+from cara.errors import ConfigError
 from cara.io import atomic_write_bytes, atomic_write_text
-from cara.training.config import TrainConfig, _loc, _merge, parse_config, read_yaml
+from cara.training.config import TrainConfig, _merge, parse_config, read_mapping
 
 __all__ = ["SweepConfig", "SweepTrial", "load_sweep", "expand_trials", "run_sweep"]
 
@@ -69,33 +70,12 @@ class SweepTrial:
 
 def load_sweep(path: str | Path) -> tuple[SweepConfig, dict]:
     """Read a sweep file; returns it and the base training config mapping it names."""
-    path = Path(path)
-    data = read_yaml(path)
-    if not isinstance(data, dict):
-        raise ConfigError(
-            "a sweep file must be a mapping",
-            file=path,
-            found=type(data).__name__,
-            expected="a YAML mapping",
-        )
-    try:
-        sweep = SweepConfig.model_validate(data)
-    except ValidationError as exc:
-        issues = [
-            Issue(_loc(e["loc"]), e["msg"], found=repr(e.get("input"))[:80]) for e in exc.errors()
-        ]
-        raise ConfigError(file=path, issues=issues) from None
+    path, doc, data = read_mapping(path, "sweep file")
+    sweep = validate_model(data, SweepConfig, ConfigError, file=path, doc=doc, what="sweep file")
     base_path = Path(sweep.base)
     if not base_path.is_absolute():
         base_path = path.parent / base_path
-    base = read_yaml(base_path)
-    if not isinstance(base, dict):
-        raise ConfigError(
-            "the base training config must be a mapping",
-            file=base_path,
-            found=type(base).__name__,
-            expected="a YAML mapping",
-        )
+    _, _, base = read_mapping(base_path, "base training config")
     return sweep, base
 
 

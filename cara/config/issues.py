@@ -1,11 +1,14 @@
 """Pydantic validation errors -> cara :class:`~cara.errors.Issue` records.
 
 Each issue names the key path (``robots[0].base.xyz``), the YAML line, what was found and what
-was expected, in words a safety engineer writing the file by hand can act on.
+was expected, in words a safety engineer writing the file by hand can act on. Works for any
+root model (layouts, strategies, training configs, sweeps); fields may be pydantic models or
+frozen dataclasses (``cara.envs.config.EnvConfig`` inside a training config).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import types
 import typing
@@ -13,9 +16,8 @@ from collections.abc import Sequence
 
 from pydantic import BaseModel, ValidationError
 
+from cara.config.yamlsource import YamlDocument, format_key_path
 from cara.errors import Issue
-from cara.layout.schema import Layout
-from cara.layout.yamlsource import YamlDocument, format_key_path
 
 __all__ = ["validation_issues", "model_at", "render_value"]
 
@@ -50,16 +52,26 @@ def _unwrap(tp):
             return tp
 
 
-def model_at(loc: Sequence[str | int], root: type[BaseModel] = Layout):
-    """The model class (or type) found at ``loc`` in the schema, or None."""
+def _fields(tp) -> dict | None:
+    """{field name: annotation} of a pydantic model or dataclass type, else None."""
+    if isinstance(tp, type) and issubclass(tp, BaseModel):
+        return {k: f.annotation for k, f in tp.model_fields.items()}
+    if isinstance(tp, type) and dataclasses.is_dataclass(tp):
+        hints = typing.get_type_hints(tp)
+        return {f.name: hints[f.name] for f in dataclasses.fields(tp)}
+    return None
+
+
+def model_at(loc: Sequence[str | int], root: type):
+    """The model class (or type) found at ``loc`` in the schema of ``root``, or None."""
     tp = root
     for part in loc:
         tp = _unwrap(tp)
-        if isinstance(tp, type) and issubclass(tp, BaseModel):
-            field = tp.model_fields.get(str(part))
-            if field is None:
+        fields = _fields(tp)
+        if fields is not None:
+            if str(part) not in fields:
                 return None
-            tp = field.annotation
+            tp = fields[str(part)]
         elif typing.get_origin(tp) is tuple:
             args = typing.get_args(tp)
             if len(args) == 2 and args[1] is Ellipsis:
@@ -75,15 +87,12 @@ def model_at(loc: Sequence[str | int], root: type[BaseModel] = Layout):
     return _unwrap(tp)
 
 
-def _allowed_keys(loc: Sequence[str | int]) -> list[str]:
-    model = model_at(loc)
-    if isinstance(model, type) and issubclass(model, BaseModel):
-        return list(model.model_fields)
-    return []
+def _allowed_keys(loc: Sequence[str | int], root: type) -> list[str]:
+    return list(_fields(model_at(loc, root)) or ())
 
 
-def _fixed_length(loc: Sequence[str | int]) -> int | None:
-    tp = model_at(loc)
+def _fixed_length(loc: Sequence[str | int], root: type) -> int | None:
+    tp = model_at(loc, root)
     if typing.get_origin(tp) is tuple:
         args = typing.get_args(tp)
         if not (len(args) == 2 and args[1] is Ellipsis):
@@ -91,24 +100,24 @@ def _fixed_length(loc: Sequence[str | int]) -> int | None:
     return None
 
 
-def _one(err: dict, data: object) -> tuple[tuple, str, str | None, str | None]:
+def _one(err: dict, root: type) -> tuple[tuple, str, str | None, str | None]:
     """(loc, message, found, expected) of one pydantic error dict."""
-    loc = tuple(err["loc"])
+    loc = tuple(p for p in err["loc"] if p != "function-after")  # a validator's wrapper
     kind = err["type"]
     ctx = err.get("ctx") or {}
     value = err.get("input")
     msg = err["msg"]
     if kind == "cara":
-        return loc, msg, ctx.get("found"), ctx.get("expected")
-    if kind == "extra_forbidden":
+        return (*loc, *ctx.get("loc", ())), msg, ctx.get("found"), ctx.get("expected")
+    if kind in ("extra_forbidden", "unexpected_keyword_argument"):
         key = str(loc[-1])
-        allowed = _allowed_keys(loc[:-1])
+        allowed = _allowed_keys(loc[:-1], root)
         close = difflib.get_close_matches(key, allowed, n=1)
         hint = f" (did you mean {close[0]!r}?)" if close else ""
         return loc, f"unknown key {key!r}{hint}", repr(key), "one of: " + ", ".join(allowed)
     if kind == "missing":
         if loc and isinstance(loc[-1], int):
-            n = _fixed_length(loc[:-1])
+            n = _fixed_length(loc[:-1], root)
             return (
                 loc[:-1],
                 "wrong number of values",
@@ -117,7 +126,7 @@ def _one(err: dict, data: object) -> tuple[tuple, str, str | None, str | None]:
             )
         return loc, f"missing required key {str(loc[-1])!r}", None, f"a value for {loc[-1]!r}"
     if kind in ("too_long", "too_short") and ctx.get("field_type") == "Tuple":
-        n = _fixed_length(loc)
+        n = _fixed_length(loc, root)
         if n is not None:
             return (
                 loc,
@@ -145,8 +154,12 @@ def _one(err: dict, data: object) -> tuple[tuple, str, str | None, str | None]:
         return loc, "out of range", render_value(value), f"a number > {ctx.get('gt')}"
     if kind == "greater_than_equal":
         return loc, "out of range", render_value(value), f"a number >= {ctx.get('ge')}"
+    if kind == "less_than":
+        return loc, "out of range", render_value(value), f"a number < {ctx.get('lt')}"
+    if kind == "less_than_equal":
+        return loc, "out of range", render_value(value), f"a number <= {ctx.get('le')}"
     if kind in ("model_type", "model_attributes_type", "dict_type"):
-        keys = _allowed_keys(loc)
+        keys = _allowed_keys(loc, root)
         exp = "a mapping" + (" with keys " + ", ".join(keys) if keys else "")
         return loc, "wrong type", render_value(value), exp
     if kind in ("tuple_type", "list_type"):
@@ -169,8 +182,8 @@ def _one(err: dict, data: object) -> tuple[tuple, str, str | None, str | None]:
     return loc, msg, render_value(value), None
 
 
-def validation_issues(exc: ValidationError, doc: YamlDocument) -> list[Issue]:
-    """All issues of a pydantic ``ValidationError`` raised on ``doc.data``."""
+def validation_issues(exc: ValidationError, doc: YamlDocument, root: type) -> list[Issue]:
+    """All issues of a pydantic ``ValidationError`` raised validating ``doc.data`` as ``root``."""
     errors = exc.errors(include_url=False)
     locs = [tuple(e["loc"]) for e in errors]
     issues = []
@@ -181,7 +194,7 @@ def validation_issues(exc: ValidationError, doc: YamlDocument) -> list[Issue]:
             other != loc and other[: len(loc)] == loc for other in locs
         ):
             continue
-        loc2, message, found, expected = _one(err, doc.data)
+        loc2, message, found, expected = _one(err, root)
         key = (loc2, message)
         if key in seen:
             continue

@@ -1,6 +1,7 @@
 """YAML text -> plain data plus a map from key paths to line numbers.
 
-Only :mod:`cara.layout` reads YAML. The text is composed once into PyYAML's node tree (which
+The YAML parser of every cara configuration file (layouts, strategies, training configs,
+sweeps, rule files; :mod:`cara.config` is its one caller). The text is composed once into PyYAML's node tree (which
 keeps each node's start mark) and constructed from that tree, so line numbers and data come
 from the same parse. Safe loading only: no Python objects are ever constructed.
 
@@ -27,7 +28,7 @@ from cara.errors import Issue
 
 __all__ = ["YamlDocument", "parse_yaml", "format_key_path", "MAX_NODES", "MAX_DEPTH"]
 
-#: Most nodes a layout may have, counting every node an alias stands for (a hand-written
+#: Most nodes a config file may have, counting every node an alias stands for (a hand-written
 #: layout has a few hundred; a 1,000-corner polygon about 3,000).
 MAX_NODES = 50_000
 #: Deepest nesting of mappings and sequences (a layout nests about 6 levels).
@@ -65,7 +66,7 @@ class _BoundedComposer(yaml.composer.Composer):
                 raise _TooBig(
                     f"too many YAML nodes (more than {MAX_NODES:,})",
                     f"more than {MAX_NODES:,} values",
-                    f"at most {MAX_NODES:,} values in a layout",
+                    f"at most {MAX_NODES:,} values in one file",
                     line,
                 )
             return yaml.composer.Composer.compose_node(self, parent, index)
