@@ -206,7 +206,7 @@ def test_report_loads_offline_and_the_3d_view_draws(browser, tmp_path):
     assert pixels["width"] > 600 and pixels["height"] > 300
     assert pixels["nonBackground"] > 0.05 * pixels["width"] * pixels["height"]
     # highlighting a zone redraws without errors and changes the picture
-    browser.evaluate("window.caraHighlight('ur5_crushing_workbench')")
+    browser.evaluate("window.caraHighlight('ur5-crushing-1')")
     assert (
         browser.evaluate("window.__caraViewerPixels()")["nonBackground"] != pixels["nonBackground"]
     )
@@ -227,7 +227,7 @@ def test_report_loads_offline_and_the_3d_view_draws(browser, tmp_path):
 
 def test_hostile_strings_render_as_text_and_open_no_dialog(browser, tmp_path):
     grids, origin, vs = sample_grids()
-    grids[XSS[0]] = grids.pop("ur5_impact_operator_station")
+    grids[XSS[0]] = grids.pop("ur5-impact-1")
     path = write_report(tmp_path / "report.html", hostile_document(), grids, origin, vs)
     url = browser.open(path)
     browser.wait_for("window.__caraViewerStats && window.__caraViewerStats.frames > 0")

@@ -1,4 +1,9 @@
-"""cara diff: matching hazards across runs and naming the measures that must change."""
+"""cara diff: matching hazards across runs and naming the measures that must change.
+
+OLD is a real assessment document (the golden one of layouts/ur5_workbench.yaml); NEW is OLD
+after a reconfiguration made by hand here (:func:`reconfigured`), so every expected value below
+follows from that edit. Diffs of fresh assessments: tests/test_diff_reconfig.py.
+"""
 
 from __future__ import annotations
 
@@ -7,6 +12,7 @@ import json
 from html.parser import HTMLParser
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from cara.cli import main
@@ -14,54 +20,98 @@ from cara.report.diff import bounds_iou, diff_assessments
 from cara.report.diff_render import format_diff_text, render_diff_html
 from cara.report.document import AssessmentError
 
-DATA = Path(__file__).parent / "data" / "assessments"
-OLD = DATA / "ur5_workbench.json"
-NEW = DATA / "ur5_workbench_v2.json"
+OLD = Path(__file__).parent / "data" / "golden" / "assessment" / "ur5_workbench.json"
+VOXEL = 0.02  # the document's resolution
 
 
 def load(p: Path) -> dict:
     return json.loads(p.read_text(encoding="utf-8"))
 
 
+def reconfigured(old: dict) -> dict:
+    """``old`` after a reconfiguration: the jig is replaced by a feeder beside the bench (a new
+    crushing zone ``ur5-crushing-2``), the bench's crushing zone grows by 375 voxels, the
+    operator's impact zone keeps PLr d after the measures (was e), and the SSM field of the
+    impact zone is 200 mm deeper (S and S_p) and 400 mm larger each way."""
+    new = copy.deepcopy(old)
+    crush = next(z for z in new["hazard_zones"] if z["id"] == "ur5-crushing-1")
+    crush["volume_m3"] += 375 * VOXEL**3
+    next(r for r in new["risks"] if r["hazard_zone"] == "ur5-impact-1")["after"]["plr"] = "d"
+    ssm = next(m for m in new["measures"] if m["id"] == "ur5-impact-1.ssm")
+    s, s_p = ssm["quantities"]
+    s["value"] += 200.0  # mm
+    s_p["value"] += 0.2  # m
+    field = ssm["parameters"]["protective_field"]
+    cx, cy = (min(p[i] for p in field) + max(p[i] for p in field) for i in (0, 1))
+    ssm["parameters"]["protective_field"] = [
+        [x + 0.2 * (1 if 2 * x > cx else -1), y + 0.2 * (1 if 2 * y > cy else -1)] for x, y in field
+    ]
+    feeder = copy.deepcopy(crush)
+    feeder.update(id="ur5-crushing-2", bounds=[[0.6, -0.9, 0.7], [1.1, -0.5, 1.2]], volume_m3=0.05)
+    new["hazard_zones"].append(feeder)
+    risk = copy.deepcopy(next(r for r in new["risks"] if r["hazard_zone"] == "ur5-crushing-1"))
+    risk.update(hazard_zone="ur5-crushing-2", measures=[])
+    new["risks"].append(risk)
+    objects = new["cell"]["objects"]
+    objects.remove(next(o for o in objects if o["id"] == "jig"))
+    objects.append(
+        {"id": "feeder", "kind": "fixture", "bounds": [[0.6, -0.9, 0.7], [1.1, -0.5, 0.8]]}
+    )
+    return new
+
+
+def new_document() -> dict:
+    return reconfigured(load(OLD))
+
+
+def _mm(values) -> str:
+    return " × ".join(f"{1000 * v:.0f}" for v in values)
+
+
 def test_reconfiguration_diff():
-    d = diff_assessments(load(OLD), load(NEW))
+    old = load(OLD)
+    d = diff_assessments(old, new_document())
     by_status = {
         s: [(z.old_id, z.new_id) for z in d.by_status(s)]
         for s in ("appeared", "disappeared", "changed", "same")
     }
     assert by_status == {
-        "appeared": [(None, "ur5_crushing_feeder")],
-        "disappeared": [("ur5_crushing_jig", None)],
+        "appeared": [(None, "ur5-crushing-2")],
+        "disappeared": [],
         "changed": [
-            ("ur5_impact_operator_station", "ur5_impact_operator_station"),  # risk
-            ("ur5_crushing_workbench", "ur5_crushing_table"),  # renamed, 375 voxels larger
+            ("ur5-crushing-1", "ur5-crushing-1"),  # 375 voxels larger
+            ("ur5-impact-1", "ur5-impact-1"),  # risk
         ],
         "same": [],
     }
-    impact, renamed = d.changed
+    grown, impact = d.changed
     assert impact.risk_changed and not impact.reshaped
-    assert renamed.reshaped and not renamed.risk_changed
+    assert grown.reshaped and not grown.risk_changed
     assert (impact.old_before, impact.old_after, impact.new_before, impact.new_after) == (
         "e",
-        "b",
         "e",
-        "c",
+        "e",
+        "d",
     )
-    assert 'after: plr "b" → "c"' in impact.details
-    assert renamed.match == "overlap 1.00"
-    assert "id ur5_crushing_workbench → ur5_crushing_table" in renamed.details
+    assert 'after: plr "e" → "d"' in impact.details
+    assert grown.match == "overlap 1.00"
+    v = next(z for z in old["hazard_zones"] if z["id"] == "ur5-crushing-1")["volume_m3"]
+    assert f"volume {v:.6g} → {v + 375 * VOXEL**3:.6g} m³ (375 voxels)" in grown.details
     measures = {m.id: m for m in d.measures}
-    assert set(measures) == {"ssm_scanner", "axis_limits"}  # pfl_speed is unchanged
-    ssm = measures["ssm_scanner"]
+    assert set(measures) == {"ur5-impact-1.ssm"}  # the crushing zone's SSM field is unchanged
+    ssm = measures["ur5-impact-1.ssm"]
+    s, s_p = next(m for m in old["measures"] if m["id"] == "ur5-impact-1.ssm")["quantities"]
     assert [q.describe() for q in ssm.quantities] == [
-        "S (protective field depth) grew from 1376 to 1600 mm",
-        "S_p (protective separation distance) grew from 1.462 to 1.79 m",
+        f"S ({s['title']}) grew from {s['value']:.4g} to {s['value'] + 200:.4g} mm",
+        f"S_p ({s_p['title']}) grew from {s_p['value']:.4g} to {s_p['value'] + 0.2:.4g} m",
     ]
-    assert "protective field grew from 1600 × 1450 mm to 2000 × 1650 mm" in ssm.parameters
-    assert measures["axis_limits"].parameters == (
-        "joint_limits_deg.shoulder_pan_joint [-120, 60] → [-120, 90]",
+    field = np.array(
+        next(m for m in old["measures"] if m["id"] == "ur5-impact-1.ssm")["parameters"][
+            "protective_field"
+        ]
     )
-    assert "volume 0.061 → 0.064 m³ (375 voxels)" in renamed.details
+    size = field.max(axis=0) - field.min(axis=0)
+    assert ssm.parameters == (f"protective field grew from {_mm(size)} mm to {_mm(size + 0.4)} mm",)
     assert d.inputs == ("cell.objects[jig]: removed", "cell.objects[feeder]: added")
     assert not d.identical
 
@@ -75,7 +125,7 @@ def test_identical_documents():
 
 
 def test_zones_are_matched_by_place_not_by_id():
-    old = load(OLD)
+    old = new_document()
     new = copy.deepcopy(old)
     # swap the ids of the two crushing zones (their places stay) and their risks with them
     a, b = new["hazard_zones"][1], new["hazard_zones"][2]
@@ -84,8 +134,8 @@ def test_zones_are_matched_by_place_not_by_id():
     ra["hazard_zone"], rb["hazard_zone"] = rb["hazard_zone"], ra["hazard_zone"]
     d = diff_assessments(old, new)
     pairs = {(z.old_id, z.new_id) for z in d.zones}
-    assert ("ur5_crushing_workbench", "ur5_crushing_jig") in pairs
-    assert ("ur5_crushing_jig", "ur5_crushing_workbench") in pairs
+    assert ("ur5-crushing-1", "ur5-crushing-2") in pairs
+    assert ("ur5-crushing-2", "ur5-crushing-1") in pairs
     assert all(z.status == "same" for z in d.zones)
 
 
@@ -94,8 +144,8 @@ def test_a_different_type_is_a_different_hazard():
     new = copy.deepcopy(old)
     new["hazard_zones"][1]["type"] = "shearing"
     d = diff_assessments(old, new)
-    assert [(z.old_id, z.new_id) for z in d.appeared] == [(None, "ur5_crushing_workbench")]
-    assert [(z.old_id, z.new_id) for z in d.disappeared] == [("ur5_crushing_workbench", None)]
+    assert [(z.old_id, z.new_id) for z in d.appeared] == [(None, "ur5-crushing-1")]
+    assert [(z.old_id, z.new_id) for z in d.disappeared] == [("ur5-crushing-1", None)]
 
 
 def test_bounds_iou():
@@ -106,11 +156,11 @@ def test_bounds_iou():
 
 
 def test_text_table_lists_every_zone():
-    d = diff_assessments(load(OLD), load(NEW))
+    d = diff_assessments(load(OLD), new_document())
     text = format_diff_text(d)
     assert (
-        "hazards: 1 appeared, 1 disappeared, 2 changed (1 in risk, 1 in place or extent), "
-        "0 unchanged; 2 measures to revise; 2 layout inputs changed" in text
+        "hazards: 1 appeared, 0 disappeared, 2 changed (1 in risk, 1 in place or extent), "
+        "0 unchanged; 1 measures to revise; 2 layout inputs changed" in text
     )
     for z in d.zones:
         assert z.id in text
@@ -119,17 +169,17 @@ def test_text_table_lists_every_zone():
 def test_cli_diff_prints_and_writes_html(tmp_path, capsys):
     folder = tmp_path / "report_new"
     folder.mkdir()
-    (folder / "assessment.json").write_text(NEW.read_text(encoding="utf-8"), encoding="utf-8")
+    (folder / "assessment.json").write_text(json.dumps(new_document()), encoding="utf-8")
     out = tmp_path / "diff.html"
     assert main(["diff", str(OLD), str(folder), "--html", str(out)]) == 1  # they differ
     stdout = capsys.readouterr().out
-    assert "S (protective field depth) grew from 1376 to 1600 mm" in stdout
+    assert "S (protective field depth, parallel approach) grew from" in stdout
     html = out.read_text(encoding="utf-8")
-    assert "ur5_crushing_feeder" in html and "<script" not in html and " src=" not in html
+    assert "ur5-crushing-2" in html and "<script" not in html and " src=" not in html
 
 
 def test_cli_bad_file_exits_2_naming_file_and_key(tmp_path, capsys):
-    bad = load(NEW)
+    bad = new_document()
     del bad["measures"][0]["kind"]
     path = tmp_path / "bad.json"
     path.write_text(json.dumps(bad), encoding="utf-8")
@@ -141,7 +191,7 @@ def test_cli_bad_file_exits_2_naming_file_and_key(tmp_path, capsys):
 
 
 def test_diff_html_escapes_document_strings():
-    old, new = load(OLD), load(NEW)
+    old, new = load(OLD), new_document()
     evil = '"><img src=x onerror=alert(1)><script>alert(1)</script>'
     new["hazard_zones"][-1]["id"] = evil
     new["risks"][-1]["hazard_zone"] = evil
@@ -179,8 +229,8 @@ def _zone_pair(dv_voxels: float = 0.0, shift_voxels: float = 0.0):
     """OLD against a copy whose crushing zone grew by ``dv_voxels`` voxels (0.02 m) and
     moved its bounds by ``shift_voxels`` voxel edges."""
     old, new = load(OLD), load(OLD)
-    s = 0.02
-    z = next(z for z in new["hazard_zones"] if z["id"] == "ur5_crushing_workbench")
+    s = VOXEL
+    z = next(z for z in new["hazard_zones"] if z["id"] == "ur5-crushing-1")
     z["volume_m3"] = z["volume_m3"] + dv_voxels * s**3
     z["bounds"] = [[v + shift_voxels * s for v in z["bounds"][0]], z["bounds"][1]]
     return old, new
@@ -192,7 +242,7 @@ def _zone_pair(dv_voxels: float = 0.0, shift_voxels: float = 0.0):
 )
 def test_a_zone_changes_when_it_moves_by_more_than_one_voxel(dv, shift, status):
     d = diff_assessments(*_zone_pair(dv, shift))
-    (z,) = [z for z in d.zones if z.id == "ur5_crushing_workbench"]
+    (z,) = [z for z in d.zones if z.id == "ur5-crushing-1"]
     assert z.status == status and z.reshaped == (status == "changed")
     assert d.identical == (status == "same")
     assert all(o.status == "same" for o in d.zones if o is not z)

@@ -1,4 +1,5 @@
-"""cara.report: report.html from the sample assessment document and grids made of simple shapes."""
+"""cara.report: report.html from a real assessment document (the golden one of the UR5 workbench,
+as `cara assess layouts/ur5_workbench.yaml` writes it) and grids made of simple shapes."""
 
 from __future__ import annotations
 
@@ -14,15 +15,20 @@ import pytest
 
 from cara.report import AssessmentError, load_assessment, render_report, write_report
 from cara.report.escape import script_json
+from cara.report.labels import humanise
 from cara.report.voxmesh import boundary_quads, coarsen, footprint
 
-DATA = Path(__file__).parent / "data" / "assessments"
-SAMPLE = DATA / "ur5_workbench.json"
+#: The assessment document of layouts/ur5_workbench.yaml (tests/golden_support.py writes it:
+#: the pipeline's document without its time stamp; the test puts one back).
+SAMPLE = Path(__file__).parent / "data" / "golden" / "assessment" / "ur5_workbench.json"
+GENERATED = "2026-12-18T12:00:00+00:00"
 XSS = ["<script>alert(1)</script>", '"><img src=x onerror=alert(1)>']
 
 
 def sample_document() -> dict:
-    return json.loads(SAMPLE.read_text(encoding="utf-8"))
+    doc = json.loads(SAMPLE.read_text(encoding="utf-8"))
+    doc["generated"] = GENERATED
+    return doc
 
 
 def centres(origin, voxel_size, shape) -> np.ndarray:
@@ -31,18 +37,18 @@ def centres(origin, voxel_size, shape) -> np.ndarray:
 
 
 def sample_grids(voxel_size: float = 0.04):
-    """Reach = ball of 1.06 m about the UR5 base; zones = reach ∩ boxes (as in the document)."""
+    """Reach = ball of 1.06 m about the UR5 base; each zone = reach ∩ its bounds box in the
+    document, the crushing zone below z = 1 m (over the bench), the impact zone above it."""
     origin = np.array([-1.5, -1.5, 0.0])
     shape = tuple(int(round(v / voxel_size)) for v in (4.0, 3.0, 2.0))
     c = centres(origin, voxel_size, shape)
-    x, y, z = c[..., 0], c[..., 1], c[..., 2]
     reach = np.linalg.norm(c - [0.0, 0.0, 0.8], axis=-1) < 1.06
-    grids = {
-        "ur5_reach": reach,
-        "ur5_impact_operator_station": reach & (y < -0.4) & (z > 0.6) & (x > 0),
-        "ur5_crushing_workbench": reach & (np.abs(y) < 0.4) & (z > 0.8) & (z < 0.9) & (x > 0),
-        "ur5_crushing_jig": reach & (x > 0.43) & (x < 0.77) & (y > 0.08) & (y < 0.32) & (z > 0.8),
-    }
+    grids = {"ur5_reach": reach}
+    for z in sample_document()["hazard_zones"]:
+        lo, hi = np.asarray(z["bounds"])
+        grids[z["id"]] = reach & np.all((c > lo) & (c < hi), axis=-1)
+    grids["ur5-crushing-1"] &= c[..., 2] < 1.0
+    grids["ur5-impact-1"] &= c[..., 2] >= 1.0
     return grids, origin, voxel_size
 
 
@@ -177,19 +183,34 @@ def test_sample_report_shows_every_part_of_the_document():
         assert s["id"] in text and s["edition"] in text
         for v in s["unverified_values"]:
             assert v in text
-    for key in ("assumptions", "warnings"):
-        for item in doc[key]:
-            assert item in text
+    for item in doc["warnings"]:
+        assert item in text
+    # the datasheet figures that are cara's worst-case defaults are tagged (stop time, distance)
+    sheet = doc["robots"][0]["model"]["datasheet"]
+    assert sorted(k for k, f in sheet.items() if f.get("default")) == ["stop_distance", "stop_time"]
+    assert text.count("cara default") >= 2
+    for item in doc["assumptions"]:
+        assert item["text"] in text and item["source"] in text
+    # every justification entry shows: "S2: why" as "why" beside S2, the others whole, with
+    # element ids as their labels
+    assert "severity irreversible (death, lost eye or arm)" in text
     for rk in doc["risks"]:
         for when in ("before", "after"):
-            for j in rk[when]["justification"].values():
-                assert j in text
-    assert "cara default" in text and "stopping.distance" in text
+            params = rk[when]
+            for j in params["justification"]:
+                code, _, why = j.partition(": ")
+                shown = (
+                    why
+                    if code in {params.get(k) for k in ("severity", "frequency", "avoidance")}
+                    else j
+                )
+                assert humanise(shown) in text, (when, j)
     # plan: one outlined footprint per zone, coloured by the residual level
     zones = [a for tag, a in page.tags if tag == "g" and a.get("class") == "zone"]
     assert len(zones) == len(doc["hazard_zones"])
-    assert {a["id"] for a in zones} == {f"plan-hz-{i}" for i in range(3)}
-    assert sum(1 for tag, a in page.tags if a.get("class") == "protective-field") == 1
+    assert {a["id"] for a in zones} == {f"plan-hz-{i}" for i in range(len(doc["hazard_zones"]))}
+    fields = [m for m in doc["measures"] if m["parameters"].get("protective_field")]
+    assert sum(1 for tag, a in page.tags if a.get("class") == "protective-field") == len(fields)
     # highlight links name the zone ids
     hl = [a["data-cara-highlight"] for tag, a in page.tags if "data-cara-highlight" in a]
     assert hl == [z["id"] for z in doc["hazard_zones"]]
@@ -237,7 +258,7 @@ def test_large_layers_are_coarsened_to_the_budget_and_say_so():
 def test_without_grids_zones_are_drawn_from_bounds_and_say_so():
     page = parse(render_report(sample_document()))
     text = " ".join(page.text)
-    assert "Hazard zone ur5_crushing_jig drawn as its bounds rectangle (no grid given)." in text
+    assert "Hazard zone ur5-crushing-1 drawn as its bounds rectangle (no grid given)." in text
     assert "Reach of ur5 shown as its bounds box (no grid given)." in text
 
 
@@ -263,9 +284,9 @@ def test_minimal_document_renders():
         (lambda d: d["hazard_zones"][1].pop("type"), "hazard_zones[1].type", "hazard type"),
         (lambda d: d["robots"][0].update(id=3), "robots[0].id", "robot id"),
         (
-            lambda d: d["risks"][2].update(hazard_zone="nope"),
-            "risks[2].hazard_zone",
-            "ur5_crushing_jig",
+            lambda d: d["risks"][1].update(hazard_zone="nope"),
+            "risks[1].hazard_zone",
+            "ur5-crushing-1",
         ),
         (lambda d: d["risks"][0].pop("before"), "risks[0].before", "before measures"),
         (
@@ -297,8 +318,8 @@ def test_invalid_json_names_file_and_line(tmp_path):
 
 def test_bad_grids_are_rejected():
     grids, origin, vs = sample_grids()
-    grids["ur5_crushing_jig"] = grids["ur5_crushing_jig"][:-1]
-    with pytest.raises(AssessmentError, match="ur5_crushing_jig"):
+    grids["ur5-crushing-1"] = grids["ur5-crushing-1"][:-1]
+    with pytest.raises(AssessmentError, match="ur5-crushing-1"):
         render_report(sample_document(), grids, origin, vs)
     with pytest.raises(AssessmentError, match="voxel_size"):
         render_report(sample_document(), sample_grids()[0], origin, 0.0)
@@ -322,11 +343,11 @@ def hostile_document() -> dict:
     doc["hazard_zones"][1]["id"] = b
     doc["risks"][1]["hazard_zone"] = b
     doc["risks"][1]["before"]["plr"] = a
-    doc["risks"][0]["after"]["justification"]["severity"] = b
+    doc["risks"][0]["after"]["justification"][0] = f"{doc['risks'][0]['after']['severity']}: {b}"
     doc["measures"][0]["quantities"][0]["formula"] = a + " </script><script>alert(2)</script>"
     doc["measures"][0]["parameters"][a] = b
     doc["warnings"].append(a)
-    doc["assumptions"].append(b)
+    doc["assumptions"].append({"text": b, "source": a, "unverified": True})
     doc["standards"][0]["edition"] = a
     doc["document"] = {
         "title": a,
@@ -363,8 +384,8 @@ def hostile_document() -> dict:
 def test_hostile_strings_stay_text():
     doc = hostile_document()
     grids, origin, vs = sample_grids()
-    grids[XSS[0]] = grids.pop("ur5_impact_operator_station")
-    grids[XSS[1]] = grids.pop("ur5_crushing_workbench")
+    grids[XSS[0]] = grids.pop("ur5-impact-1")
+    grids[XSS[1]] = grids.pop("ur5-crushing-1")
     html = render_report(doc, grids, origin, vs)
     page = parse(html)
     scripts = [a for tag, a in page.tags if tag == "script"]

@@ -216,7 +216,8 @@ def test_a_phase_limited_to_other_areas_is_not_listed_for_a_hazard():
     }
     html = render_report(doc)
     row = html[html.index('<tr id="risk-0">') : html.index("</tr>", html.index('<tr id="risk-0">'))]
-    assert doc["hazard_zones"][0]["areas"] == ["operator_station"]
+    areas = doc["hazard_zones"][0]["areas"]
+    assert "operator_station" in areas and "somewhere_else" not in areas
     text = _text(parse(row))
     assert "operation" in text and "cleaning (operator_station) robot stopped" in text
     assert "maintenance" not in text

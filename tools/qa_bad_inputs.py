@@ -185,8 +185,8 @@ case(
     "`cara diff` of two assessments that differ (was exit 0)",
     [
         "diff",
-        R / "tests/data/assessments/ur5_workbench.json",
-        R / "tests/data/assessments/ur5_workbench_v2.json",
+        R / "tests/data/golden/assessment/ur5_safety_chain.json",
+        R / "tests/data/golden/assessment/ur5_safety_chain_pl_e.json",
     ],
     show="head",
 )

@@ -233,8 +233,8 @@ def _summary(document: Mapping, before: Mapping, after: Mapping) -> str:
     out.append("</div></div><div>")
     # robots
     for r in document.get("robots") or []:
-        model = r.get("model")
-        mname = model.get("name") or model.get("id") if isinstance(model, Mapping) else model
+        model = r.get("model") or {}
+        mname = model.get("name") or model.get("id")
         out.append(f"<h3>Robot <code>{t(r['id'])}</code>: {t(mname or '')}</h3>")
         base = r.get("base") or {}
         reach = r.get("reach") or {}
@@ -243,15 +243,9 @@ def _summary(document: Mapping, before: Mapping, after: Mapping) -> str:
             f"reach volume {_sig3(reach.get('volume_m3'))} m³, bounds {_metres(reach.get('bounds'))} m"
             f"{', proven dilation bound ' + _mm(reach.get('dilation_m')) if 'dilation_m' in reach else ''}</p>"
         )
-        sheet = (
-            (model.get("datasheet") if isinstance(model, Mapping) else None)
-            or r.get("datasheet")
-            or {}
-        )
-        used = (model.get("defaults_used") if isinstance(model, Mapping) else None) or r.get(
-            "defaults_used"
-        )
-        out.append(_robot_used_table(r, used or []))
+        sheet = model.get("datasheet") or {}
+        used = model.get("defaults_used") or []
+        out.append(_robot_used_table(r, used))
         if sheet:
             out.append(
                 "<p class=note>Model figures (for reference; the values used are above):</p>"
@@ -454,11 +448,7 @@ def _risk_rows(b: Mapping, a: Mapping) -> str:
 
 def _other_reasons(params: Mapping, keys) -> list[str]:
     """Justification entries not tied to a parameter row (rule trail, adjustments)."""
-    j = params.get("justification")
-    if isinstance(j, str):
-        return [j] if j else []
-    if not isinstance(j, (list, tuple)):
-        return []
+    j = params.get("justification") or []
     values = [str(params.get(k)) for k in keys if params.get(k) is not None]
     return [str(x) for x in j if not any(str(x).startswith(f"{v}:") for v in values)]
 
@@ -542,9 +532,7 @@ def _hazards(document: Mapping, before, after) -> str:
 
 
 def _assumption(a) -> str:
-    """One ``assumptions[]`` entry: plain text, or ``{text, source, unverified}``."""
-    if not isinstance(a, Mapping):
-        return t(a)
+    """One ``assumptions[]`` entry, ``{text, source, unverified}``."""
     flag = ' <span class="tag unverified">unverified</span>' if a.get("unverified") else ""
     src = f" <span class=note>(source: {t(a.get('source'))})</span>" if a.get("source") else ""
     return f"{t(a.get('text', ''))}{src}{flag}"
@@ -578,8 +566,7 @@ def _lists(document: Mapping, report_notes: Sequence[str]) -> str:
     out.append("</ul><h3>Defaults used</h3><ul class=tight>")
     any_default = False
     for r in document.get("robots") or []:
-        model = r.get("model") if isinstance(r.get("model"), Mapping) else {}
-        for d in model.get("defaults_used") or r.get("defaults_used") or []:
+        for d in (r.get("model") or {}).get("defaults_used") or []:
             any_default = True
             out.append(f"<li><code>{t(r['id'])}</code>: {t(d)}</li>")
     if not any_default:

@@ -82,13 +82,11 @@ def _v(value, why: str) -> str:
 
 
 def justification_for(params: Mapping | None, key: str) -> str:
-    """The justification text (unescaped) of one risk parameter: ``justification[key]`` of a
-    mapping, or the list entries that start with the parameter's value (``"S2: ..."``)."""
-    j = (params or {}).get("justification")
-    if isinstance(j, Mapping):
-        return humanise(j.get(key, ""))
+    """The justification text (unescaped) of one risk parameter: the entries of the
+    ``justification`` list that start with the parameter's value (``"S2: ..."``)."""
+    j = (params or {}).get("justification") or []
     value = (params or {}).get(key)
-    if isinstance(j, (list, tuple)) and isinstance(value, str) and value:
+    if isinstance(value, str) and value:
         hits = [str(x)[len(value) + 1 :].strip() for x in j if str(x).startswith(f"{value}:")]
         return humanise("; ".join(hits))
     return ""
@@ -567,11 +565,7 @@ def validation_plan(document: Mapping) -> str:
         for rid, r in robots.items():
             if any(f"robot {rid}" in (s.get("label") or "") for s in subs):
                 st = r.get("stopping") or {}
-                used = (
-                    (r.get("model") or {}).get("defaults_used")
-                    if isinstance(r.get("model"), Mapping)
-                    else []
-                )
+                used = (r.get("model") or {}).get("defaults_used")
                 default = any(str(d).startswith("stopping") for d in used or [])
                 steps.append(
                     f"Stopping of {rid}: measure stop time and distance at the worst pose, speed and "
@@ -637,11 +631,7 @@ def residual_and_information(document: Mapping) -> str:
     if "axis_limits" in kinds:
         ifu.append("Keep the safety-rated axis limits configured; a change needs a new assessment.")
     for r in document.get("robots") or []:
-        used = (
-            (r.get("model") or {}).get("defaults_used")
-            if isinstance(r.get("model"), Mapping)
-            else []
-        )
+        used = (r.get("model") or {}).get("defaults_used")
         if used:
             ifu.append(
                 f"Robot {r['id']}: {', '.join(used)} are cara defaults: measure them and "
