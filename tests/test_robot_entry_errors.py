@@ -89,3 +89,22 @@ def test_the_env_reads_the_entry_through_cara_robots(tmp_path):
     with pytest.raises(ModelLoadError) as assess_err:
         prepare(path)
     assert str(env_err.value) == str(assess_err.value)
+
+
+def test_unknown_robot_id_is_one_error_everywhere(tmp_path, capsys):
+    """Choosing a robot entry by id is one function (cara.layout.select.select_robot)."""
+    from cara.envs import SafeReachEnv
+    from cara.errors import LayoutError
+
+    with pytest.raises(LayoutError) as env_err:
+        SafeReachEnv.from_layout(UR5, robot="kuka")
+    want = str(env_err.value)
+    assert "no robot with this id" in want and "'kuka'" in want and "['ur5']" in want
+    out = tmp_path / "out"
+    for argv in (
+        ["scenarios", str(UR5), "--robot", "kuka", "-n", "2", "-o", str(out / "s.npz")],
+        ["verify", str(UR5), "--robot", "kuka", "--policy", "straight", "-o", str(out / "v")],
+    ):
+        assert main(argv) == 2
+        assert capsys.readouterr().err.strip() == f"error: {want}"
+    assert not out.exists()

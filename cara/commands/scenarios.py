@@ -112,6 +112,8 @@ def layout_context(loaded, robot: str | None, task: str | None, zones_path: str 
         tasks = list(loaded.layout.tasks or [])
         match = [t for t in tasks if task is None or t.id == task]
         robot_id = str(match[0].robot) if match else None
+    if robot_id is None:  # no task matches: the context raises the task error, before any reach
+        context_from_layout(loaded, None, (), robot=robot, task=task)
     if zones_path:
         reach, zones = read_zones_file(zones_path, robot_id)
     else:
@@ -143,16 +145,10 @@ def _compute_reach(loaded, robot_id):
             found=f"no reach module ({exc.name})",
             expected="--zones reports/<layout>/zones.npz from `cara assess`",
         ) from None
+    from cara.layout.select import select_robot
+
     layout = loaded.layout
-    index = next((i for i, r in enumerate(layout.robots) if r.id == robot_id), None)
-    if index is None:
-        raise ScenarioError(
-            "no robot with this id",
-            file=loaded.path,
-            key_path="robots",
-            found=repr(robot_id),
-            expected=f"one of {[r.id for r in layout.robots]}",
-        )
+    index, _entry = select_robot(loaded, robot_id)
     robot = load_robot_entry(loaded, index)
     res = layout.assessment.resolution if layout.assessment else 0.02
     spec = cell_grid_spec(layout.cell.floor, [robot], res)

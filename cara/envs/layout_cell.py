@@ -38,6 +38,7 @@ from cara.envs.cells import BoxSpec, CellSpec, ToolSpec
 from cara.envs.robots import robot_spec
 from cara.errors import LayoutError
 from cara.layout.schema import rpy_matrix
+from cara.layout.select import select_robot
 from cara.robots.loading import load_robot_entry
 from cara.robots.sim import SimRobot
 
@@ -91,31 +92,6 @@ def _loaded(layout):
             expected="a path or cara.layout.LoadedLayout",
         )
     return layout
-
-
-def _find_robot(loaded, robot_id: str | None) -> tuple[int, object]:
-    robots = list(loaded.layout.robots)
-    ids = [r.id for r in robots]
-    if robot_id is None:
-        if len(robots) > 1:
-            raise LayoutError(
-                "several robots: choose one",
-                file=str(loaded.path),
-                key_path="robots",
-                found=str(ids),
-                expected="robot=ID",
-            )
-        return 0, robots[0]
-    if robot_id not in ids:
-        raise LayoutError(
-            "no robot with this id",
-            file=str(loaded.path),
-            key_path="robots",
-            found=repr(robot_id),
-            expected=f"one of {ids}",
-        )
-    i = ids.index(robot_id)
-    return i, robots[i]
 
 
 def _find_task(loaded, robot_id: str, task_id: str | None) -> tuple[int, object]:
@@ -310,7 +286,7 @@ def cell_from_layout(layout, robot_id: str | None = None, task: str | None = Non
     """
     loaded = _loaded(layout)
     file = loaded.path
-    ri, spec = _find_robot(loaded, robot_id)
+    ri, spec = select_robot(loaded, robot_id)
     _ti, task_obj = _find_task(loaded, spec.id, task)
     model = load_robot_entry(loaded, ri)
     source = _placed(model.sim, spec, ri, file)

@@ -16,6 +16,7 @@ import numpy as np
 from cara.errors import ScenarioError
 from cara.geometry.grid import VoxelGrid
 from cara.layout.schema import rpy_matrix
+from cara.layout.select import select_robot
 
 __all__ = [
     "ScenarioContext",
@@ -230,7 +231,7 @@ def context_from_layout(
             found=repr(str(task_obj.robot)),
             expected=repr(robot),
         )
-    _ri, robot_obj = _find(list(layout.robots), robot_id, "robot", file)
+    _ri, robot_obj = select_robot(layout, robot_id, file)
     base = np.asarray(robot_obj.base.xyz, dtype=float)
     region = getattr(task_obj, "region", None)
     box = getattr(region, "box", None)
