@@ -46,3 +46,31 @@ def test_from_config_counts_the_person_as_one_object():
     assert (task.n_objects, task.n_components) == (3, 4)
     with pytest.raises(ConfigError, match="end_at_success"):
         SafeReachTask(RewardConfig(), 1, "sometimes")
+
+
+def test_episode_state_starts_from_the_scenario_and_advances_its_boxes():
+    from cara.envs import builtin_cell
+    from cara.envs.state import EpisodeState
+    from tests.envs_support import cell_scenario
+
+    cell = builtin_cell("ur5")
+    boxes = [((0.5, 0.2, 0.9), (0.03, 0.02, 0.04)), ((0.4, -0.2, 0.9), (0.02, 0.02, 0.02))]
+    tcp, rot = np.array([0.5, 0.0, 1.0]), np.eye(3)
+    static = EpisodeState.start(cell_scenario(cell, (0.5, 0, 1), boxes), 3, np.zeros(6), tcp, rot)
+    np.testing.assert_array_equal(static.active, [True, True, False])
+    np.testing.assert_array_equal(static.half, [[0.03, 0.02, 0.04], [0.02, 0.02, 0.02], [0.01] * 3])
+    assert static.process is None and not static.moving and static.capsules() is None
+    static.advance(0.04, track_capsules=True)
+    assert (static.steps, static.time, static.caps_prev) == (1, 0.04, None)
+    np.testing.assert_array_equal(static.center[0], [0.5, 0.2, 0.9])
+
+    moving = cell_scenario(cell, (0.5, 0, 1), boxes, velocities=[(0.0, -0.1, 0.0), (0, 0, 0)])
+    st = EpisodeState.start(moving, 3, np.zeros(6), tcp, rot)
+    assert st.moving and st.tcp_prev is not st.tcp
+    ref = moving.dynamic_process()
+    for _ in range(5):
+        st.advance(0.04, track_capsules=False)
+        ref.step(0.04)
+    np.testing.assert_array_equal(st.center[:2], ref.center)
+    np.testing.assert_array_equal(st.velocity[:2], ref.velocity)
+    assert st.steps == 5 and st.time == pytest.approx(0.2)

@@ -54,7 +54,7 @@ def test_batch_ik_reaches_targets_of_known_configurations():
 def _env_contacts(env, scenario, q):
     """The env's own contact report with the arm set to ``q`` in ``scenario``."""
     env.reset(options={"scenario": scenario})
-    env._state["qpos"][env.sim.scene.arm_qpos] = q
+    env.state.qpos[env.sim.scene.arm_qpos] = q
     env._sync()
     c = env._contacts()
     tcp = env.sim.data.site_xpos[env.sim.scene.ee_site].copy()

@@ -55,6 +55,7 @@ from gymnasium import spaces
 from cara.envs.cells import CellSpec, builtin_cell
 from cara.envs.config import END_AT_SUCCESS, FORCE_INDICATOR_CAP_N, EnvConfig, RewardConfig
 from cara.envs.ik import IKSolver
+from cara.envs.state import EpisodeState
 from cara.envs.task import SafeReachTask
 from cara.errors import ScenarioError
 from cara.scenarios.placement import capsules_enclosing_boxes
@@ -171,7 +172,7 @@ class SafeReachEnv(gym.Env):
         self._sim = None  # cara.envs.sim.Sim, built on first use
         self._frame: tuple[np.ndarray, np.ndarray] | None = None
         self._renderer = None
-        self._state: dict | None = None
+        self._state: EpisodeState | None = None
         self._keepout: dict[float, tuple[np.ndarray, np.ndarray]] = {}
         self._winnability = None
         self._own = None  # (ScenarioContext, Strategy) of the env's own sampler
@@ -214,6 +215,12 @@ class SafeReachEnv(gym.Env):
             if self._state is not None:
                 self._sync()
         return self._sim
+
+    @property
+    def state(self) -> EpisodeState | None:
+        """The current episode's :class:`cara.envs.state.EpisodeState` (None before the first
+        ``reset``), the record the MuJoCo model mirrors. Read it; the env writes it."""
+        return self._state
 
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()
@@ -352,41 +359,7 @@ class SafeReachEnv(gym.Env):
             scenario = self._draw_scenario()
         self._check_scenario(scenario)
         tcp, rot = self._home_tcp()
-        sim = self.sim
-        k = self._k
-        n = len(scenario.obstacles)
-        center = np.zeros((k, 3))
-        half = np.full((k, 3), 0.01)
-        velocity = np.zeros((k, 3))
-        active = np.zeros(k, dtype=bool)
-        process = None
-        if n:
-            first = scenario.dynamic_process()
-            center[:n] = first.center
-            half[:n] = first.half_size
-            velocity[:n] = first.velocity
-            active[:n] = True
-            # Static-only scenes need no stepping (nothing moves).
-            if any(o.dynamic for o in scenario.obstacles):
-                process = first
-        self._state = {
-            "qpos": sim.scene.base_qpos.copy(),
-            "goal": np.array(scenario.goal, dtype=float),
-            "rot": rot,
-            "tcp": tcp,
-            "tcp_prev": tcp.copy(),
-            "center": center,
-            "half": half,
-            "velocity": velocity,
-            "active": active,
-            "process": process,
-            "human": scenario.human,
-            "time": 0.0,
-            "steps": 0,
-            "collided_so_far": False,
-            "caps_prev": None,
-            "ik_error": 0.0,
-        }
+        self._state = EpisodeState.start(scenario, self._k, self.sim.scene.base_qpos, tcp, rot)
         self.scenario = scenario
         self._sync()
         obs = self._observation()
@@ -396,15 +369,8 @@ class SafeReachEnv(gym.Env):
     def _sync(self) -> None:
         """Write the episode state into MuJoCo and run ``mj_forward``."""
         st = self._state
-        caps = self._capsules() if self._c else None
-        self._sim.sync(st["qpos"], st["center"], st["half"], st["active"], caps, st["goal"])
-
-    def _capsules(self):
-        st = self._state
-        if st["human"] is None:
-            return None
-        seg, radii, _ = st["human"].capsules_at(st["time"])
-        return np.asarray(seg, dtype=float), np.asarray(radii, dtype=float)
+        caps = st.capsules() if self._c else None
+        self._sim.sync(st.qpos, st.center, st.half, st.active, caps, st.goal)
 
     def step(self, action):
         if self._state is None:
@@ -417,54 +383,39 @@ class SafeReachEnv(gym.Env):
         a = np.clip(np.asarray(action, dtype=float).reshape(3), -1.0, 1.0)
         _, rot = self.frame_pose()
         target = np.clip(
-            st["tcp"] + rot @ a * cfg.step_size, self.cell.motion_lower, self.cell.motion_upper
+            st.tcp + rot @ a * cfg.step_size, self.cell.motion_lower, self.cell.motion_upper
         )
-        st["qpos"], st["ik_error"] = sim.solve_ik(self._ik, st["qpos"], target, st["rot"])
-        dt = cfg.control_dt
-        if st["process"] is not None:
-            st["process"].step(dt)
-            n = int(st["active"].sum())
-            st["center"][:n] = st["process"].center
-            st["velocity"][:n] = st["process"].velocity
-        if self._c:
-            caps = self._capsules()
-            st["caps_prev"] = None if caps is None else 0.5 * caps[0].sum(axis=1)
-        st["time"] += dt
-        st["steps"] += 1
+        st.qpos, st.ik_error = sim.solve_ik(self._ik, st.qpos, target, st.rot)
+        st.advance(cfg.control_dt, track_capsules=bool(self._c))
         self._sync()
-        st["tcp_prev"] = st["tcp"]
-        st["tcp"] = sim.tcp()
+        st.tcp_prev = st.tcp
+        st.tcp = sim.tcp()
         obs = self._observation()
         info = self._info(obs)
         reward = float(np.sum(info["reward_components"]))
-        terminated = self.task.terminates(info["safe_success"], self._moving_scene())
-        truncated = st["steps"] >= cfg.max_steps and not terminated
+        terminated = self.task.terminates(info["safe_success"], st.moving)
+        truncated = st.steps >= cfg.max_steps and not terminated
         return obs, reward, terminated, truncated, info
-
-    def _moving_scene(self) -> bool:
-        """Whether this episode's scenario has a moving box or a person."""
-        st = self._state
-        return st["process"] is not None or st["human"] is not None
 
     # ------------------------------------------------------------------ outputs
     def _observation(self) -> dict:
         st = self._state
         dt = self.config.control_dt
-        tcp = st["tcp"]
-        v_tcp = (tcp - st["tcp_prev"]) / dt
-        act = st["active"][:, None]
-        rel = np.where(act, st["center"] - tcp, 0.0)
-        rel_v = np.where(act, st["velocity"] - v_tcp, 0.0)
-        half = np.where(act, st["half"], 0.0)
+        tcp = st.tcp
+        v_tcp = (tcp - st.tcp_prev) / dt
+        act = st.active[:, None]
+        rel = np.where(act, st.center - tcp, 0.0)
+        rel_v = np.where(act, st.velocity - v_tcp, 0.0)
+        half = np.where(act, st.half, 0.0)
         parts = [tcp, v_tcp, np.hstack([rel, rel_v, half, act.astype(float)]).reshape(-1)]
         if self._c:
             feat = np.zeros((self._c, _CAPSULE_FEATURES))
-            caps = self._capsules()
+            caps = st.capsules()
             if caps is not None:
                 seg, radii = caps
                 n = min(len(radii), self._c)
                 mid = 0.5 * seg[:n].sum(axis=1)
-                prev = st["caps_prev"] if st["caps_prev"] is not None else mid
+                prev = st.caps_prev if st.caps_prev is not None else mid
                 feat[:n, 0:3] = mid - tcp
                 feat[:n, 3:6] = 0.5 * (seg[:n, 1] - seg[:n, 0])
                 feat[:n, 6] = radii[:n]
@@ -475,9 +426,9 @@ class SafeReachEnv(gym.Env):
             return {
                 "observation": np.concatenate(parts).astype(np.float64),
                 "achieved_goal": tcp.astype(np.float64).copy(),
-                "desired_goal": st["goal"].astype(np.float64).copy(),
+                "desired_goal": st.goal.astype(np.float64).copy(),
             }
-        return self._to_frame(parts, tcp, st["goal"])
+        return self._to_frame(parts, tcp, st.goal)
 
     def _to_frame(self, parts: list, tcp: np.ndarray, goal: np.ndarray) -> dict:
         """The cell-frame observation ``parts`` expressed in :meth:`frame_pose`'s frame."""
@@ -512,13 +463,13 @@ class SafeReachEnv(gym.Env):
         """``(distance m, object)`` to the nearest box or person capsule
         (:meth:`cara.envs.sim.Sim.clearance`, capped at :data:`DISTANCE_CAP_M`)."""
         st = self._state
-        return self._sim.clearance(st["active"], st["human"] is not None, DISTANCE_CAP_M)
+        return self._sim.clearance(st.active, st.human is not None, DISTANCE_CAP_M)
 
     def _info(self, obs: dict) -> dict:
         c = self._contacts()
         out = self.task.evaluate(obs["achieved_goal"], obs["desired_goal"], c.forces)
         st = self._state
-        st["collided_so_far"] = bool(st.get("collided_so_far", False) or out.collided)
+        st.collided_so_far = bool(st.collided_so_far or out.collided)
         clearance, nearest = self._clearance()
         return {
             "obstacle_forces": out.forces,
@@ -528,7 +479,7 @@ class SafeReachEnv(gym.Env):
             "collided": out.collided,
             "cost": 1.0 if out.collided else 0.0,
             "is_success": out.success,
-            "safe_success": out.success and not st["collided_so_far"],
+            "safe_success": out.success and not st.collided_so_far,
             "distance": out.distance,
             "min_obstacle_distance_m": clearance,
             "nearest_obstacle": nearest,
@@ -536,7 +487,7 @@ class SafeReachEnv(gym.Env):
             "fixture_contact": bool(c.fixture_contact),
             "fixture_penetration_m": float(c.fixture_depth),
             "fixture_contact_force": min(float(c.fixture_force), FORCE_INDICATOR_CAP_N),
-            "ik_error": float(self._state["ik_error"]),
+            "ik_error": float(st.ik_error),
         }
 
     def compute_reward_components(self, achieved_goal, desired_goal, info) -> np.ndarray:

@@ -179,7 +179,7 @@ class RRTConnectPlanner:
             obs, _, _, truncated, info = env.step(a)
             if info["collided"]:
                 return False
-            q = env._state["qpos"]
+            q = env.state.qpos
             if static and k + 1 >= len(w) and prev is not None and np.array_equal(q, prev):
                 return bool(info["is_success"])  # at rest: the rest of the episode repeats
             prev = q.copy()

@@ -110,8 +110,8 @@ def _static(env) -> bool:
 
 
 def _qpos(env):
-    st = getattr(env, "_state", None)
-    return None if st is None else np.array(st["qpos"], copy=True)
+    st = getattr(env, "state", None)  # SafeReachEnv.state: the episode's EpisodeState
+    return None if st is None else np.array(st.qpos, copy=True)
 
 
 def _same(a: dict, b: dict) -> bool:
