@@ -28,6 +28,7 @@ __all__ = [
     "npz_bytes",
     "write_file_set",
     "load_yaml_data",
+    "read_npz",
     "YAML_LOADER",
 ]
 
@@ -51,6 +52,33 @@ def load_yaml_data(text):
     import yaml
 
     return yaml.load(text, Loader=YAML_LOADER)
+
+
+def read_npz(
+    path: str | Path, error, *, what: str, expected: str, required: tuple[str, ...] = ()
+) -> dict[str, np.ndarray]:
+    """Every array of the NPZ file at ``path`` (``allow_pickle=False``), the one way cara reads
+    its NPZ files (``zones.npz``, scenario files). ``error`` (a :class:`cara.errors.CaraError`
+    class) naming the file when it cannot be read (``cannot read the <what>``, found: the
+    reason) or lacks an array of ``required`` (``not a <what>``, key path: the array);
+    ``expected`` says what the file should be."""
+    import zipfile
+
+    import numpy as np
+
+    try:
+        with np.load(path, allow_pickle=False) as npz:
+            arrays = {k: npz[k] for k in npz.files}
+    except (OSError, ValueError, zipfile.BadZipFile) as exc:
+        raise error(
+            f"cannot read the {what}", file=path, found=str(exc), expected=expected
+        ) from None
+    for key in required:
+        if key not in arrays:
+            raise error(
+                f"not a {what}", file=path, key_path=key, found=f"no {key} entry", expected=expected
+            )
+    return arrays
 
 
 def atomic_write_bytes(path: str | Path, data: bytes) -> None:

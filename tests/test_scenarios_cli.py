@@ -135,9 +135,7 @@ def test_cli_bad_strategy_file_names_key(cell, tmp_path, capsys):
     rc, _ = _run(cell, tmp_path, "--strategy", str(bad), "-n", "5")
     assert rc == 2
     _, err = capsys.readouterr()
-    assert (
-        "mine.yaml: human.share:" in err and "found 1.5" in err and "expected a number <= 1" in err
-    )
+    assert "mine.yaml:3: human.share: out of range; found 1.5; expected a number <= 1" in err
 
 
 def test_load_rejects_foreign_files(tmp_path):
@@ -145,5 +143,5 @@ def test_load_rejects_foreign_files(tmp_path):
     with pytest.raises(ScenarioError, match="no meta entry"):
         load_scenarios(tmp_path / "x.npz")
     (tmp_path / "y.npz").write_bytes(b"not a zip")
-    with pytest.raises(ScenarioError, match="not a scenario file"):
+    with pytest.raises(ScenarioError, match="y.npz: cannot read the scenario file"):
         load_scenarios(tmp_path / "y.npz")

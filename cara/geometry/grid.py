@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["GridSpec", "VoxelGrid"]
+__all__ = ["GridSpec", "VoxelGrid", "read_grids_file"]
 
 
 @dataclass(frozen=True)
@@ -141,3 +141,23 @@ class VoxelGrid:
     def _same(self, other: VoxelGrid) -> None:
         if self.spec != other.spec:
             raise ValueError(f"grids differ: {self.spec} vs {other.spec}")
+
+
+def read_grids_file(path, error) -> tuple[dict[str, np.ndarray], np.ndarray, float]:
+    """The one reader of ``zones.npz`` (``cara assess``'s grids): ``({name: (nx, ny, nz) bool},
+    origin (3,) metres, voxel_size metres)``; the grids are ``<robot>_reach`` and one per hazard
+    zone id. ``error``: the caller's :class:`cara.errors.CaraError` class, raised naming the file
+    when it cannot be read or lacks ``origin`` / ``voxel_size``."""
+    from cara.io import read_npz
+
+    arrays = read_npz(
+        path,
+        error,
+        what="grids file",
+        expected="zones.npz written by cara assess (origin (3,), voxel_size and bool grids)",
+        required=("origin", "voxel_size"),
+    )
+    origin = np.asarray(arrays.pop("origin"), dtype=float).reshape(-1)
+    voxel_size = float(np.asarray(arrays.pop("voxel_size")).reshape(-1)[0])
+    grids = {k: v.astype(bool) for k, v in arrays.items() if v.ndim == 3}
+    return grids, origin, voxel_size

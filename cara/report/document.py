@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from cara.errors import CaraError
+from cara.geometry.grid import read_grids_file
 
 __all__ = [
     "SCHEMA",
@@ -185,31 +186,9 @@ def load_assessment(path: str | Path) -> dict:
 
 
 def load_grids(path: str | Path) -> tuple[dict[str, np.ndarray], np.ndarray, float]:
-    """Read ``zones.npz``: ({name: (nx, ny, nz) bool}, origin (3,) metres, voxel_size metres)."""
-    path = Path(path)
-    try:
-        with np.load(path, allow_pickle=False) as z:
-            arrays = {k: z[k] for k in z.files}
-    except (OSError, ValueError) as exc:
-        raise AssessmentError(
-            "cannot read grids",
-            file=path,
-            found=str(exc),
-            expected="an NPZ file written by cara assess",
-        ) from None
-    for key in ("origin", "voxel_size"):
-        if key not in arrays:
-            raise AssessmentError(
-                "missing array",
-                file=path,
-                key_path=key,
-                found="nothing",
-                expected="origin (3,) and voxel_size arrays",
-            )
-    origin = np.asarray(arrays.pop("origin"), dtype=float).reshape(-1)
-    voxel_size = float(np.asarray(arrays.pop("voxel_size")).reshape(-1)[0])
-    grids = {k: v.astype(bool) for k, v in arrays.items() if v.ndim == 3}
-    return grids, origin, voxel_size
+    """Read ``zones.npz``: ({name: (nx, ny, nz) bool}, origin (3,) metres, voxel_size metres);
+    :func:`cara.geometry.grid.read_grids_file` raising :class:`AssessmentError`."""
+    return read_grids_file(Path(path), AssessmentError)
 
 
 # --------------------------------------------------------------------------- building

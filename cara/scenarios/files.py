@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from cara.errors import ScenarioError
-from cara.io import atomic_write_bytes
+from cara.io import atomic_write_bytes, read_npz
 from cara.scenarios.dynamics import DynamicsParams
 from cara.scenarios.generate import ScenarioSet, WinnabilityRecord
 from cara.scenarios.human import CAPSULE_REGIONS
@@ -95,21 +95,13 @@ def load_scenarios(path: str | Path) -> ScenarioSet:
     path = Path(path)
     if not path.is_file():
         raise ScenarioError("scenario file not found", file=path, found="no such file")
-    try:
-        with np.load(path, allow_pickle=False) as npz:
-            data = {k: npz[k] for k in npz.files}
-    except (OSError, ValueError, zipfile.BadZipFile) as exc:
-        raise ScenarioError(
-            "not a scenario file", file=path, found=str(exc), expected=f"an NPZ file ({FORMAT})"
-        ) from None
-    if "meta" not in data:
-        raise ScenarioError(
-            "not a scenario file",
-            file=path,
-            key_path="meta",
-            found="no meta entry",
-            expected=f"an NPZ file written by cara ({FORMAT})",
-        )
+    data = read_npz(
+        path,
+        ScenarioError,
+        what="scenario file",
+        expected=f"an NPZ file written by cara ({FORMAT})",
+        required=("meta",),
+    )
     try:
         meta = json.loads(data.pop("meta").tobytes().decode("utf-8"))
     except (UnicodeDecodeError, json.JSONDecodeError) as exc:

@@ -8,14 +8,13 @@ hazard zone id, ``origin`` (3,) and ``voxel_size``. Zone ids are ``<robot>-<type
 from __future__ import annotations
 
 import json
-import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from cara.errors import ScenarioError
-from cara.geometry.grid import GridSpec, VoxelGrid
+from cara.geometry.grid import GridSpec, VoxelGrid, read_grids_file
 
 __all__ = ["ZoneRecord", "read_zones_file"]
 
@@ -36,25 +35,7 @@ def read_zones_file(
 ) -> tuple[VoxelGrid, tuple[ZoneRecord, ...]]:
     """``(reach grid, zones of that robot)`` from a ``zones.npz``."""
     path = Path(path)
-    try:
-        with np.load(path, allow_pickle=False) as npz:
-            data = {k: npz[k] for k in npz.files}
-    except (OSError, ValueError, zipfile.BadZipFile) as exc:
-        raise ScenarioError(
-            "cannot read the zones file",
-            file=path,
-            found=str(exc),
-            expected="zones.npz written by `cara assess`",
-        ) from None
-    for key in ("origin", "voxel_size"):
-        if key not in data:
-            raise ScenarioError(
-                "not a zones file",
-                file=path,
-                key_path=key,
-                found="missing",
-                expected="origin (3,) and voxel_size",
-            )
+    data, origin, voxel_size = read_grids_file(path, ScenarioError)
     reach_keys = sorted(k[: -len("_reach")] for k in data if k.endswith("_reach"))
     if robot is None and len(reach_keys) == 1:
         robot = reach_keys[0]
@@ -69,9 +50,7 @@ def read_zones_file(
         )
     occ = np.asarray(data[key], dtype=bool)
     spec = GridSpec(
-        tuple(float(v) for v in np.asarray(data["origin"], dtype=float).reshape(3)),
-        float(np.asarray(data["voxel_size"]).reshape(())),
-        tuple(int(n) for n in occ.shape),
+        tuple(float(v) for v in origin.reshape(3)), voxel_size, tuple(int(n) for n in occ.shape)
     )
     meta = {}
     doc = path.with_name("assessment.json")
