@@ -13,7 +13,7 @@ import pytest
 
 from cara.envs.robots import robot_spec
 from cara.robots import BUILTIN_MODELS, load_builtin, load_mjcf, load_urdf
-from cara.robots.sim import flange_chain
+from cara.robots.sim import builtin_sim_robot, flange_chain
 
 HELDOUT = Path(__file__).resolve().parent / "data" / "heldout" / "models"
 
@@ -49,6 +49,7 @@ def test_builtin_urdf_sim_end_effector_matches_the_model(name):
     assert sim.kind == "urdf" and sim.path == model.source.path
     assert sim.arm_joints == model.joint_names  # the IK moves every joint of the model
     assert sim.ee == BUILTIN_MODELS[name].sim.ee
+    assert builtin_sim_robot(name) == sim  # the built-in cells' registry-only path
     _agree(model)
 
 
@@ -61,6 +62,7 @@ def test_fetch_sim_is_the_fetchreach_scene_with_prefixed_names():
     unprefixed = {j.removeprefix(sim.prefix) for j in sim.arm_joints}
     assert unprefixed <= set(model.joint_names)
     assert set(model.joint_names) - unprefixed == {"torso_lift_joint"}
+    assert builtin_sim_robot("fetch") == sim
 
 
 def test_layout_urdf_sim_moves_the_flange_chain_and_matches_the_model():

@@ -264,10 +264,13 @@ def _fetch_cell(robot: SimRobot) -> CellSpec:
 def builtin_cell(robot: str) -> CellSpec:
     """The built-in cell of a built-in robot (an id of ``cara.robots.BUILTIN_MODELS``): the
     FetchReach frame and table for ``fetch``, else the robot on a 0.8 m bench with the work
-    area scaled by its datasheet reach. Raises ModelLoadError for an unknown id."""
-    from cara.robots import load_builtin
+    area scaled by its datasheet reach. The robot is the registry's
+    :func:`cara.robots.sim.builtin_sim_robot` (the same as ``load_builtin(robot).sim``, without
+    loading the model). Raises ModelLoadError for an unknown id."""
+    from cara.robots.builtin import BUILTIN_MODELS
+    from cara.robots.sim import builtin_sim_robot
 
-    model = load_builtin(str(robot).lower())
-    if model.name == "fetch":
-        return _fetch_cell(model.sim)
-    return _table_cell(model.sim, float(model.datasheet.reach.value))
+    sim = builtin_sim_robot(str(robot).lower())
+    if sim.name == "fetch":
+        return _fetch_cell(sim)
+    return _table_cell(sim, float(BUILTIN_MODELS[sim.name].datasheet.reach.value))

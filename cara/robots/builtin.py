@@ -30,6 +30,7 @@ __all__ = [
     "BUILTIN_MODELS",
     "BUILTIN_MODEL_IDS",
     "DATASHEETS_PATH",
+    "builtin_entry",
     "example_robot_data_dir",
     "fetch_assets_dir",
     "fetch_arm_mjcf",
@@ -84,7 +85,7 @@ class BuiltinSim:
 
     ee : end-effector body (``ee_site``: site) of the simulated file, the TCP without a tool;
     home : start configuration of ``arm_joints`` (rad or m); arm_joints : joints the env's IK
-    moves (empty: every joint of the :class:`~cara.robots.RobotModel`); held : {joint: value}
+    moves (tests check them against the :class:`~cara.robots.RobotModel`); held : {joint: value}
     joints the simulation holds fixed (rad or m); kind / file : a simulated file other than the
     description (``file`` relative to the gymnasium-robotics assets folder); prefix : what the
     simulated file puts before the model's joint and link names; remove_bodies : bodies of that
@@ -93,8 +94,8 @@ class BuiltinSim:
 
     ee: str
     home: tuple[float, ...]
+    arm_joints: tuple[str, ...]
     ee_site: bool = False
-    arm_joints: tuple[str, ...] = ()
     held: tuple[tuple[str, float], ...] = ()
     kind: str | None = None
     file: str | None = None
@@ -241,6 +242,19 @@ def fetch_arm_mjcf() -> Path:
     return path
 
 
+def builtin_entry(name: str) -> BuiltinModel:
+    """The registry entry of a built-in model id; ModelLoadError naming the choices."""
+    entry = BUILTIN_MODELS.get(name)
+    if entry is None:
+        raise ModelLoadError(
+            "unknown built-in robot model",
+            key_path="model",
+            found=repr(name),
+            expected=f"one of {sorted(BUILTIN_MODELS)}",
+        )
+    return entry
+
+
 def _bad_entry(what: str, where: str, raw, expected: str) -> ModelLoadError:
     return ModelLoadError(
         what, file=DATASHEETS_PATH, key_path=where, found=repr(raw), expected=expected
@@ -267,7 +281,7 @@ def _sim(raw: dict, where: str) -> BuiltinSim:
             ee=str(raw["ee"]),
             home=tuple(float(v) for v in raw["home"]),
             ee_site=bool(raw.get("ee_site", False)),
-            arm_joints=tuple(str(j) for j in raw.get("arm_joints", ())),
+            arm_joints=tuple(str(j) for j in raw["arm_joints"]),
             held=tuple((str(k), float(v)) for k, v in raw.get("held", {}).items()),
             kind=raw.get("kind"),
             file=raw.get("file"),
@@ -279,7 +293,7 @@ def _sim(raw: dict, where: str) -> BuiltinSim:
             "bad simulation block",
             where,
             raw,
-            "{ee, home[, ee_site, arm_joints, held, kind, file, prefix, remove_bodies]}",
+            "{arm_joints, ee, home[, ee_site, held, kind, file, prefix, remove_bodies]}",
         ) from exc
 
 

@@ -15,7 +15,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from cara.errors import ModelLoadError
-from cara.robots.builtin import BUILTIN_MODELS, BuiltinModel
+from cara.robots.builtin import BuiltinModel, builtin_entry
 from cara.robots.chain import TOOL_LINK, JointInfo
 from cara.robots.meshes import box_mesh, capsule_mesh, load_mesh_file, sphere_mesh
 from cara.robots.model import RobotModel, RobotSource, ToolGeometry
@@ -339,14 +339,7 @@ def load_builtin(name: str, base=None, joint_limits=None, tool=None, payload=Non
     """
     from cara.robots.pin_model import PinBackend
 
-    entry: BuiltinModel | None = BUILTIN_MODELS.get(name)
-    if entry is None:
-        raise ModelLoadError(
-            "unknown built-in robot model",
-            key_path="model",
-            found=repr(name),
-            expected=f"one of {sorted(BUILTIN_MODELS)}",
-        )
+    entry: BuiltinModel = builtin_entry(name)
     path = entry.description_path()
     dirs = entry.package_dirs()
     if entry.kind == "urdf":

@@ -1,7 +1,8 @@
 """What a simulator needs to drive a :class:`~cara.robots.RobotModel` (plain data, no engine).
 
 :func:`sim_robot` derives a :class:`SimRobot` from a loaded model: for a built-in model from
-the ``sim`` block of the registry (``cara/data/robots/datasheets.yaml``); for a layout URDF or
+the ``sim`` block of the registry (``cara/data/robots/datasheets.yaml``; also without loading
+the model: :func:`builtin_sim_robot`, for the built-in env cells); for a layout URDF or
 MJCF from the model itself: the IK moves the movable joints on the chain from the mount to the
 flange link of ``cara.robots`` (the same flange the assessment's TCP sits on), the TCP without
 a tool is that link's origin and the home is q = 0 (clipped to the limits by the simulator).
@@ -14,7 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-__all__ = ["SimRobot", "sim_robot"]
+__all__ = ["SimRobot", "builtin_sim_robot", "flange_chain", "sim_robot"]
 
 
 @dataclass(frozen=True)
@@ -71,30 +72,37 @@ def flange_chain(model) -> tuple[str, ...]:
     return tuple(reversed(names))
 
 
+def builtin_sim_robot(name: str) -> SimRobot:
+    """The :class:`SimRobot` of a built-in model, from the registry alone (no model loaded:
+    a built-in env cell needs no pinocchio). ModelLoadError for an unknown id."""
+    from cara.robots.builtin import builtin_entry, fetch_assets_dir
+
+    entry = builtin_entry(name)
+    sim = entry.sim
+    if sim.file is not None:
+        kind, path, dirs = str(sim.kind or entry.kind), fetch_assets_dir() / sim.file, ()
+    else:
+        kind, path, dirs = entry.kind, entry.description_path(), entry.package_dirs()
+    return SimRobot(
+        name=entry.id,
+        kind=kind,
+        path=path,
+        arm_joints=sim.arm_joints,
+        ee=sim.ee,
+        home=sim.home,
+        ee_site=sim.ee_site,
+        held=sim.held,
+        package_dirs=tuple(dirs),
+        remove_bodies=sim.remove_bodies,
+        prefix=sim.prefix,
+    )
+
+
 def sim_robot(model) -> SimRobot:
     """The :class:`SimRobot` of a loaded :class:`~cara.robots.RobotModel` (see the module)."""
     src = model.source
     if src.kind == "builtin":
-        from cara.robots.builtin import BUILTIN_MODELS, fetch_assets_dir
-
-        entry = BUILTIN_MODELS[src.model]
-        sim = entry.sim
-        kind, path = entry.kind, Path(src.path)
-        if sim.file is not None:
-            kind, path = str(sim.kind or entry.kind), fetch_assets_dir() / sim.file
-        return SimRobot(
-            name=model.name,
-            kind=kind,
-            path=path,
-            arm_joints=sim.arm_joints or tuple(model.joint_names),
-            ee=sim.ee,
-            home=sim.home,
-            ee_site=sim.ee_site,
-            held=sim.held,
-            package_dirs=tuple(src.package_dirs) if sim.file is None else (),
-            remove_bodies=sim.remove_bodies,
-            prefix=sim.prefix,
-        )
+        return builtin_sim_robot(src.model)
     arm = flange_chain(model)
     return SimRobot(
         name=model.name,

@@ -9,9 +9,13 @@ models:
     title: Universal Robots UR3 (CB3 kinematics)
     description: {kind: urdf, file: ur_description/urdf/ur3_robot.urdf}
     flange: tool0
-    # How cara.envs drives it in MuJoCo: end-effector body (the TCP without a tool) and the
-    # start pose (tool pointing down, elbow up; rad); the IK moves every joint of the model.
-    sim: {ee: tool0, home: [0.0, -1.9, 1.9, -1.5708, -1.5708, 0.0]}
+    # How cara.envs drives it in MuJoCo: the joints its IK moves (every joint of the model),
+    # the end-effector body (the TCP without a tool), the start pose (tool down, elbow up; rad).
+    sim:
+      arm_joints: [shoulder_pan_joint, shoulder_lift_joint, elbow_joint, wrist_1_joint,
+                   wrist_2_joint, wrist_3_joint]
+      ee: tool0
+      home: [0.0, -1.9, 1.9, -1.5708, -1.5708, 0.0]
     figures:
       reach: {value: 0.500, unit: m, source: "UR3 CB3 technical specifications (reach 500 mm)"}
       payload: {value: 3.0, unit: kg, source: "UR3 CB3 technical specifications"}
@@ -22,9 +26,13 @@ models:
     title: Universal Robots UR5 (CB3 kinematics)
     description: {kind: urdf, file: ur_description/urdf/ur5_robot.urdf}
     flange: tool0
-    # How cara.envs drives it in MuJoCo: end-effector body (the TCP without a tool) and the
-    # start pose (tool pointing down, elbow up; rad); the IK moves every joint of the model.
-    sim: {ee: tool0, home: [0.0, -1.9, 1.9, -1.5708, -1.5708, 0.0]}
+    # How cara.envs drives it in MuJoCo: the joints its IK moves (every joint of the model),
+    # the end-effector body (the TCP without a tool), the start pose (tool down, elbow up; rad).
+    sim:
+      arm_joints: [shoulder_pan_joint, shoulder_lift_joint, elbow_joint, wrist_1_joint,
+                   wrist_2_joint, wrist_3_joint]
+      ee: tool0
+      home: [0.0, -1.9, 1.9, -1.5708, -1.5708, 0.0]
     figures:
       reach: {value: 0.850, unit: m, source: "UR5 CB3 technical specifications (reach 850 mm)"}
       payload: {value: 5.0, unit: kg, source: "UR5 CB3 technical specifications"}
@@ -35,9 +43,13 @@ models:
     title: Universal Robots UR10 (CB3 kinematics)
     description: {kind: urdf, file: ur_description/urdf/ur10_robot.urdf}
     flange: tool0
-    # How cara.envs drives it in MuJoCo: end-effector body (the TCP without a tool) and the
-    # start pose (tool pointing down, elbow up; rad); the IK moves every joint of the model.
-    sim: {ee: tool0, home: [0.0, -1.9, 1.9, -1.5708, -1.5708, 0.0]}
+    # How cara.envs drives it in MuJoCo: the joints its IK moves (every joint of the model),
+    # the end-effector body (the TCP without a tool), the start pose (tool down, elbow up; rad).
+    sim:
+      arm_joints: [shoulder_pan_joint, shoulder_lift_joint, elbow_joint, wrist_1_joint,
+                   wrist_2_joint, wrist_3_joint]
+      ee: tool0
+      home: [0.0, -1.9, 1.9, -1.5708, -1.5708, 0.0]
     figures:
       reach: {value: 1.300, unit: m, source: "UR10 CB3 technical specifications (reach 1300 mm)"}
       payload: {value: 10.0, unit: kg, source: "UR10 CB3 technical specifications"}
@@ -49,9 +61,11 @@ models:
     description: {kind: urdf, file: panda_description/urdf/panda.urdf}
     flange: panda_link8
     locked_joints: {panda_finger_joint1: 0.04, panda_finger_joint2: 0.04}
-    # cara.envs: TCP body, start pose (rad), fingers held at 0.02 m in the simulation (the
-    # assessment above holds them at 0.04 m, the widest geometry).
+    # cara.envs: the seven arm joints, TCP body, start pose (rad), fingers held at 0.02 m in
+    # the simulation (the assessment above holds them at 0.04 m, the widest geometry).
     sim:
+      arm_joints: [panda_joint1, panda_joint2, panda_joint3, panda_joint4, panda_joint5,
+                   panda_joint6, panda_joint7]
       ee: panda_hand_tcp
       home: [0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785]
       held: {panda_finger_joint1: 0.02, panda_finger_joint2: 0.02}
