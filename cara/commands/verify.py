@@ -28,6 +28,11 @@ then writes the ``verification`` section (:func:`cara.verify.report_section.veri
 into ``DIR/assessment.json`` and re-renders ``DIR/report.html`` with it, as one set
 (:func:`cara.io.write_file_set`; an earlier ``report.pdf``, which lacks the section, is removed).
 ``-o`` is then not used.
+
+``--shield`` (not with ``--assessment``): the policy acts through :class:`cara.shield.Shield`
+(installed as the env's motion filter); ``verification.json`` then has ``shield`` with
+``ms_per_step``, ``intervention_rate``, ``stop_rate``, ``mean_scale`` and the shield's settings
+with their sources.
 """
 
 from __future__ import annotations
@@ -59,6 +64,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--zones", help="zones.npz of the layout (from cara assess)")
     parser.add_argument("--scenarios", help="a cara scenarios file to use instead of the split")
     parser.add_argument("-o", "--output", help="output folder (verification.json)")
+    parser.add_argument(
+        "--shield",
+        action="store_true",
+        help="run the policy through the safety shield (cara.shield, docs/shield.md)",
+    )
     parser.add_argument(
         "--assessment",
         metavar="DIR",
@@ -92,6 +102,13 @@ def _check_args(args) -> None:
         if args.layout is None:
             raise _bad(
                 "--assessment needs the layout", "LAYOUT", "none", "the layout file assessed"
+            )
+        if args.shield:
+            raise _bad(
+                "--shield and --assessment exclude each other",
+                "--shield",
+                "both",
+                "one: the assessment's verification section measures the policy alone",
             )
         if args.scenarios:
             raise _bad(
@@ -303,6 +320,11 @@ def run(args: argparse.Namespace) -> int:
         return _run_assessment(args)
     out = Path(args.output)
     env, policy, ctx = _env_and_policy(args)
+    shield = None
+    if args.shield:
+        from cara.shield import install_shield
+
+        shield = install_shield(env)
     scenarios, _, stats, totals, notes, wall = _roll(args, env, policy, ctx, args.split, args.n)
     name = _policy_name(args)
     doc = {"format": "cara.verification/1"}
@@ -322,6 +344,8 @@ def run(args: argparse.Namespace) -> int:
             "wall_s": wall,
         }
     )
+    if shield is not None:
+        doc["shield"] = dict(shield.stats().to_dict(), settings=shield.describe())
     plans = getattr(policy, "plans", None)
     if plans is not None:
         doc["planner"] = _plan_summary(plans)
@@ -333,7 +357,8 @@ def run(args: argparse.Namespace) -> int:
         save_scenarios(generated, out / "scenarios.npz")
         doc["scenarios_file"] = "scenarios.npz"
     atomic_write_json(out / "verification.json", doc)
-    line = _summary_line(name, len(scenarios), args.split, ctx, doc, wall["rollouts"])
+    label = name + (" (shielded)" if shield is not None else "")
+    line = _summary_line(label, len(scenarios), args.split, ctx, doc, wall["rollouts"])
     print(f"{line} -> {out / 'verification.json'}")
     return 0
 

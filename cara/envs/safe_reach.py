@@ -178,6 +178,13 @@ class SafeReachEnv(gym.Env):
         self._own = None  # (ScenarioContext, Strategy) of the env's own sampler
         self._queue: list = []  # scenarios drawn by the env's own sampler, not yet used
         self._chunk = 1
+        #: Optional motion filter (``cara.shield``): ``motion_filter(env, q_from, q_to) -> q``
+        #: is called in :meth:`step` with the full qpos vectors (nq,) before and after the
+        #: step's IK (the filter may use ``sim.data`` freely: the env rewrites it) and returns
+        #: the configuration the step commits (nq,). None:
+        #: the IK result is committed. Its calls happen before the obstacles and the person
+        #: move, so the filter sees the state the policy acted on.
+        self.motion_filter = None
 
     @classmethod
     def from_layout(
@@ -385,7 +392,10 @@ class SafeReachEnv(gym.Env):
         target = np.clip(
             st.tcp + rot @ a * cfg.step_size, self.cell.motion_lower, self.cell.motion_upper
         )
-        st.qpos, st.ik_error = sim.solve_ik(self._ik, st.qpos, target, st.rot)
+        q_from = st.qpos
+        st.qpos, st.ik_error = sim.solve_ik(self._ik, q_from, target, st.rot)
+        if self.motion_filter is not None:
+            st.qpos = np.array(self.motion_filter(self, q_from, st.qpos.copy()))
         st.advance(cfg.control_dt, track_capsules=bool(self._c))
         self._sync()
         st.tcp_prev = st.tcp

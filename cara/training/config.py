@@ -102,6 +102,11 @@ class TrainConfig(_Model):
         1, ge=1, description="torch intra-op threads (1: no oversubscription of shared cores)"
     )
     validation: ValidationSection = ValidationSection()
+    shield: bool = Field(
+        False,
+        description="act through the safety shield (cara.shield, default settings) in "
+        "training and validation",
+    )
 
     @field_validator("env", mode="wrap")
     @classmethod

@@ -72,10 +72,15 @@ class TrainSummary:
 
 
 def make_env(cfg: TrainConfig, seed: int | None = None):
-    """One safe-reach env for ``cfg.env`` (not vectorised)."""
+    """One safe-reach env for ``cfg.env`` (not vectorised); with ``cfg.shield`` the env acts
+    through a :class:`cara.shield.Shield` (its motion filter)."""
     from cara.envs.safe_reach import SafeReachEnv
 
     env = SafeReachEnv(config=cfg.env)
+    if cfg.shield:
+        from cara.shield import install_shield
+
+        install_shield(env)
     if seed is not None:
         env.reset(seed=seed)
     return env

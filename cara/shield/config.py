@@ -1,0 +1,109 @@
+"""Options of the safety shield (:mod:`cara.shield`), each default with its source.
+
+Lengths in metres, times in seconds, speeds in m/s.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from cara.errors import ConfigError
+
+__all__ = ["HAND_ARM_SPEED", "ShieldConfig", "WALKING_SPEED", "default_stop_time"]
+
+#: ISO 13855:2010 approach speed K of the hand / arm, 2000 mm/s (clause 6, perpendicular approach
+#: with d <= 40 mm) [V: manufacturer manuals quoting the standard, shared standards reference].
+HAND_ARM_SPEED = 2.0
+#: ISO 13855:2010 walking approach speed K, 1600 mm/s (parallel approach; also ISO/TS 15066's
+#: v_h "1.6 m/s if not monitored", whose exact wording is [M] unverified).
+WALKING_SPEED = 1.6
+#: cara's worst-case robot stop time when no datasheet figure is known (the same value as the
+#: built-in datasheets' defaults: replace with measured stop data, ISO 10218-1 Annex B).
+_WORST_STOP_TIME_S = 1.0
+
+
+def default_stop_time(robot_name: str) -> tuple[float, str]:
+    """``(stop time s, source)`` of a robot: the built-in datasheet's ``stop_time`` figure for a
+    built-in robot id (marked when it is a cara default), else cara's worst case (1.0 s)."""
+    from cara.robots import BUILTIN_MODELS
+
+    entry = BUILTIN_MODELS.get(robot_name)
+    if entry is None:
+        return _WORST_STOP_TIME_S, "cara default, worst case (no datasheet for this robot)"
+    fig = entry.datasheet.stop_time
+    return float(fig.value), f"datasheet of {robot_name}: {fig.source}"
+
+
+def _check(name: str, value, *, allow_none: bool = False, allow_zero: bool = True) -> None:
+    if value is None and allow_none:
+        return
+    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    ok = ok and (value >= 0 if allow_zero else value > 0)
+    if not ok:
+        raise ConfigError(
+            f"shield.{name} is invalid",
+            key_path=f"shield.{name}",
+            found=repr(value),
+            expected=("None or " if allow_none else "")
+            + ("a finite number >= 0" if allow_zero else "a finite number > 0"),
+        )
+
+
+@dataclass(frozen=True)
+class ShieldConfig:
+    """What the shield keeps clear and how it models the robot and the person.
+
+    clearance_m : distance kept to every obstacle beyond the geoms' own contact margins
+        (MuJoCo ``geom_margin``), covering the distance query's numerical tolerance
+        (cara default 1 mm; MuJoCo's convex distance is exact to its ccd tolerance, 1e-6).
+    fixtures : also keep the arm off the table and fixtures (default False: the env counts
+        only boxes and the person as collisions).
+    hand_arm_speed, walking_speed : m/s, the person's largest speed: arm and hand capsules move
+        at most ``hand_arm_speed``, every other capsule at most ``walking_speed`` (ISO 13855's
+        K values, :data:`HAND_ARM_SPEED`, :data:`WALKING_SPEED`).
+    reaction_time_s : T_r, time from the observation the step acts on to the next decision
+        (None: the env's ``control_dt``, one control step; add sensor latency for a real cell).
+    stop_time_s : T_s, the robot's stopping time (None: :func:`default_stop_time` of the cell's
+        robot: the built-in datasheet figure, a worst-case cara default until measured).
+    braking_factor : share of the last step's speed kept on average while braking (1.0: no
+        deceleration credit, the safe side; 0.5: constant deceleration).
+    person_uncertainty_m : Z_d + Z_r of ISO/TS 15066 (sensor and robot position uncertainty;
+        0 in simulation, where the person model is exact).
+    substeps : pieces a motion is cut into when the start-point bound alone does not prove it
+        (each costs one kinematics pass and one distance query; cara default 4).
+    """
+
+    clearance_m: float = 0.001
+    fixtures: bool = False
+    hand_arm_speed: float = HAND_ARM_SPEED
+    walking_speed: float = WALKING_SPEED
+    reaction_time_s: float | None = None
+    stop_time_s: float | None = None
+    braking_factor: float = 1.0
+    person_uncertainty_m: float = 0.0
+    substeps: int = 4
+
+    def __post_init__(self) -> None:
+        _check("clearance_m", self.clearance_m)
+        _check("hand_arm_speed", self.hand_arm_speed)
+        _check("walking_speed", self.walking_speed)
+        _check("reaction_time_s", self.reaction_time_s, allow_none=True, allow_zero=False)
+        _check("stop_time_s", self.stop_time_s, allow_none=True)
+        _check("braking_factor", self.braking_factor)
+        _check("person_uncertainty_m", self.person_uncertainty_m)
+        if not isinstance(self.fixtures, bool):
+            raise ConfigError(
+                "shield.fixtures is invalid",
+                key_path="shield.fixtures",
+                found=repr(self.fixtures),
+                expected="true or false",
+            )
+        n = self.substeps
+        if not isinstance(n, int) or isinstance(n, bool) or n < 1:
+            raise ConfigError(
+                "shield.substeps is invalid",
+                key_path="shield.substeps",
+                found=repr(n),
+                expected="an integer >= 1",
+            )

@@ -1,0 +1,141 @@
+"""How far each robot collision geom can travel in one step: a Lipschitz bound in joint space.
+
+A hinge j turning at rate w moves a point p at speed ``|w| * dist(p, axis_j)``; a slide moves
+it at ``|w|``. Along a joint path from q to q + dq on which every joint moves monotonically,
+each point of geom g therefore travels at most
+
+    delta_g = sum_j |dq_j| * ell_gj,   ell_gj >= max over the path of max_{p in g} dist(p, axis_j)
+
+(:meth:`SweepBound.travel`; docs/shield.md, "The swept-motion bound"). Two bounds on ``ell``:
+
+- configuration-free, ``R[g, j]``: the chain from j's anchor through the anchors of the arm
+  joints between j and g to g's frame has constant link lengths (an anchor is fixed in its
+  parent body; non-arm joints do not move during an episode), so
+  ``|p - o_j| <= sum_l |o_{l+1} - o_l| + |x_g - o_last| + rbound_g`` (``x_g`` the geom frame's
+  origin, ``rbound_g`` MuJoCo's bounding-sphere radius about it; a slide inside the chain adds
+  its range);
+- at the step's start (used by :meth:`travel`): ``dist(x_g, axis_j) + rbound_g`` at q, plus the
+  most that the joints between j and g can move g relative to j's body during the step,
+  ``sum_{l below j} R[g, l] |dq_l|`` (the axis is fixed in j's body, so the distance to it
+  changes only through those joints).
+
+Built once per MuJoCo model from the anchors at the data's current configuration.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from cara.errors import ConfigError
+
+__all__ = ["SweepBound"]
+
+_HINGE, _SLIDE = 3, 2  # mujoco.mjtJoint values
+
+
+@dataclass(frozen=True)
+class SweepBound:
+    """Per-geom travel bound of the arm's joint motion.
+
+    geoms : (G,) int -- every robot collision geom (the tool included); ``moved`` (G,) bool
+        marks those an arm joint moves (rows of ``lever`` are zero for the others).
+    lever : (G, n) float, m per rad (hinge) or m per m (slide) -- ``R`` above; zero where joint
+        j does not move geom g. n = number of arm joints, in ``Scene.arm_qpos`` order.
+    below : (G, n, n) bool -- ``below[g, j, l]``: arm joint l lies between joint j and geom g.
+    joints : (n,) int -- MuJoCo joint ids of the arm joints; hinge : (n,) bool.
+    arm_qpos : (n,) int -- qpos addresses of the arm joints.
+    """
+
+    geoms: np.ndarray
+    lever: np.ndarray
+    below: np.ndarray
+    joints: np.ndarray
+    hinge: np.ndarray
+    arm_qpos: np.ndarray
+
+    @property
+    def moved(self) -> np.ndarray:
+        return self.lever.max(axis=1, initial=0.0) > 0
+
+    @classmethod
+    def from_scene(cls, model, data, scene) -> SweepBound:
+        """The bound for ``scene`` (:class:`cara.envs.scene.Scene`) of ``model``; ``data``
+        must hold up-to-date kinematics (any configuration)."""
+        arm_qpos = np.asarray(scene.arm_qpos, dtype=int)
+        adr = np.asarray(model.jnt_qposadr)
+        joints = [int(np.flatnonzero(adr == a)[0]) for a in arm_qpos]
+        col = {j: i for i, j in enumerate(joints)}
+        for j in joints:
+            if int(model.jnt_type[j]) not in (_HINGE, _SLIDE):
+                raise ConfigError(
+                    "the shield bounds hinge and slide arm joints only",
+                    key_path="robot.arm_joints",
+                    found=f"joint {model.joint(j).name!r} of MuJoCo type {int(model.jnt_type[j])}",
+                    expected="hinge (revolute) or slide (prismatic) joints",
+                )
+        n = len(joints)
+        rows, levers, belows = [], [], []
+        for g in np.flatnonzero(scene.robot_geom):
+            chain = []  # arm joints moving g, leaf first
+            body = int(model.geom_bodyid[g])
+            while body > 0:
+                start, num = int(model.body_jntadr[body]), int(model.body_jntnum[body])
+                chain.extend(j for j in range(start + num - 1, start - 1, -1) if j in col)
+                body = int(model.body_parentid[body])
+            row = np.zeros(n)
+            below = np.zeros((n, n), dtype=bool)
+            if chain:
+                reach = float(np.linalg.norm(data.geom_xpos[g] - data.xanchor[chain[0]]))
+                reach += float(model.geom_rbound[g])
+                prev = chain[0]
+                for k, j in enumerate(chain):
+                    reach += float(np.linalg.norm(data.xanchor[prev] - data.xanchor[j]))
+                    below[col[j], [col[x] for x in chain[:k]]] = True
+                    if int(model.jnt_type[j]) == _SLIDE:
+                        row[col[j]] = 1.0
+                        reach += _slide_range(model, j)  # its anchor moves in its parent
+                    else:
+                        row[col[j]] = reach
+                    prev = j
+            rows.append(int(g))
+            levers.append(row)
+            belows.append(below)
+        hinge = np.array([int(model.jnt_type[j]) == _HINGE for j in joints])
+        return cls(
+            geoms=np.array(rows, dtype=int),
+            lever=np.array(levers).reshape(len(rows), n),
+            below=np.array(belows).reshape(len(rows), n, n),
+            joints=np.array(joints, dtype=int),
+            hinge=hinge,
+            arm_qpos=arm_qpos,
+        )
+
+    def travel(self, model, data, q_from: np.ndarray, q_to: np.ndarray) -> np.ndarray:
+        """(G,) metres: the most any point of each geom moves from ``q_from`` to ``q_to``
+        (full qpos vectors, (nq,)) along a path with monotone joint motion. ``data`` must hold
+        the kinematics of ``q_from``."""
+        dq = np.abs(np.asarray(q_to)[self.arm_qpos] - np.asarray(q_from)[self.arm_qpos])
+        anchor = data.xanchor[self.joints]  # (n, 3)
+        axis = data.xaxis[self.joints]
+        rel = data.geom_xpos[self.geoms][:, None, :] - anchor[None]  # (G, n, 3)
+        along = np.einsum("gnk,nk->gn", rel, axis)
+        off = np.sqrt(np.maximum((rel * rel).sum(axis=-1) - along * along, 0.0))
+        now = off + model.geom_rbound[self.geoms][:, None]
+        drift = np.einsum("gjl,gl,l->gj", self.below, self.lever, dq)
+        ell = np.where(self.hinge[None, :], np.minimum(now + drift, self.lever), 1.0)
+        ell = np.where(self.lever > 0, ell, 0.0)
+        return ell @ dq
+
+
+def _slide_range(model, j: int) -> float:
+    lo, hi = (float(x) for x in model.jnt_range[j])
+    if not model.jnt_limited[j] or not np.isfinite(hi - lo):
+        raise ConfigError(
+            "the shield needs a limited range for a slide arm joint below another arm joint",
+            key_path="robot.arm_joints",
+            found=f"joint {model.joint(j).name!r} unlimited",
+            expected="a slide joint with a finite range",
+        )
+    return hi - lo
