@@ -38,12 +38,9 @@ def test_sweep_bound_covers_every_vertex_path(robot):
     for random steps up to 0.3 rad per joint from random configurations."""
     env = SafeReachEnv(robot=robot)
     env.reset(seed=0)
-    m = env.sim.model
-    d = mujoco.MjData(m)
-    sc = env.sim.scene
-    d.qpos[:] = sc.base_qpos
-    mujoco.mj_kinematics(m, d)
-    bound = SweepBound.from_scene(m, d, sc)
+    m, d, sc = env.sim.model, env.sim.data, env.sim.scene
+    env.sim.kinematics(sc.base_qpos)
+    bound = SweepBound.from_sim(env.sim)
     pts = {int(g): _geom_points(m, int(g)) for g in bound.geoms}
     rng = np.random.default_rng(3)
     arm = bound.arm_qpos
@@ -55,7 +52,7 @@ def test_sweep_bound_covers_every_vertex_path(robot):
         q1[arm] += rng.uniform(-0.3, 0.3, len(arm))
         d.qpos[:] = q0
         mujoco.mj_kinematics(m, d)
-        delta = bound.travel(m, d, q0, q1)
+        delta = bound.travel(d, q0, q1)
         start = {g: _world_points(d, g, p) for g, p in pts.items()}
         path = dict.fromkeys(pts, 0.0)
         prev = start
@@ -85,7 +82,7 @@ def test_clearances_are_lower_bounds_and_exact_below_the_threshold():
         [[mujoco.mj_geomDistance(m, d, int(g), int(o), 10.0, None) for o in boxes] for g in robot]
     )
     need = np.full(exact.shape, 0.3)
-    out = clearances(m, d, robot, boxes, need)
+    out = clearances(env.sim, robot, boxes, need)
     assert np.all(out <= exact + 1e-9)
     near = exact < 0.3
     assert near.any()

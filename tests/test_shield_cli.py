@@ -22,8 +22,9 @@ def test_verify_shield_reports_time_and_interventions_and_no_contact(tmp_path):
     assert doc["collision_rate"] == 0.0 and doc["episodes"] == 6
     sh = doc["shield"]
     assert sh["steps"] == 600 and 0 < sh["intervention_rate"] < 1 and sh["ms_per_step"] > 0
-    assert sh["settings"]["stop_time_s"] == 1.0 and "datasheet of ur5" in (
-        sh["settings"]["stop_time_source"]
+    assert (
+        sh["settings"]["stop_time_s"] == 1.0
+        and "datasheet of ur5" in (sh["settings"]["stop_time_source"])
     )
 
 

@@ -8,7 +8,8 @@ build: robot, tool, table, fixtures, box and person slots) and one ``MjData``, a
 - :meth:`Sim.sync`: write an episode state (arm ``qpos``, box slots, person capsules, goal)
   into the model and run ``mj_forward``;
 - :meth:`Sim.home_tcp`, :meth:`Sim.tcp`, :meth:`Sim.home_geom_boxes`: kinematics of the home
-  pose and the TCP;
+  pose and the TCP; :meth:`Sim.kinematics` of any configuration and :meth:`Sim.geom_distance`
+  of two geoms (what the safety shield, :mod:`cara.shield`, queries);
 - :func:`solve_ik`: the damped-least-squares IK iterations (options: :class:`cara.envs.ik.IKSolver`);
 - :meth:`Sim.contacts` (per collision object and with fixtures, :class:`Contacts`),
   :meth:`Sim.clearance` (signed robot-obstacle distance, ``mj_geomDistance``) and
@@ -122,6 +123,12 @@ class Sim:
         self.data.qpos[:] = qpos
         err = solve_ik(solver, self.scene, self.data, target_pos, target_rot)
         return self.data.qpos.copy(), err
+
+    def kinematics(self, qpos: np.ndarray) -> None:
+        """Set ``qpos`` (nq,) and run ``mj_kinematics``: body, joint-axis, geom and site poses
+        of that configuration in ``data`` (no contacts; the obstacles keep their poses)."""
+        self.data.qpos[:] = qpos
+        mujoco.mj_kinematics(self.model, self.data)
 
     # ------------------------------------------------------------------ state
     def sync(
@@ -247,6 +254,12 @@ class Sim:
             if dist < best:
                 best, which = dist, owner[j]
         return float(best), int(which)
+
+    def geom_distance(self, geom1: int, geom2: int, cap: float) -> float:
+        """Signed distance (m; negative: penetration) of two geoms at the poses in ``data``,
+        ``mj_geomDistance`` (convex hulls for meshes, as the contacts use); ``cap`` when they
+        are at least ``cap`` apart."""
+        return float(mujoco.mj_geomDistance(self.model, self.data, geom1, geom2, cap, None))
 
     def contact_free(self, q: np.ndarray) -> bool:
         """Whether the arm configuration ``q`` (n,) (``Scene.arm_qpos`` order; the other joints

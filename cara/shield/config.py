@@ -99,11 +99,12 @@ class ShieldConfig:
                 found=repr(self.fixtures),
                 expected="true or false",
             )
-        n = self.substeps
-        if not isinstance(n, int) or isinstance(n, bool) or n < 1:
-            raise ConfigError(
-                "shield.substeps is invalid",
-                key_path="shield.substeps",
-                found=repr(n),
-                expected="an integer >= 1",
-            )
+        for name in ("substeps",):
+            n = getattr(self, name)
+            if not isinstance(n, int) or isinstance(n, bool) or n < 1:
+                raise ConfigError(
+                    f"shield.{name} is invalid",
+                    key_path=f"shield.{name}",
+                    found=repr(n),
+                    expected="an integer >= 1",
+                )

@@ -37,7 +37,8 @@ class ShieldStats:
     steps : motions checked; interventions : motions scaled down or stopped (s < 1);
     stops : motions replaced by a stop (s = 0); mean_scale : mean s over the steps;
     ms_per_step : mean shield time per checked step, ms (wall clock, ``perf_counter``);
-    max_ms : the largest.
+    max_ms : the largest; cpu_ms_per_step : mean CPU time of the calling thread per step, ms
+    (``thread_time``: what one core spends, less sensitive to a loaded machine).
     """
 
     steps: int
@@ -46,6 +47,7 @@ class ShieldStats:
     mean_scale: float
     ms_per_step: float
     max_ms: float
+    cpu_ms_per_step: float = 0.0
 
     @property
     def intervention_rate(self) -> float:
@@ -60,15 +62,19 @@ class ShieldStats:
 
 @dataclass
 class _Tables:
-    """What the shield derives once per MuJoCo model (rebuilt if the env rebuilds its model)."""
+    """What the shield derives once per MuJoCo model (rebuilt if the env rebuilds its model).
+
+    (G, O) arrays pair the robot geoms with the objects (boxes, [fixtures], person capsules);
+    unconstrained pairs have ``base = -inf``, so every test on them passes."""
 
     model: object
     sweep: SweepBound
-    objects: np.ndarray  # (O,) geom ids: boxes, [fixtures], person capsules
+    objects: np.ndarray  # (O,) geom ids
     checked: np.ndarray  # (G, O) bool: pairs the shield constrains
-    margin: np.ndarray  # (G, O) m: contact margin of the pair + clearance (+ uncertainty)
-    reach: np.ndarray  # (O,) m: how far the object can move until a stop ends
+    base: np.ndarray  # (G, O) m: object reach + contact margin + clearance; -inf unchecked
+    slope: np.ndarray  # (O,) robot occupancy per metre of step travel, start bound (1 + brake)
     brake: np.ndarray  # (O,) braking travel per metre of step travel (the person only)
+    rsum: np.ndarray  # (G, O) m: summed bounding-sphere radii
 
 
 @dataclass
@@ -79,6 +85,7 @@ class _Counters:
     scale_sum: float = 0.0
     seconds: float = 0.0
     max_seconds: float = 0.0
+    cpu_seconds: float = 0.0
 
 
 @dataclass
@@ -121,48 +128,50 @@ class Shield:
         return out
 
     def _prepare(self, env) -> _Tables:
-        import mujoco
-
         sim = env.sim
-        model, data, scene = sim.model, sim.data, sim.scene
+        model, scene = sim.model, sim.scene
         t = self._tables
         if t is not None and t.model is model:
             return t
+        from cara.scenarios.human import CAPSULE_NAMES
+
         cfg = self.config
-        mujoco.mj_kinematics(model, data)
-        sweep = SweepBound.from_scene(model, data, scene)
+        sim.kinematics(sim.data.qpos.copy())
+        sweep = SweepBound.from_sim(sim)
         boxes = np.asarray(scene.obstacle_geom, dtype=int)
         fixtures = np.flatnonzero(scene.fixture_geom) if cfg.fixtures else np.zeros(0, int)
         person = np.asarray(scene.human_geom, dtype=int)
         objects = np.concatenate([boxes, fixtures, person]).astype(int)
         is_person = np.zeros(len(objects), dtype=bool)
         is_person[len(boxes) + len(fixtures) :] = True
-        from cara.scenarios.human import CAPSULE_NAMES
-
         speed = np.array(
             [
                 cfg.hand_arm_speed if ("arm" in n or "hand" in n) else cfg.walking_speed
                 for n in CAPSULE_NAMES[: len(person)]
             ]
         )
-        horizon = self.reaction_time_s + self.stop_time_s
         reach = np.zeros(len(objects))
-        reach[is_person] = speed * horizon + cfg.person_uncertainty_m
+        reach[is_person] = speed * (self.reaction_time_s + self.stop_time_s)
+        reach[is_person] += cfg.person_uncertainty_m
         brake = np.where(is_person, cfg.braking_factor * self.stop_time_s / self._step_dt, 0.0)
         gm = np.asarray(model.geom_margin)
         margin = np.maximum(gm[sweep.geoms][:, None], gm[objects][None, :]) + cfg.clearance_m
         checked = sweep.moved[:, None] | is_person[None, :]
-        t = _Tables(model, sweep, objects, checked, margin, reach, brake)
+        base = np.where(checked, reach[None, :] + margin, -np.inf)
+        rb = np.asarray(model.geom_rbound)
+        rsum = rb[sweep.geoms][:, None] + rb[objects][None, :]
+        t = _Tables(model, sweep, objects, checked, base, 1.0 + brake, brake, rsum)
         self._tables = t
         return t
 
     # ------------------------------------------------------------------ the filter
     def __call__(self, env, q_from: np.ndarray, q_to: np.ndarray) -> np.ndarray:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         s = self.scale(env, q_from, q_to)
         q = q_to if s >= 1.0 else q_from + s * (q_to - q_from)
         dt = time.perf_counter() - t0
         n = self._n
+        n.cpu_seconds += time.thread_time() - c0
         n.steps += 1
         n.scale_sum += s
         n.interventions += s < 1.0
@@ -180,48 +189,47 @@ class Shield:
            ``d(q) > s k delta + reach + margin`` proves the share s (k = 1 for boxes; for the
            person k adds the braking after the step).
         2. If that does not prove s = 1: the motion is cut into ``substeps`` equal pieces and
-           the configurations between them are checked in order; each piece's points lie
-           within ``delta / (2 N)`` of one of its ends, so a piece whose two ends clear that
-           (and, at the last end, the braking for the person) is proven. The motion up to the
-           last proven end is kept if it beats the start bound.
+           the configurations at the cuts are checked in order (:meth:`_pieces`); each piece's
+           points lie within ``delta / (2 N)`` of one of its ends, so a piece whose two ends
+           clear that (and, at its far end, the braking for the person) is proven. The motion
+           up to the last proven cut is kept if it beats the start bound.
         """
-        import mujoco
-
         t = self._prepare(env)
         sim = env.sim
-        model, data = sim.model, sim.data
-        robot, objects, checked = t.sweep.geoms, t.objects, t.checked
-        data.qpos[:] = q_from
-        mujoco.mj_kinematics(model, data)
-        delta = t.sweep.travel(model, data, q_from, q_to)[:, None]  # (G, 1) m
+        robot, objects = t.sweep.geoms, t.objects
+        sim.kinematics(q_from)
+        delta = t.sweep.travel(sim.data, q_from, q_to)[:, None]  # (G, 1) m
         if not delta.any():
             return 1.0
-        base = t.reach[None, :] + t.margin  # (G, O)
-        brake = np.where(checked, t.brake * delta, 0.0)  # braking after the step (person)
-        slope = np.where(checked, delta, 0.0) + brake
-        need = np.where(checked, slope + base, -np.inf)
-        d_start = clearances(model, data, robot, objects, need)
-        if np.all(d_start > need):
+        slope = delta * t.slope  # (G, O)
+        need = slope + t.base
+        d_start = clearances(sim, robot, objects, need, t.rsum)
+        if (d_start > need).all():
             return 1.0
-        room = d_start - base
+        room = d_start - t.base
         with np.errstate(divide="ignore", invalid="ignore"):
             bound = np.where(slope > 0, room / slope, np.where(room > 0, np.inf, 0.0))
-        lo = float(np.clip(np.min(bound[checked], initial=1.0), 0.0, 1.0))
+        lo = float(np.clip(np.min(bound[t.checked], initial=1.0), 0.0, 1.0))
+        return max(lo, self._pieces(sim, t, q_from, q_to, delta, d_start))
+
+    def _pieces(self, sim, t: _Tables, q_from, q_to, delta, d_start) -> float:
+        """The longest prefix ``[0, i / N]`` of the motion proven piece by piece (step 2 of
+        :meth:`scale`, N = ``substeps``): the configurations at the cuts are checked in order
+        until one fails."""
         n = self.config.substeps
-        piece = np.where(checked, delta / (2 * n), 0.0)
-        if not np.all(d_start > piece + base):
-            return lo
-        arm = t.sweep.arm_qpos
+        robot, objects, arm = t.sweep.geoms, t.objects, t.sweep.arm_qpos
+        piece = delta / (2 * n)
+        if not (d_start > piece + t.base).all():
+            return 0.0
+        brake = delta * t.brake  # (G, O), zero for boxes
         step = q_to[arm] - q_from[arm]
+        q = q_from.copy()
         for i in range(1, n + 1):
-            frac = i / n
-            if frac <= lo:
-                continue
-            data.qpos[arm] = q_from[arm] + frac * step
-            mujoco.mj_kinematics(model, data)
-            need = np.where(checked, np.maximum(piece, frac * brake) + base, -np.inf)
-            if not np.all(clearances(model, data, robot, objects, need) > need):
-                return max(lo, (i - 1) / n)
+            q[arm] = q_from[arm] + (i / n) * step
+            sim.kinematics(q)
+            need = np.maximum(piece, (i / n) * brake) + t.base
+            if not (clearances(sim, robot, objects, need, t.rsum) > need).all():
+                return (i - 1) / n
         return 1.0
 
     # ------------------------------------------------------------------ statistics
@@ -235,6 +243,7 @@ class Shield:
             mean_scale=n.scale_sum / steps if n.steps else 1.0,
             ms_per_step=1e3 * n.seconds / steps,
             max_ms=1e3 * n.max_seconds,
+            cpu_ms_per_step=1e3 * n.cpu_seconds / steps,
         )
 
     def reset_stats(self) -> None:

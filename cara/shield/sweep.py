@@ -28,11 +28,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from cara.envs.sim import JOINT_HINGE as _HINGE
+from cara.envs.sim import JOINT_SLIDE as _SLIDE
 from cara.errors import ConfigError
 
 __all__ = ["SweepBound"]
-
-_HINGE, _SLIDE = 3, 2  # mujoco.mjtJoint values
 
 
 @dataclass(frozen=True)
@@ -43,9 +43,11 @@ class SweepBound:
         marks those an arm joint moves (rows of ``lever`` are zero for the others).
     lever : (G, n) float, m per rad (hinge) or m per m (slide) -- ``R`` above; zero where joint
         j does not move geom g. n = number of arm joints, in ``Scene.arm_qpos`` order.
-    below : (G, n, n) bool -- ``below[g, j, l]``: arm joint l lies between joint j and geom g.
+    below : (G, n, n) float -- ``below[g, j, l] = R[g, l]`` where arm joint l lies between
+        joint j and geom g, else 0 (``below @ |dq|``: the drift of g relative to j's body).
     joints : (n,) int -- MuJoCo joint ids of the arm joints; hinge : (n,) bool.
     arm_qpos : (n,) int -- qpos addresses of the arm joints.
+    rbound : (G,) m -- the geoms' bounding-sphere radii.
     """
 
     geoms: np.ndarray
@@ -54,15 +56,17 @@ class SweepBound:
     joints: np.ndarray
     hinge: np.ndarray
     arm_qpos: np.ndarray
+    rbound: np.ndarray
 
     @property
     def moved(self) -> np.ndarray:
         return self.lever.max(axis=1, initial=0.0) > 0
 
     @classmethod
-    def from_scene(cls, model, data, scene) -> SweepBound:
-        """The bound for ``scene`` (:class:`cara.envs.scene.Scene`) of ``model``; ``data``
-        must hold up-to-date kinematics (any configuration)."""
+    def from_sim(cls, sim) -> SweepBound:
+        """The bound for the env's :class:`cara.envs.sim.Sim`; its ``data`` must hold
+        up-to-date kinematics (any configuration)."""
+        model, data, scene = sim.model, sim.data, sim.scene
         arm_qpos = np.asarray(scene.arm_qpos, dtype=int)
         adr = np.asarray(model.jnt_qposadr)
         joints = [int(np.flatnonzero(adr == a)[0]) for a in arm_qpos]
@@ -103,29 +107,32 @@ class SweepBound:
             levers.append(row)
             belows.append(below)
         hinge = np.array([int(model.jnt_type[j]) == _HINGE for j in joints])
+        lever = np.array(levers).reshape(len(rows), n)
+        below = np.array(belows).reshape(len(rows), n, n) * lever[:, None, :]
         return cls(
             geoms=np.array(rows, dtype=int),
-            lever=np.array(levers).reshape(len(rows), n),
-            below=np.array(belows).reshape(len(rows), n, n),
+            lever=lever,
+            below=below,
             joints=np.array(joints, dtype=int),
             hinge=hinge,
             arm_qpos=arm_qpos,
+            rbound=np.array(model.geom_rbound[rows], dtype=float),
         )
 
-    def travel(self, model, data, q_from: np.ndarray, q_to: np.ndarray) -> np.ndarray:
+    def travel(self, data, q_from: np.ndarray, q_to: np.ndarray) -> np.ndarray:
         """(G,) metres: the most any point of each geom moves from ``q_from`` to ``q_to``
-        (full qpos vectors, (nq,)) along a path with monotone joint motion. ``data`` must hold
-        the kinematics of ``q_from``."""
-        dq = np.abs(np.asarray(q_to)[self.arm_qpos] - np.asarray(q_from)[self.arm_qpos])
-        anchor = data.xanchor[self.joints]  # (n, 3)
-        axis = data.xaxis[self.joints]
-        rel = data.geom_xpos[self.geoms][:, None, :] - anchor[None]  # (G, n, 3)
+        (full qpos vectors, (nq,)) along a path with monotone joint motion. ``data`` (the env's
+        ``MjData``) must hold the kinematics of ``q_from``."""
+        dq = np.abs(q_to[self.arm_qpos] - q_from[self.arm_qpos])
+        axis = data.xaxis[self.joints]  # (n, 3)
+        rel = data.geom_xpos[self.geoms][:, None, :] - data.xanchor[self.joints][None]
         along = np.einsum("gnk,nk->gn", rel, axis)
-        off = np.sqrt(np.maximum((rel * rel).sum(axis=-1) - along * along, 0.0))
-        now = off + model.geom_rbound[self.geoms][:, None]
-        drift = np.einsum("gjl,gl,l->gj", self.below, self.lever, dq)
-        ell = np.where(self.hinge[None, :], np.minimum(now + drift, self.lever), 1.0)
-        ell = np.where(self.lever > 0, ell, 0.0)
+        off2 = np.einsum("gnk,gnk->gn", rel, rel) - along * along
+        ell = np.sqrt(np.maximum(off2, 0.0)) + self.rbound[:, None]
+        ell += self.below @ dq  # drift of the geom relative to each joint's body
+        np.minimum(ell, self.lever, out=ell)  # zero where the joint does not move the geom
+        if not self.hinge.all():
+            ell[:, ~self.hinge] = self.lever[:, ~self.hinge]
         return ell @ dq
 
 
