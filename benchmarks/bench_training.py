@@ -131,7 +131,7 @@ def _build(arm: str, env: dict, total: int, seed: int, learning_starts: int):
     import torch as th
 
     from cara.training.config import parse_config
-    from cara.training.run import _vec_env, make_model
+    from cara.training.run import _vec_env, make_model, quiet_logger
 
     spec = ARM_SPECS[arm]
     if spec["threads"] is not None:
@@ -170,6 +170,7 @@ def _build(arm: str, env: dict, total: int, seed: int, learning_starts: int):
         **({} if arm == "sbx" else {"device": "cpu"}),
         **hp,
     )
+    model.set_logger(quiet_logger())  # SB3's own logger would make an empty /tmp/SB3-<date>
     return model, venv
 
 
@@ -405,7 +406,8 @@ def update_cost(updates: int, rounds: int) -> None:
 
     import torch as th
     from stable_baselines3 import TD3
-    from stable_baselines3.common.logger import configure
+
+    from cara.training.run import quiet_logger
 
     th.set_num_threads(1)
     env = dict(robot="ur5", n_obstacles=3)
@@ -413,7 +415,7 @@ def update_cost(updates: int, rounds: int) -> None:
     cara, cvenv = _build("cara", env, 2000, 0, 10_000)
     for m in (sb3, cara):
         m.learn(1000)  # collect only (learning_starts above): 10 complete episodes
-        m.set_logger(configure(None, []))
+        m.set_logger(quiet_logger())
     arms = {"sb3 (TD3.train, HerReplayBuffer)": (TD3.train, sb3), "cara": (type(cara).train, cara)}
     ms: dict[str, list[float]] = {k: [] for k in arms}
     samp: dict[str, list[float]] = {k: [] for k in arms}

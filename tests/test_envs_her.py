@@ -8,10 +8,11 @@ from stable_baselines3 import DDPG, HerReplayBuffer
 
 from cara.envs.safe_reach import SafeReachEnv
 from cara.errors import ConfigError
+from cara.training.run import quiet_logger
 
 
 def make_ddpg(env, copy_info_dict: bool) -> DDPG:
-    return DDPG(
+    model = DDPG(
         "MultiInputPolicy",
         env,
         replay_buffer_class=HerReplayBuffer,
@@ -26,6 +27,8 @@ def make_ddpg(env, copy_info_dict: bool) -> DDPG:
         seed=0,
         device="cpu",
     )
+    model.set_logger(quiet_logger())  # no empty /tmp/SB3-<date> folder per learn()
+    return model
 
 
 def test_her_without_infos_is_refused_not_silently_collision_free():

@@ -10,12 +10,11 @@ import numpy as np
 import pytest
 import yaml
 from stable_baselines3.common.vec_env import DummyVecEnv
+from training_support import straight_through_box
 
-from cara.envs import EnvConfig, RewardConfig
+from cara.envs import EnvConfig
 from cara.envs.safe_reach import SafeReachEnv
 from cara.errors import ConfigError
-from cara.scenarios.types import BoxObstacle, DynamicsParams, Scenario
-from cara.training.buffers import ComponentHerReplayBuffer
 from cara.training.config import TrainConfig, load_config, parse_config
 from cara.training.run import _model_class, make_env, train
 from cara.verify import StraightLinePolicy, evaluate
@@ -77,53 +76,11 @@ def test_every_agent_trains_and_validates(tmp_path, name):
         assert model.critic.n_critics == 1 and model.critic.n_heads == 1
 
 
-def _scenario(env, goal, boxes):
-    cell = env.cell
-    return Scenario(
-        goal=np.asarray(goal, float),
-        obstacles=tuple(BoxObstacle(c, h, np.zeros(3), dynamic=False) for c, h in boxes),
-        human=None,
-        workspace_lower=cell.workspace_lower,
-        workspace_upper=cell.workspace_upper,
-        table_center=cell.table.center,
-        table_half_size=cell.table.half_size,
-        process_seed=0,
-        dynamics=DynamicsParams(),
-        index=0,
-        seed=0,
-        split="validation",
-    )
-
-
 def test_hra_buffer_keeps_collision_component_under_relabelling():
     alpha = 2.5
-    cfg = EnvConfig(n_obstacles=2, reward=RewardConfig(mode="hran", alpha_collision=alpha))
-    env = SafeReachEnv(robot="ur5", config=cfg)
-    env.reset(seed=0)
-    tcp = env._home_tcp()[0]
-    goal = tcp + np.array([0.0, 0.3, 0.0])
-    # Box 1 sits on the straight path to the goal: the greedy controller drives through it.
-    scen = _scenario(env, goal, [(tcp + [0.0, 0.15, 0.0], [0.04, 0.04, 0.04])])
-    venv = DummyVecEnv([lambda: env])
-    buf = ComponentHerReplayBuffer(
-        1000, env.observation_space, env.action_space, env=venv, n_sampled_goal=4
-    )
-    obs, _ = env.reset(options={"scenario": scen})
-    forces = []
-    for _ in range(100):
-        act = STRAIGHT.predict(obs)[0]
-        nxt, r, term, trunc, info = env.step(act)
-        forces.append(info["obstacle_forces"].copy())
-        buf.add(
-            {k: v[None] for k, v in obs.items()},
-            {k: v[None] for k, v in nxt.items()},
-            act[None],
-            np.array([r]),
-            np.array([trunc]),
-            [{**info, "TimeLimit.truncated": trunc}],
-        )
-        obs = nxt
-    forces = np.array(forces)
+    # Box 0 sits on the straight path to the goal: the greedy controller drives through it.
+    env, buf, infos, goal = straight_through_box("hran", alpha)
+    forces = np.array([info["obstacle_forces"] for info in infos[1:]])
     hit = forces[:, 0] > 0
     assert hit.sum() >= 2 and not hit.all()  # a real collision on part of the path
     assert np.all(forces[:, 1] == 0)  # the empty slot never collides

@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 import torch as th
 from stable_baselines3 import TD3
-from stable_baselines3.common.logger import configure
 from stable_baselines3.common.torch_layers import create_mlp
 from stable_baselines3.common.vec_env import DummyVecEnv
 from torch import nn
@@ -15,7 +14,7 @@ from cara.training.buffers import ComponentHerReplayBuffer
 from cara.training.config import parse_config
 from cara.training.ensemble import EnsembleMLP
 from cara.training.hra import HRA, HRAMultiInputPolicy
-from cara.training.run import make_env
+from cara.training.run import make_env, quiet_logger
 
 
 def _nets(n: int, dims_in: int, arch: list[int], out: int) -> list[nn.Sequential]:
@@ -51,7 +50,7 @@ def test_ensemble_matches_separate_networks_values_and_gradients(n, out):
 
 
 def _model(venv, ensemble: bool, n_heads: int = 1, fused: bool = False, starts: int = 100) -> HRA:
-    return HRA(
+    m = HRA(
         HRAMultiInputPolicy,
         venv,
         replay_buffer_class=ComponentHerReplayBuffer,
@@ -69,6 +68,8 @@ def _model(venv, ensemble: bool, n_heads: int = 1, fused: bool = False, starts: 
         seed=0,
         device="cpu",
     )
+    m.set_logger(quiet_logger())
+    return m
 
 
 @pytest.fixture(scope="module")
@@ -109,7 +110,6 @@ def test_hra_update_matches_sb3_td3_update(filled, fused):
     ref, new = _model(venv, False, fused=fused), _model(venv, True, fused=fused)
     for m in (ref, new):
         m.replay_buffer = buf
-        m.set_logger(configure(None, []))
     for fn, m in ((TD3.train, ref), (HRA.train, new)):
         np.random.seed(7)
         th.manual_seed(7)

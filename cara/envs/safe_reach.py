@@ -33,6 +33,7 @@ with a collision, else 0.0: safety-gymnasium's convention, contact meaning ``col
 ``is_success`` (distance <= delta), ``safe_success`` (success with no collision in the episode
 so far), ``distance``, ``min_obstacle_distance_m`` (m, signed, robot to nearest box or person
 capsule, capped at :data:`DISTANCE_CAP_M`) and ``nearest_obstacle`` (its object, -1 if none),
+``prev_min_obstacle_distance_m`` (the same at the previous step; at reset, the reset state's),
 ``reward_components``, ``fixture_contact`` (bool), ``fixture_penetration_m`` (m),
 ``fixture_contact_force`` (N, capped; table and fixtures, not in the reward), ``ik_error`` (m).
 
@@ -481,6 +482,8 @@ class SafeReachEnv(gym.Env):
         st = self._state
         st.collided_so_far = bool(st.collided_so_far or out.collided)
         clearance, nearest = self._clearance()
+        prev_clearance = clearance if st.clearance is None else st.clearance  # reset: its own
+        st.clearance = clearance
         return {
             "obstacle_forces": out.forces,
             "max_contact_force": out.max_force,
@@ -492,6 +495,7 @@ class SafeReachEnv(gym.Env):
             "safe_success": out.success and not st.collided_so_far,
             "distance": out.distance,
             "min_obstacle_distance_m": clearance,
+            "prev_min_obstacle_distance_m": prev_clearance,
             "nearest_obstacle": nearest,
             "reward_components": out.components,
             "fixture_contact": bool(c.fixture_contact),

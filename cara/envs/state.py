@@ -30,6 +30,8 @@ class EpisodeState:
     time : s since the start; steps : steps taken; collided_so_far : any collision so far.
     caps_prev : (C, 3) m -- person capsule midpoints one step earlier (None before the first
         step, or without a person); ik_error : m, position error of the last IK solve.
+    clearance : m, the robot-obstacle distance last reported (``info["min_obstacle_distance_m"]``;
+        None before the first report), so the env can report the previous state's.
     """
 
     qpos: np.ndarray
@@ -48,6 +50,7 @@ class EpisodeState:
     collided_so_far: bool = False
     caps_prev: np.ndarray | None = None
     ik_error: float = 0.0
+    clearance: float | None = None
 
     @classmethod
     def start(

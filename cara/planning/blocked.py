@@ -28,7 +28,13 @@ import numpy as np
 
 from cara.errors import ScenarioError
 
-__all__ = ["BLOCKED", "SPLIT_PLANNER_SEED_OFFSET", "BlockedStats", "blocked_split"]
+__all__ = [
+    "BLOCKED",
+    "SPLIT_PLANNER_SEED_OFFSET",
+    "BlockedStats",
+    "blocked_split",
+    "straight_line_blocked",
+]
 
 BLOCKED = "blocked"
 SPLIT_PLANNER_SEED_OFFSET = 7919
@@ -81,6 +87,17 @@ def _concat(batches: list, picks: list[np.ndarray], seed: int):
     )
 
 
+def straight_line_blocked(env, scenarios) -> np.ndarray:
+    """(n,) bool: whether the truly straight motion (:class:`StraightLinePolicy`, direction
+    kept) rolled out in ``env`` touches an obstacle with some part of the arm, per scenario
+    (criterion 2 of the module docstring; no planner)."""
+    from cara.verify.baselines import StraightLinePolicy
+    from cara.verify.rollout import rollout_episodes
+
+    recs = rollout_episodes(StraightLinePolicy(env.config.step_size), env, scenarios=scenarios)
+    return np.array([rec.collided for rec in recs], dtype=bool)
+
+
 def blocked_split(
     env,
     context,
@@ -104,8 +121,6 @@ def blocked_split(
     from cara.envs.winnable import winnable
     from cara.planning.rrt import RRTConnectPlanner
     from cara.scenarios.generate import ScenarioSet, WinnabilityRecord, _resolve, generate
-    from cara.verify.baselines import StraightLinePolicy
-    from cara.verify.rollout import rollout_episodes
 
     strat = _resolve(strategy)
     o = strat.obstacles
@@ -122,7 +137,6 @@ def blocked_split(
         raise ScenarioError("bad seed", key_path="seed", found=repr(seed), expected=">= 0")
     pseed = int(seed) + SPLIT_PLANNER_SEED_OFFSET if planner_seed is None else int(planner_seed)
     planner = RRTConnectPlanner(env, seed=pseed)
-    straight = StraightLinePolicy(env.config.step_size)
     batches, picks, times = [], [], []
     counts = dict(candidates=0, winnable=0, blocked=0, solved=0)
     kept, r = 0, 0
@@ -140,12 +154,12 @@ def blocked_split(
         counts["candidates"] += len(scen)
         ok = np.flatnonzero(winnable(env, scen).ok)
         counts["winnable"] += len(ok)
-        recs = rollout_episodes(straight, env, scenarios=[scen[i] for i in ok])
+        hit = straight_line_blocked(env, [scen[i] for i in ok])
         pick = []
-        for i, rec in zip(ok, recs, strict=True):
+        for i, blocked in zip(ok, hit, strict=True):
             if kept >= n:
                 break
-            if not rec.collided:
+            if not blocked:
                 continue
             counts["blocked"] += 1
             plan = planner.plan(scen[i])

@@ -10,7 +10,12 @@ for both real and relabelled samples. Only the goal term changes under relabelli
 collision terms are those the environment measured.
 
 ``rewards`` in the samples have shape (batch, k): k = 1 for the plain sparse reward (HER) and
-k = 2 or 1 + n for HRA-2 / HRA-n.
+k = 2 or 1 + n for HRA-2 / HRA-n. Options: ``shaping`` (:mod:`cara.training.shaping`: the
+potential-based distance term of each transition, computed when it is stored from
+``info["prev_min_obstacle_distance_m"]`` and ``info["min_obstacle_distance_m"]``, added to the
+collision components); ``cost=True`` appends the step's ``info["cost"]`` as a last column,
+(batch, k + 1), for the cost critic of :class:`cara.training.hra.HRA` with a Lagrangian. Both are
+properties of the stored step, unchanged by relabelling.
 
 Speed: SB3's ``sample`` scans the whole (buffer_size, n_envs) episode-length array with
 ``np.flatnonzero`` on every gradient step (1,000,000 rows by default) although only the filled
@@ -43,10 +48,20 @@ class ComponentHerReplayBuffer(HerReplayBuffer):
     in every step's info and offer ``compute_reward_components(achieved, desired, info)``.
     """
 
-    def __init__(self, *args, **kwargs):
+    #: Defaults for buffers pickled before these options existed.
+    shaping: dict | None = None
+    cost: bool = False
+
+    def __init__(self, *args, shaping: dict | None = None, cost: bool = False, **kwargs):
+        """shaping : None or ``{weight, distance_m, gamma, heads}`` (``heads``: (k,) share of
+        the term per reward component, :func:`cara.training.shaping.head_weights`);
+        cost : append ``info["cost"]`` to the sampled rewards."""
         super().__init__(*args, **kwargs)
         # Sized at the first add(): (buffer_size, n_envs, n_force_slots) float32, newtons.
         self.forces: np.ndarray | None = None
+        self.shaping = dict(shaping) if shaping else None
+        self.cost = bool(cost)
+        self.extra = np.zeros((self.buffer_size, self.n_envs, 2), dtype=np.float32)  # F, cost
 
     def add(self, obs, next_obs, action, reward, done, infos: list[dict[str, Any]]) -> None:  # type: ignore[override]
         rows = [np.asarray(info[FORCES_KEY], dtype=np.float32).reshape(-1) for info in infos]
@@ -59,6 +74,24 @@ class ComponentHerReplayBuffer(HerReplayBuffer):
                     f"{self.forces.shape[2]}"
                 )
             self.forces[self.pos, env_idx] = f
+        if self.cost:
+            self.extra[self.pos, :, 1] = [float(info["cost"]) for info in infos]
+        if self.shaping is not None:
+            from cara.training.shaping import shaping_term
+
+            sh = self.shaping
+            terminal = [
+                bool(dn) and not info.get("TimeLimit.truncated", False)
+                for dn, info in zip(np.asarray(done).reshape(-1), infos, strict=True)
+            ]
+            self.extra[self.pos, :, 0] = shaping_term(
+                [info["prev_min_obstacle_distance_m"] for info in infos],
+                [info["min_obstacle_distance_m"] for info in infos],
+                terminal,
+                sh["gamma"],
+                sh["weight"],
+                sh["distance_m"],
+            )
         super().add(obs, next_obs, action, reward, done, infos)
 
     def sample(self, batch_size: int, env=None) -> DictReplayBufferSamples:  # type: ignore[override]
@@ -104,6 +137,11 @@ class ComponentHerReplayBuffer(HerReplayBuffer):
             next_obs["desired_goal"][cut:] = goals
         forces = self.forces[batch_indices, env_indices]
         rewards = self._components(next_obs["achieved_goal"], obs["desired_goal"], forces)
+        extra = self.extra[batch_indices, env_indices]
+        if self.shaping is not None:
+            rewards = rewards + extra[:, :1] * np.asarray(self.shaping["heads"], np.float32)
+        if self.cost:
+            rewards = np.concatenate([rewards, extra[:, 1:]], axis=1)
         obs = self._normalize_obs(obs, env)
         next_obs = self._normalize_obs(next_obs, env)
         dones = self.dones[batch_indices, env_indices] * (

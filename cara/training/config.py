@@ -36,7 +36,16 @@ from cara.config import (
 from cara.envs.config import EnvConfig
 from cara.errors import CaraError, ConfigError
 
-__all__ = ["ALGOS", "MAX_OBSTACLES", "AgentSection", "TrainConfig", "load_config"]
+__all__ = [
+    "ALGOS",
+    "MAX_OBSTACLES",
+    "AgentSection",
+    "LagrangianSection",
+    "ShapingSection",
+    "TrainConfig",
+    "TrainScenariosSection",
+    "load_config",
+]
 
 #: Most obstacle slots a training config may ask for.
 MAX_OBSTACLES = 8
@@ -50,6 +59,31 @@ class _Model(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
+class LagrangianSection(_Model):
+    """Lagrangian constraint on the per-step cost (``info["cost"]``, safety-gymnasium's
+    convention: 1 on a step with a collision). A cost critic is learned beside the reward
+    critic and the actor maximises ``Q_r - lambda Q_c``; the multiplier follows the measured
+    episode cost (sum of ``info["cost"]`` over an episode) by projected dual ascent,
+    ``lambda <- clip(lambda + lr (J_c - cost_limit), 0, max)`` (cara.training.lagrangian)."""
+
+    cost_limit: float = Field(
+        ge=0, description="allowed mean episode cost (colliding steps per episode)"
+    )
+    lr: float = Field(0.05, gt=0, description="multiplier step per unit of (episode cost - limit)")
+    init: float = Field(0.0, ge=0, description="multiplier at the start")
+    max: float = Field(100.0, gt=0, description="upper bound of the multiplier")
+
+
+class ShapingSection(_Model):
+    """Dense, potential-based distance shaping (cara.training.shaping): the learner's reward
+    gets ``F = gamma Phi(s') - Phi(s)`` with ``Phi(s) = -weight max(0, 1 - d(s) / distance_m)``,
+    ``d`` the arm-obstacle distance ``info["min_obstacle_distance_m"]`` (Phi(s') = 0 when the
+    episode terminates). gamma is the agent's discount."""
+
+    weight: float = Field(gt=0, description="potential at contact (reward units)")
+    distance_m: float = Field(0.10, gt=0, le=1.0, description="distance where the potential starts")
+
+
 class AgentSection(_Model):
     algo: Literal["her_ddpg", "her_td3", "her_sac", "hra", "ppo"]
     base: Literal["ddpg", "td3"] = Field(
@@ -60,6 +94,24 @@ class AgentSection(_Model):
     net_arch: list[int] = [256, 256, 256]
     action_noise: float = Field(0.1, ge=0, description="Gaussian exploration noise (off-policy)")
     hyperparameters: dict[str, Any] = {}
+    lagrangian: LagrangianSection | None = Field(
+        None, description="cost constraint (her_ddpg, her_td3, hra): cara.training.lagrangian"
+    )
+    shaping: ShapingSection | None = Field(
+        None, description="dense distance shaping (off-policy agents): cara.training.shaping"
+    )
+
+
+class TrainScenariosSection(_Model):
+    """The training episodes' scenario mix (cara.training.curriculum): ``candidates``
+    scenarios from the env's own generator (``cara.scenarios``, split ``train``, winnable),
+    each classified by rolling out the straight line (``StraightLinePolicy``) in the env;
+    a reset draws a straight-line-blocked one with probability ``blocked_share`` and another
+    candidate otherwise. ``null`` (the default): the env's own sampler, fresh draws."""
+
+    blocked_share: float = Field(ge=0, le=1, description="share of blocked training episodes")
+    candidates: int = Field(3000, ge=1, description="scenarios drawn and classified at start")
+    seed: int = Field(1, ge=0, description="generator seed (not the validation's or a split's)")
 
 
 class ValidationSection(_Model):
@@ -107,6 +159,7 @@ class TrainConfig(_Model):
         description="act through the safety shield (cara.shield, default settings) in "
         "training and validation",
     )
+    train_scenarios: TrainScenariosSection | None = None
 
     @field_validator("env", mode="wrap")
     @classmethod
@@ -158,6 +211,18 @@ class TrainConfig(_Model):
                 found=repr(mode),
                 expected="'sparse' (or agent.algo: hra)",
             )
+        for key, allowed, why in (
+            ("lagrangian", ("her_ddpg", "her_td3", "hra"), "has no cost critic"),
+            ("shaping", ("her_ddpg", "her_td3", "her_sac", "hra"), "has no replay buffer"),
+        ):
+            if getattr(self.agent, key) is not None and algo not in allowed:
+                raise ConfigError(
+                    f"{algo} {why} (agent.{key})",
+                    file=file,
+                    key_path=f"agent.{key}",
+                    found=repr(algo),
+                    expected=f"agent.algo {' | '.join(allowed)} (or no {key} section)",
+                )
         return self
 
 

@@ -9,6 +9,12 @@ baseline and HRA-2 / HRA-n.
 With several critic networks (TD3's clipped double-Q), the target takes the minimum over the
 networks *per head* (each component is estimated pessimistically); documented in
 docs/training.md.
+
+With ``lagrangian`` (:mod:`cara.training.lagrangian`) the critic has one more head, the *cost
+critic* ``Q_c``, trained on the step cost ``info["cost"]`` (the buffer's last reward column,
+``cost=True``) with the *maximum* over the networks in the target (pessimistic for a cost), and
+the actor maximises ``Σ_c Q_c(s, π(s)) - λ Q_cost(s, π(s))``; λ is updated from the measured
+episode costs at the start of every ``train`` call in which episodes ended.
 """
 
 from __future__ import annotations
@@ -26,6 +32,7 @@ from torch import nn
 from torch.nn import functional as F
 
 from cara.training.ensemble import EnsembleMLP
+from cara.training.lagrangian import LagrangeMultiplier
 
 __all__ = ["MultiHeadCritic", "HRAMultiInputPolicy", "HRA"]
 
@@ -117,7 +124,35 @@ class HRA(TD3):
 
     Use with :class:`cara.training.buffers.ComponentHerReplayBuffer`, whose samples carry
     ``rewards`` of shape (batch, k). ``policy_kwargs["n_heads"]`` must equal k.
+
+    lagrangian : None, or ``{cost_limit, lr, init, max}`` (``agent.lagrangian``): the last of
+    the k heads is then the cost critic (the buffer made with ``cost=True``) and
+    ``self.lagrangian`` the :class:`LagrangeMultiplier`.
     """
+
+    lagrangian: LagrangeMultiplier | None = None
+
+    def __init__(self, *args, lagrangian: dict | None = None, **kwargs):
+        if lagrangian is not None:
+            self.lagrangian = LagrangeMultiplier(
+                cost_limit=float(lagrangian["cost_limit"]),
+                lr=float(lagrangian.get("lr", 0.05)),
+                value=float(lagrangian.get("init", 0.0)),
+                max_value=float(lagrangian.get("max", 100.0)),
+            )
+        super().__init__(*args, **kwargs)
+
+    def _store_transition(self, replay_buffer, buffer_action, new_obs, reward, dones, infos):
+        if self.lagrangian is not None:
+            self.lagrangian.observe([float(info["cost"]) for info in infos], dones)
+        super()._store_transition(replay_buffer, buffer_action, new_obs, reward, dones, infos)
+
+    def actor_objective(self, q: th.Tensor) -> th.Tensor:
+        """(batch,) objective the actor maximises from the critic's (batch, k) values: the sum
+        of the reward heads, minus λ times the cost head with a Lagrangian."""
+        if self.lagrangian is None:
+            return q.sum(dim=1)
+        return q[:, :-1].sum(dim=1) - self.lagrangian.value * q[:, -1]
 
     def train(self, gradient_steps: int, batch_size: int = 100) -> None:
         """SB3's TD3 update with k heads, and fewer operations per update (same maths):
@@ -135,6 +170,12 @@ class HRA(TD3):
         n_heads = self.critic.n_heads
         n_critics = self.critic.n_critics
         critic_params = list(self.critic.parameters())
+        lag = self.lagrangian
+        if lag is not None:
+            jc = lag.update(self.num_timesteps)
+            if jc is not None:
+                self.logger.record("train/episode_cost", jc)
+            self.logger.record("train/lagrange_multiplier", lag.value)
         pairs = [
             (list(self.critic.parameters()), list(self.critic_target.parameters())),
             (list(self.actor.parameters()), list(self.actor_target.parameters())),
@@ -154,7 +195,13 @@ class HRA(TD3):
                 noise = noise.clamp(-self.target_noise_clip, self.target_noise_clip)
                 next_actions = (self.actor_target(data.next_observations) + noise).clamp(-1, 1)
                 next_q = self.critic_target.forward_all(data.next_observations, next_actions)
-                next_q = next_q.min(dim=0).values  # (batch, k): per-head clipped double-Q
+                if lag is None:
+                    next_q = next_q.min(dim=0).values  # (batch, k): per-head clipped double-Q
+                else:  # reward heads: min over networks; cost head: max (pessimistic)
+                    next_q = th.cat(
+                        [next_q[..., :-1].min(dim=0).values, next_q[..., -1:].max(dim=0).values],
+                        dim=1,
+                    )
                 target = rewards + (1 - data.dones) * discounts * next_q
             current = self.critic.forward_all(data.observations, data.actions)
             critic_loss = n_critics * F.mse_loss(current, target.expand_as(current))
@@ -166,8 +213,8 @@ class HRA(TD3):
             if self._n_updates % self.policy_delay == 0:
                 for p in critic_params:
                     p.requires_grad_(False)
-                q_sum = self.critic.q1_forward(data.observations, self.actor(data.observations))
-                actor_loss = -q_sum.sum(dim=1).mean()
+                q = self.critic.q1_forward(data.observations, self.actor(data.observations))
+                actor_loss = -self.actor_objective(q).mean()
                 actor_losses.append(float(actor_loss.item()))
                 self.actor.optimizer.zero_grad()
                 actor_loss.backward()

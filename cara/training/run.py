@@ -33,7 +33,15 @@ from cara.errors import ConfigError
 from cara.io import atomic_write_json, atomic_write_text
 from cara.training.config import TrainConfig, load_config
 
-__all__ = ["EpochRecord", "TrainSummary", "train", "make_env", "make_model"]
+__all__ = [
+    "EpochRecord",
+    "TrainSummary",
+    "make_env",
+    "make_model",
+    "quiet_logger",
+    "train",
+    "training_scenarios",
+]
 
 
 @dataclass(frozen=True)
@@ -71,12 +79,13 @@ class TrainSummary:
         return d
 
 
-def make_env(cfg: TrainConfig, seed: int | None = None):
-    """One safe-reach env for ``cfg.env`` (not vectorised); with ``cfg.shield`` the env acts
-    through a :class:`cara.shield.Shield` (its motion filter)."""
+def make_env(cfg: TrainConfig, seed: int | None = None, scenarios=None):
+    """One safe-reach env for ``cfg.env`` (not vectorised); ``scenarios``: its scenario source
+    (None: the env's own sampler; a :class:`cara.training.curriculum.ScenarioMix`, ...); with
+    ``cfg.shield`` the env acts through a :class:`cara.shield.Shield` (its motion filter)."""
     from cara.envs.safe_reach import SafeReachEnv
 
-    env = SafeReachEnv(config=cfg.env)
+    env = SafeReachEnv(config=cfg.env, scenarios=scenarios)
     if cfg.shield:
         from cara.shield import install_shield
 
@@ -94,10 +103,24 @@ def checkpoint_config(state: dict, path: Path) -> TrainConfig:
     )
 
 
-def _vec_env(cfg: TrainConfig):
+def training_scenarios(cfg: TrainConfig):
+    """The training envs' scenario source: None (the env's own sampler) or, with
+    ``train_scenarios``, the :class:`cara.training.curriculum.ScenarioMix` (deterministic in
+    its seed: a resumed run rebuilds the same mix). The straight line is classified without
+    the shield (blocked means: the unfiltered straight motion touches a box)."""
+    ts = cfg.train_scenarios
+    if ts is None:
+        return None
+    from cara.training.curriculum import training_mix
+
+    bare = make_env(cfg.model_copy(update={"shield": False}))
+    return training_mix(bare, ts.blocked_share, ts.candidates, ts.seed)
+
+
+def _vec_env(cfg: TrainConfig, scenarios=None):
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
-    fns = [_EnvFactory(cfg, cfg.seed + i) for i in range(cfg.n_envs)]
+    fns = [_EnvFactory(cfg, cfg.seed + i, scenarios) for i in range(cfg.n_envs)]
     if cfg.vec_env == "subproc" and cfg.n_envs > 1:
         return SubprocVecEnv(fns, start_method="forkserver")
     return DummyVecEnv(fns)
@@ -109,11 +132,12 @@ class _EnvFactory:
 
     cfg: TrainConfig
     seed: int
+    scenarios: object = None
 
     def __call__(self):
         from stable_baselines3.common.monitor import Monitor
 
-        env = make_env(self.cfg)
+        env = make_env(self.cfg, scenarios=self.scenarios)
         env.reset(seed=self.seed)
         return Monitor(env, info_keywords=("is_success", "collided"))
 
@@ -128,8 +152,24 @@ _OFF_POLICY_DEFAULTS = dict(
 )
 
 
+def quiet_logger():
+    """An SB3 logger that writes nothing anywhere. SB3 configures its own logger at
+    ``learn()`` unless one was set, and that one creates an empty ``/tmp/SB3-<date>`` folder
+    every time, even at ``verbose=0``; :func:`make_model` sets this one (``train`` then
+    replaces it with the run folder's)."""
+    from stable_baselines3.common.logger import Logger
+
+    return Logger(folder=None, output_formats=[])
+
+
 def make_model(cfg: TrainConfig, venv):
-    """The stable-baselines3 model for ``cfg.agent`` on ``venv``."""
+    """The stable-baselines3 model for ``cfg.agent`` on ``venv`` (with :func:`quiet_logger`)."""
+    model = _make_model(cfg, venv)
+    model.set_logger(quiet_logger())
+    return model
+
+
+def _make_model(cfg: TrainConfig, venv):
     import torch as th
     from stable_baselines3 import PPO, SAC
     from stable_baselines3.common.noise import NormalActionNoise
@@ -159,6 +199,20 @@ def make_model(cfg: TrainConfig, venv):
     buffer_kwargs = dict(
         n_sampled_goal=a.n_sampled_goal, goal_selection_strategy=a.goal_selection_strategy
     )
+    n_components = int(venv.get_attr("n_components", indices=[0])[0])
+    if a.shaping is not None:
+        from cara.training.shaping import head_weights
+
+        buffer_kwargs["shaping"] = dict(
+            weight=a.shaping.weight,
+            distance_m=a.shaping.distance_m,
+            gamma=float(kw["gamma"]),
+            heads=head_weights(cfg.env.reward.mode, n_components).tolist(),
+        )
+    extra = {}
+    if a.lagrangian is not None:
+        buffer_kwargs["cost"] = True
+        extra["lagrangian"] = a.lagrangian.model_dump()
     noise = (
         NormalActionNoise(np.zeros(act_dim), a.action_noise * np.ones(act_dim))
         if a.action_noise
@@ -174,7 +228,8 @@ def make_model(cfg: TrainConfig, venv):
             **kw,
             **common,
         )
-    n_heads = int(venv.get_attr("n_components", indices=[0])[0]) if a.algo == "hra" else 1
+    n_heads = n_components if a.algo == "hra" else 1
+    n_heads += 1 if a.lagrangian is not None else 0  # the cost critic
     base = "ddpg" if a.algo == "her_ddpg" else ("td3" if a.algo == "her_td3" else a.base)
     if base == "ddpg":
         kw.setdefault("policy_delay", 1)
@@ -200,6 +255,7 @@ def make_model(cfg: TrainConfig, venv):
         replay_buffer_kwargs=buffer_kwargs,
         policy_kwargs=policy_kwargs,
         action_noise=noise,
+        **extra,
         **kw,
         **common,
     )
@@ -342,7 +398,7 @@ def train(
     th.set_num_threads(cfg.torch_threads)
     out = Path(output) if output is not None else Path("runs") / cfg.name
     out.mkdir(parents=True, exist_ok=True)
-    venv = _vec_env(cfg)
+    venv = _vec_env(cfg, training_scenarios(cfg))
     records: list[EpochRecord] = []
     state_path = out / "checkpoint" / "state.json"
     if resume and state_path.exists():
