@@ -97,9 +97,10 @@ def test_no_import_cycles(package):
 
 
 def test_mujoco_is_called_at_run_time_from_the_sim_module_only():
+    planning = (CARA / "planning" / "arm.py").read_text(encoding="utf-8")
+    assert "import mujoco" not in planning  # the planner's arm model runs on a cara.envs Sim
     # cara.envs.sim: the run time (data, sync, IK, contacts, distances, render);
-    # cara.envs.scene: the build (MjSpec composition). robots.py and layout_cell.py read robot
-    # files (to move into cara.robots, issue #16 item 1).
+    # cara.envs.scene: the build (MjSpec composition); robots.py: the robot file as an MjSpec.
     users = {
         path.name
         for path in (CARA / "envs").glob("*.py")
@@ -110,4 +111,4 @@ def test_mujoco_is_called_at_run_time_from_the_sim_module_only():
         )
     }
     assert "sim.py" in users and "scene.py" in users
-    assert users <= {"sim.py", "scene.py", "robots.py", "layout_cell.py"}, users
+    assert users <= {"sim.py", "scene.py", "robots.py"}, users

@@ -10,8 +10,10 @@
   one reader of robot entries and files and holds the one registry of built-in ids).
 - Layout files: ``SafeReachEnv.from_layout(path, robot=None, task=None, ...)``, on
   :func:`cara.envs.layout_cell.cell_from_layout`.
-- :class:`cara.envs.sim.Sim`: the one module that calls MuJoCo at run time (on the model
-  :func:`cara.envs.scene.build_scene` compiles).
+- Composition (as panda-gym: cell, sim, task): :class:`cara.envs.sim.Sim` is the one module
+  that calls MuJoCo at run time (on the model :func:`cara.envs.scene.build_scene` compiles);
+  :class:`cara.envs.task.SafeReachTask` (``env.task``) owns reward, success and the episode
+  end; :class:`cara.envs.state.EpisodeState` (``env.state``) is the episode's typed state.
 
 Importing this package registers ``cara/UR5SafeReach-v0``, ``cara/PandaSafeReach-v0``,
 ``cara/FetchSafeReach-v0`` (and UR3 / UR10) with Gymnasium; MuJoCo is imported only when an

@@ -35,7 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from cara.envs.cells import BoxSpec, CellSpec, ToolSpec
-from cara.envs.robots import robot_spec
+from cara.envs.scene import robot_reach_bound
 from cara.errors import LayoutError
 from cara.layout.schema import rpy_matrix
 from cara.layout.select import select_robot
@@ -223,37 +223,6 @@ def _joint_limits(model, sim: SimRobot, spec, ri: int, file):
     return tuple(limits)
 
 
-def _reach_bound(source: SimRobot):
-    """A proven bound (m) on the TCP's distance from the robot's root body origin, and that
-    origin in the root's parent (the sum of body offsets along the chain plus slide travel, on
-    the compiled MuJoCo model)."""
-    import mujoco
-
-    model = robot_spec(source).compile()
-    if source.ee_site:
-        site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, source.ee)
-        body = int(model.site_bodyid[site])
-        bound = float(np.linalg.norm(model.site_pos[site]))
-    else:
-        body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, source.ee)
-        bound = 0.0
-    root_offset = np.zeros(3)
-    while body > 0:
-        parent = int(model.body_parentid[body])
-        if parent == 0:
-            root_offset = model.body_pos[body].copy()
-            break
-        bound += float(np.linalg.norm(model.body_pos[body]))
-        for j in range(
-            int(model.body_jntadr[body]), int(model.body_jntadr[body] + model.body_jntnum[body])
-        ):
-            if int(model.jnt_type[j]) == int(mujoco.mjtJoint.mjJNT_SLIDE) and j >= 0:
-                r = model.jnt_range[j]
-                bound += float(np.max(np.abs(r))) if model.jnt_limited[j] else 10.0
-        body = parent
-    return bound, root_offset
-
-
 def _tool_spec(model, sim: SimRobot) -> ToolSpec | None:
     """The layout tool of ``model`` on its flange link (or None)."""
     if model.tool is None:
@@ -291,7 +260,7 @@ def cell_from_layout(layout, robot_id: str | None = None, task: str | None = Non
     model = load_robot_entry(loaded, ri)
     source = _placed(model.sim, spec, ri, file)
     limits = _joint_limits(model, source, spec, ri, file)
-    bound, root_offset = _reach_bound(source)
+    bound, root_offset = robot_reach_bound(source)
     base = spec.base.matrix()
     if source.kind == "mjcf":
         base_point = base[:3, 3] + (_FETCH_BASE_OFFSET if source.name == "fetch" else root_offset)

@@ -1,4 +1,6 @@
-"""Builds the MuJoCo model of a cell: robot, tool, table, fixtures, obstacle and person slots.
+"""Builds the MuJoCo model of a cell: robot, tool, table, fixtures, obstacle and person slots
+(the build half of the MuJoCo seam; :mod:`cara.envs.sim` runs the compiled model).
+:func:`robot_reach_bound` measures the robot alone for the layout cell's motion box.
 
 Collision filtering (``contype`` / ``conaffinity`` bits): robot geoms (the tool included) have
 contype ``ROBOT_HITS_OBSTACLE | ROBOT_HITS_FIXTURE`` and conaffinity 0 (no self-collision);
@@ -44,6 +46,7 @@ __all__ = [
     "TOOL_GEOM",
     "Scene",
     "build_scene",
+    "robot_reach_bound",
 ]
 
 ROBOT_HITS_OBSTACLE = 1
@@ -430,3 +433,35 @@ def _apply_joint_limits(model, cell: CellSpec, jids, lower, upper) -> None:
         lower[i], upper[i] = new_lo, new_hi
         model.jnt_limited[jids[i]] = 1
         model.jnt_range[jids[i]] = (new_lo, new_hi)
+
+
+def robot_reach_bound(source) -> tuple[float, np.ndarray]:
+    """``(bound m, origin (3,) m)``: a proven bound on the TCP's distance from the robot's root
+    body origin, and that origin in the root's parent (the sum of body offsets along the chain
+    plus slide travel, on the compiled MuJoCo model of the robot alone). source : a
+    ``cara.robots.SimRobot``."""
+    import mujoco
+
+    model = robot_spec(source).compile()
+    if source.ee_site:
+        site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, source.ee)
+        body = int(model.site_bodyid[site])
+        bound = float(np.linalg.norm(model.site_pos[site]))
+    else:
+        body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, source.ee)
+        bound = 0.0
+    root_offset = np.zeros(3)
+    while body > 0:
+        parent = int(model.body_parentid[body])
+        if parent == 0:
+            root_offset = model.body_pos[body].copy()
+            break
+        bound += float(np.linalg.norm(model.body_pos[body]))
+        for j in range(
+            int(model.body_jntadr[body]), int(model.body_jntadr[body] + model.body_jntnum[body])
+        ):
+            if int(model.jnt_type[j]) == int(mujoco.mjtJoint.mjJNT_SLIDE) and j >= 0:
+                r = model.jnt_range[j]
+                bound += float(np.max(np.abs(r))) if model.jnt_limited[j] else 10.0
+        body = parent
+    return bound, root_offset

@@ -33,18 +33,16 @@ class ArmModel:
     """
 
     def __init__(self, env, margin: float = 0.01, ik_iterations: int = 60) -> None:
-        import mujoco
-
         from cara.envs.ik import IKSolver
-        from cara.envs.scene import build_scene
-        from cara.envs.sim import solve_ik
+        from cara.envs.sim import Sim
 
         if not margin >= 0:
             raise ValueError(f"margin must be >= 0 m; got {margin!r}")
         self.margin = float(margin)
-        self.scene = build_scene(env.cell, env.config.n_obstacles, 0)
-        self.model = self.scene.model
-        self.data = mujoco.MjData(self.model)
+        self.sim = Sim(env.cell, env.config.n_obstacles, 0)
+        self.scene = self.sim.scene
+        self.model = self.sim.model
+        self.data = self.sim.data
         cfg = env.config
         self._ik = IKSolver(
             iterations=int(ik_iterations),
@@ -52,18 +50,8 @@ class ArmModel:
             orientation_weight=cfg.orientation_weight,
             tolerance=1e-5,
         )
-        self._mj = mujoco
-        self._solve_ik = solve_ik
-        d = self.data
-        d.qpos[:] = self.scene.base_qpos
-        mujoco.mj_kinematics(self.model, d)
-        site = self.scene.ee_site
-        self.home_tcp = d.site_xpos[site].copy()
-        self.home_rot = d.site_xmat[site].reshape(3, 3).copy()
-        self.home_q = d.qpos.copy()
-        sc = self.scene
-        self._robot = sc.robot_geom
-        self._other = (sc.geom_object >= 0) | sc.fixture_geom
+        self.home_tcp, self.home_rot = self.sim.home_tcp()
+        self.home_q = self.data.qpos.copy()
         self._anchors = np.zeros((0, 3))
         self._taper = 0.0
         self._grown = -1.0
@@ -122,30 +110,18 @@ class ArmModel:
     def configuration(self, tcp: np.ndarray) -> tuple[np.ndarray, float]:
         """``(qpos (nq,), position error m)``: the IK solution with the TCP at ``tcp`` (3,) and
         the home orientation, iterated from the home pose."""
-        d = self.data
-        d.qpos[:] = self.home_q
-        err = self._solve_ik(self._ik, self.scene, d, np.asarray(tcp, float), self.home_rot)
-        return d.qpos.copy(), err
+        return self.sim.solve_ik(self._ik, self.home_q, np.asarray(tcp, float), self.home_rot)
 
     def touches(self, qpos: np.ndarray) -> bool:
-        """Whether any robot geom touches an obstacle box (as last grown) or a fixture."""
-        mj, m, d = self._mj, self.model, self.data
-        d.qpos[:] = qpos
-        mj.mj_kinematics(m, d)
-        mj.mj_collision(m, d)
-        n = d.ncon
-        if n == 0:
-            return False
-        g1, g2 = d.contact.geom1[:n], d.contact.geom2[:n]
-        hit = (self._robot[g1] & self._other[g2]) | (self._robot[g2] & self._other[g1])
-        return bool(hit.any())
+        """Whether any robot geom touches an obstacle box (as last grown) or a fixture. In this
+        model (no person slots) every contact MuJoCo reports is one (only robot geoms have a
+        contype: ``cara.envs.scene``), so it is :meth:`cara.envs.sim.Sim.contact_free`."""
+        self.data.qpos[:] = qpos
+        return not self.sim.contact_free(np.asarray(qpos)[self.scene.arm_qpos])
 
     def reached(self, qpos: np.ndarray) -> np.ndarray:
         """(3,) TCP position of ``qpos``, cell frame, m."""
-        d = self.data
-        d.qpos[:] = qpos
-        self._mj.mj_kinematics(self.model, d)
-        return d.site_xpos[self.scene.ee_site].copy()
+        return self.sim.tcp_at(qpos)
 
     def free_at(self, tcp: np.ndarray, tolerance: float = 5e-3) -> bool:
         """Whether the env's IK reaches ``tcp`` (within ``tolerance`` m) with the whole arm clear."""
