@@ -93,13 +93,6 @@ class Sim:
         mujoco.mj_kinematics(self.model, d)
         return d.site_xpos[sc.ee_site].copy(), d.site_xmat[sc.ee_site].reshape(3, 3).copy()
 
-    def tcp_at(self, qpos: np.ndarray) -> np.ndarray:
-        """(3,) m, cell frame: the TCP position of the configuration ``qpos`` (nq,)
-        (``mj_kinematics``; leaves ``data`` there)."""
-        self.data.qpos[:] = qpos
-        mujoco.mj_kinematics(self.model, self.data)
-        return self.tcp()
-
     def tcp(self) -> np.ndarray:
         """(3,) m, cell frame: the TCP position of the last kinematics pass."""
         return self.data.site_xpos[self.scene.ee_site].copy()

@@ -121,7 +121,8 @@ class ArmModel:
 
     def reached(self, qpos: np.ndarray) -> np.ndarray:
         """(3,) TCP position of ``qpos``, cell frame, m."""
-        return self.sim.tcp_at(qpos)
+        self.sim.kinematics(qpos)
+        return self.sim.tcp()
 
     def free_at(self, tcp: np.ndarray, tolerance: float = 5e-3) -> bool:
         """Whether the env's IK reaches ``tcp`` (within ``tolerance`` m) with the whole arm clear."""
