@@ -133,26 +133,27 @@ def read_yaml_document(
 
 
 def require_mapping(
-    doc: YamlDocument,
+    data: Any,
     path: str | Path | None,
     error: type[CaraError],
     *,
     expected: str,
     what: str = "configuration file",
+    doc: YamlDocument | None = None,
     empty_ok: bool = False,
 ) -> dict:
-    """``doc.data`` when it is a mapping (``{}`` for an empty file where ``empty_ok``), else
-    ``error`` naming what was found and ``expected``."""
-    if doc.data is None and empty_ok:
+    """``data`` (a file's document, ``doc`` the YAML it came from) when it is a mapping (``{}``
+    for an empty file where ``empty_ok``), else ``error`` naming what was found, the line and
+    ``expected``."""
+    if data is None and empty_ok:
         return {}
-    if doc.data is None and doc.root is None:
+    if isinstance(data, dict):
+        return data
+    if data is None and doc is not None and doc.root is None:
         issue = Issue("", "empty file", "nothing", expected)
-    elif not isinstance(doc.data, dict):
-        issue = Issue(
-            "", "the document is not a mapping", render_value(doc.data), expected, doc.line(())
-        )
     else:
-        return doc.data
+        line = doc.line(()) if doc is not None else None
+        issue = Issue("", "the document is not a mapping", render_value(data), expected, line)
     raise config_error(error, path, what, [issue])
 
 
@@ -188,5 +189,7 @@ def load_yaml_model(
     """Read the YAML file at ``path`` and validate it as ``model``; every problem is one
     ``error`` naming the file, key path, line, what was found and what was expected."""
     path, doc = read_yaml_document(path, error, what=what)
-    data = require_mapping(doc, path, error, expected=expected, what=what, empty_ok=empty_ok)
+    data = require_mapping(
+        doc.data, path, error, expected=expected, what=what, doc=doc, empty_ok=empty_ok
+    )
     return validate_model(data, model, error, file=path, doc=doc, context=context, what=what)

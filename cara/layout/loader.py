@@ -66,10 +66,11 @@ def parse_layout(text: str, path: str | Path) -> LoadedLayout:
     root = path.parent
     doc = parse_config_text(text, path, LayoutError, what="layout")
     data = require_mapping(
-        doc,
+        doc.data,
         path,
         LayoutError,
         what="layout",
+        doc=doc,
         expected="a layout mapping starting with 'cara: 1'"
         if doc.root is None
         else "a mapping of keys (cara, name, cell, robots, ...)",

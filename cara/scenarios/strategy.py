@@ -12,7 +12,7 @@ from pathlib import Path
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from cara.config import YamlDocument, read_yaml_document, validate_model
+from cara.config import YamlDocument, read_yaml_document, require_mapping, validate_model
 from cara.errors import ScenarioError
 from cara.scenarios.dynamics import DynamicsParams
 
@@ -207,15 +207,15 @@ def parse_strategy(
 ) -> Strategy:
     """Validate a strategy mapping (``doc``: the YAML document it came from, for line numbers);
     raises :class:`ScenarioError` naming key path, line, found, expected."""
-    if data is None:
-        data = {}
-    if not isinstance(data, dict):
-        raise ScenarioError(
-            "a strategy must be a mapping",
-            file=file,
-            found=type(data).__name__,
-            expected="a YAML mapping of keys such as obstacles, human, validation",
-        )
+    data = require_mapping(
+        data,
+        file,
+        ScenarioError,
+        expected="a YAML mapping of keys such as obstacles, human, validation",
+        what="strategy",
+        doc=doc,
+        empty_ok=True,
+    )
     return validate_model(data, Strategy, ScenarioError, file=file, doc=doc, what="strategy")
 
 

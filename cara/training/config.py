@@ -234,13 +234,9 @@ def parse_config(
 ) -> TrainConfig:
     """Validate a mapping as a :class:`TrainConfig` (``overrides`` merged at the top level;
     ``doc``: the YAML document ``data`` came from, for line numbers)."""
-    if not isinstance(data, dict):
-        raise ConfigError(
-            "a training config must be a mapping",
-            file=file,
-            found=type(data).__name__,
-            expected="a YAML mapping",
-        )
+    data = require_mapping(
+        data, file, ConfigError, expected="a YAML mapping", what="training config", doc=doc
+    )
     if overrides:
         data = _merge(data, overrides)
     cfg = validate_model(data, TrainConfig, ConfigError, file=file, doc=doc, what="training config")
@@ -260,7 +256,10 @@ def read_mapping(path: str | Path, what: str) -> tuple[Path, YamlDocument, dict]
     """``(absolute path, document, mapping)`` of a training or sweep YAML file; ConfigError
     naming the file, the line and what was found."""
     path, doc = read_yaml_document(path, ConfigError, what=what)
-    return path, doc, require_mapping(doc, path, ConfigError, expected="a YAML mapping", what=what)
+    data = require_mapping(
+        doc.data, path, ConfigError, expected="a YAML mapping", what=what, doc=doc
+    )
+    return path, doc, data
 
 
 def load_config(path: str | Path, overrides: dict | None = None) -> TrainConfig:
