@@ -74,15 +74,7 @@ def estimate_hrn(e: RiskElements) -> SchemeResult:
     t = load_standard("hrn")
     std = f"HRN ({t.edition} variant)"
     if not e.exposed or e.persons == 0:
-        return SchemeResult(
-            "hrn",
-            std,
-            MappingProxyType({"hrn": 0.0}),
-            "none",
-            0.0,
-            (),
-            ("nobody is exposed: the hazard zone cannot be reached",),
-        )
+        return SchemeResult.not_exposed("hrn", std, {"hrn": 0.0})
     lo_keys = [r["key"] for r in t["likelihood"]]
     lo_i = lo_keys.index(LO_FROM_PROBABILITY[e.probability])
     if e.avoidance != "likely":

@@ -49,15 +49,7 @@ def estimate_iec62061(e: RiskElements) -> SchemeResult:
     t = load_standard("iec62061")
     std = f"IEC 62061:{t.edition}"
     if not e.exposed:
-        return SchemeResult(
-            "iec62061",
-            std,
-            MappingProxyType({"sil": None}),
-            "none",
-            0.0,
-            (),
-            ("nobody is exposed: the hazard zone cannot be reached",),
-        )
+        return SchemeResult.not_exposed("iec62061", std, {"sil": None})
     se_row = next(r for r in t["severity"] if r["key"] == e.severity)
     pr_row = next(r for r in t["probability"] if r["key"] == e.probability)
     av_row = next(r for r in t["avoidance"] if r["key"] == e.avoidance)

@@ -38,15 +38,7 @@ def estimate_iso13849(
         raise ValueError(f"ISO 13849-1 edition {edition!r} is not one of {EDITIONS}")
     std = f"ISO 13849-1:{edition}"
     if not e.exposed:
-        return SchemeResult(
-            "iso13849",
-            std,
-            MappingProxyType({"plr": None}),
-            "none",
-            0.0,
-            (),
-            ("nobody is exposed: the hazard zone cannot be reached",),
-        )
+        return SchemeResult.not_exposed("iso13849", std, {"plr": None})
     table = load_standard("iso13849-1")
     guid = table["frequency_guidance"]
     max_ph = marked(guid["max_per_hour_f1"])

@@ -40,6 +40,20 @@ class SchemeResult:
     unverified: tuple[str, ...] = ()
     justification: tuple[str, ...] = field(default_factory=tuple)
 
+    @classmethod
+    def not_exposed(cls, scheme: str, standard: str, fields: dict) -> SchemeResult:
+        """The result of every scheme where nobody is exposed: level ``none``, rank 0, the
+        scheme's ``fields`` (its headline parameter at its no-risk value)."""
+        return cls(
+            scheme,
+            standard,
+            MappingProxyType(fields),
+            "none",
+            0.0,
+            (),
+            ("nobody is exposed: the hazard zone cannot be reached",),
+        )
+
     def to_dict(self) -> dict[str, Any]:
         out: dict[str, Any] = dict(self.fields)
         out.update(
