@@ -7,7 +7,7 @@ imports torch. Heavy modules are imported lazily.
 
 from __future__ import annotations
 
-__version__ = "0.1.0"
+from cara.version import __version__
 
 __all__ = ["__version__", "assess", "load_layout"]
 

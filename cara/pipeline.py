@@ -18,8 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from cara import __version__
 from cara.risk.levels import RISK_KEYS, fail_on_rank
+from cara.version import __version__
 
 __all__ = [
     "Assessment",
