@@ -11,7 +11,6 @@ its module (``docs/architecture.md``), called here in order.
 from __future__ import annotations
 
 import contextlib
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -103,6 +102,7 @@ def assess(
     )
     from cara.geometry.reach import ReachCache, reach_volume
     from cara.hazards import hazard_zones
+    from cara.hazards.field import zone_footprint
     from cara.measures import Options, apply_axis_checks, evaluate
     from cara.preflight import Prepared, prepare
     from cara.report.document import build_document, jsonable
@@ -131,9 +131,14 @@ def assess(
             loaded, list(robots), {k: v.grid for k, v in reaches.items()}, access, spec, fixed
         )
         footprints = {z.id: footprint_hull(z.grid) for z in zones}
+        floors = {
+            z.id: zone_footprint(z.grid.occupancy, spec.origin, spec.voxel_size) for z in zones
+        }
     with progress.step("risk estimation and measures"):
         cell, notes = cell_facts(lay, robots, reaches, access)
-        zfacts = tuple(zone_facts(z, robots[z.robot], footprints[z.id]) for z in zones)
+        zfacts = tuple(
+            zone_facts(z, robots[z.robot], footprints[z.id], floors[z.id]) for z in zones
+        )
         # ISO 13849-1:2023 (current edition); its one-PL downgrade for a low probability of
         # occurrence applies only where the rules lower the probability (after measures).
         options = Options(
@@ -170,116 +175,12 @@ def assess(
         reach_clipped={rid: reach_leaves_grid(robots[rid], spec) for rid in reaches},
         version=__version__,
     )
-    _apply_protective_fields(document, lay, zones, access)
     document["safety_functions"] = jsonable(verify_safety_functions(lay, document))
     record_unverified(document, document["safety_functions"])
     document["document"] = jsonable(document_section(loaded, document))
     return Assessment(
         loaded, spec, robots, reaches, access, tuple(zones), risk, document, axis_checks
     )
-
-
-# --------------------------------------------------------------------------- protective fields
-
-
-def _separation_distance(measure: dict) -> float | None:
-    """D (m) an SSM measure's field is grown by: its ``field_depth_m`` (cara.measures) or, without
-    it, its S_p quantity; the larger where both are given. None when it has neither."""
-    vals = [q["value"] for q in measure.get("quantities", []) if q.get("name") == "S_p"]
-    depth = (measure.get("parameters") or {}).get("field_depth_m")
-    if depth is not None:
-        vals.append(depth)
-    vals = [float(v) for v in vals if v is not None and math.isfinite(float(v))]
-    return max(vals) if vals else None
-
-
-def _apply_protective_fields(document: dict, lay, zones, access) -> None:
-    """Replace each SSM measure's field by the geometric one of :mod:`cara.hazards.field`:
-    the zone's floor footprint grown by the separation distance, clipped to the floor people
-    can reach, with its feasibility; in the scanner's frame too when one with a pose acts on
-    the robot. ``protective_field`` stays one outline (the largest part) for drawing."""
-    from cara.hazards.field import protective_field, zone_footprint
-    from cara.report.document import jsonable
-
-    fl = getattr(access, "floor", None)
-    if fl is None:
-        return
-    by_zone = {z.id: z for z in zones}
-    scanners = [d for d in lay.safety_devices or () if d.kind == "laser_scanner"]
-    for m in document.get("measures", []):
-        zone = by_zone.get(m.get("hazard_zone"))
-        depth = _separation_distance(m)
-        if m.get("kind") != "ssm" or zone is None or depth is None:
-            continue
-        sc = next(
-            (
-                d
-                for d in scanners
-                if d.pose is not None and (not d.robots or zone.robot in d.robots)
-            ),
-            None,
-        )
-        scanner = None
-        if sc is not None:
-            z = sc.height if sc.height is not None else sc.pose.xyz[2]
-            scanner = (sc.id, sc.pose.matrix(), float(z))
-        g = zone.grid
-        pf = protective_field(
-            zone.id,
-            zone_footprint(g.occupancy, g.spec.origin, g.spec.voxel_size),
-            depth,
-            fl,
-            scanner=scanner,
-        )
-        params = m.setdefault("parameters", {})
-        params.update(jsonable(pf.as_dict()))
-        parts = params["protective_field_cell"]
-        params["protective_field"] = parts[0]["exterior"] if parts else []
-        params["footprint"] = "hazard zone floor footprint, clipped to the accessible floor"
-        for note in pf.notes:
-            if "not feasible" in note:
-                document.setdefault("warnings", []).append(f"measure {m['id']}: {note}")
-    _recheck_installed_fields(document)
-
-
-def _recheck_installed_fields(document: dict) -> None:
-    """An installed field's coverage is compared with the geometric field (not the old one)."""
-    from shapely.geometry import Polygon
-
-    for m in document.get("measures", []):
-        params = m.get("parameters") or {}
-        chk = params.get("installed_field_check")
-        cell = params.get("protective_field_cell")
-        if not chk or cell is None:
-            continue
-        dev = next((d for d in document["cell"]["devices"] if d["id"] == chk["device"]), None)
-        if dev is None or len(dev.get("field") or []) < 3:
-            continue
-        need = shapely_union(cell)
-        have = Polygon(dev["field"]).buffer(0)
-        share = need.intersection(have).area / need.area if need.area > 0 else 1.0
-        ok = share >= 1.0 - 1e-6
-        old = f"measure {m['id']}: {chk['text']}"
-        document["warnings"] = [w for w in document.get("warnings", []) if w != old]
-        chk["covered_share"] = round(share, 4)
-        chk["sufficient"] = ok
-        chk["text"] = (
-            f"the installed field of {dev['id']} covers the required protective field"
-            if ok
-            else f"the installed field of {dev['id']} covers only {share:.0%} of the required "
-            "protective field: enlarge it to the required polygon"
-        )
-        if not ok:
-            document.setdefault("warnings", []).append(f"measure {m['id']}: {chk['text']}")
-
-
-def shapely_union(parts: list[dict]):
-    """The shapely (Multi)Polygon of a ``polygons_dict`` list."""
-    import shapely
-    from shapely.geometry import Polygon
-
-    polys = [Polygon(p["exterior"], p["holes"]) for p in parts]
-    return shapely.union_all(polys) if polys else Polygon()
 
 
 # --------------------------------------------------------------------------- outputs

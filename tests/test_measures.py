@@ -263,27 +263,52 @@ def test_evaluate_crushing_flags_force_and_gap():
     assert ok["risks"][0]["before"]["severity"] == "S1"
 
 
-def test_axis_limit_proposal_excludes_the_zone_interval():
-    from cara.measures import propose_axis_limits
+def test_axis_limit_measure_is_recommended_for_a_reachable_face_and_awaits_the_step():
+    """The head/face region makes the rules recommend axis limits; evaluate leaves the check to
+    the axis-limit step: the measure says so and the risk keeps the open attention item."""
+    from cara.measures.evaluate import HEAD_FACE_ATTENTION
 
-    robot = RobotFacts("r", 1.0, 0.3, 0.2, joint_limits=(("j1", -3.0, 3.0), ("j2", -2.0, 2.0)))
-    zone = ZoneFacts(
-        "z", "r", "impact", ("chest",), joint_intervals=(("j1", 0.5, 1.5), ("j2", -2.5, 2.5))
-    )
-    p1, p2 = propose_axis_limits(robot, zone)
-    assert p1.feasible and p1.lower == -3.0 and p1.upper == pytest.approx(0.5 - np.deg2rad(2))
-    assert p1.kept_fraction == pytest.approx((p1.upper + 3.0) / 6.0)
-    assert not p2.feasible and p2.lower is None
-    (only,) = propose_axis_limits(robot, zone, "j1", margin=0.0)
-    assert only.upper == 0.5
-    with pytest.raises(ValueError, match="known"):
-        propose_axis_limits(robot, zone, "j9")
+    robot = RobotFacts("r", 1.0, 0.3, 0.2)
     cell = CellFacts(robots=(robot,), areas=(AreaFacts("op", 30, 20),))
-    head = ZoneFacts("h", "r", "impact", ("face",), ("op",), joint_intervals=(("j1", 0.5, 1.5),))
+    head = ZoneFacts("h", "r", "impact", ("face",), ("op",), joints=("j1", "j2"))
     res = evaluate(cell, (head,)).to_dict()
     axis = next(m for m in res["measures"] if m["kind"] == "axis_limits")
-    assert axis["parameters"]["proposals"][0]["joint"] == "j1"
-    assert axis["parameters"]["proposals"][0]["upper"] == pytest.approx(p1.upper)
+    assert axis["parameters"]["joints"] == ["j1", "j2"]
+    assert axis["parameters"]["status"].startswith("proposed: the axis-limit step")
+    assert HEAD_FACE_ATTENTION in res["risks"][0]["attention"]
+
+
+def test_axis_checks_replace_the_open_item_and_fill_the_measure():
+    """apply_axis_checks: a confirmed check becomes the risk's last attention item in place of
+    the open one and the measure's geometry_check; a robot without a base joint only changes
+    the status."""
+    from cara.axis_limits import AxisLimitCheck
+    from cara.measures import apply_axis_checks
+    from cara.measures.evaluate import HEAD_FACE_ATTENTION
+
+    cell = CellFacts(robots=(RobotFacts("r", 1.0, 0.3, 0.2),), areas=(AreaFacts("op", 30, 20),))
+    head = ZoneFacts("h", "r", "impact", ("face",), ("op",), joints=("j1",))
+    risk = evaluate(cell, (head,))
+    check = AxisLimitCheck(
+        "h", "r", "j1", -1.0, 0.5, True, 2.0, 1.5, {"pick": True, "place": False}, "confirmed"
+    )
+    done = apply_axis_checks(risk, {"h.axis_limits": check}).to_dict()
+    axis = next(m for m in done["measures"] if m["kind"] == "axis_limits")
+    assert axis["parameters"]["status"] == "confirmed"
+    assert axis["parameters"]["geometry_check"]["upper_deg"] == round(np.degrees(0.5), 3)
+    att = done["risks"][0]["attention"]
+    assert HEAD_FACE_ATTENTION not in att
+    assert att[-1] == (
+        "axis limits j1 [-57.3°, 28.6°] confirmed by re-running the reach: the zone is "
+        "excluded; but task(s) place become unreachable"
+    )
+    before = risk.to_dict()
+    assert len(att) == len(before["risks"][0]["attention"])
+    none = apply_axis_checks(risk, {"h.axis_limits": None}).to_dict()
+    axis = next(m for m in none["measures"] if m["kind"] == "axis_limits")
+    assert axis["parameters"]["status"].startswith("not applicable")
+    assert "geometry_check" not in axis["parameters"]
+    assert none["risks"] == before["risks"]
 
 
 def test_unknown_exposure_is_treated_as_continuous():

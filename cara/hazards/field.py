@@ -111,6 +111,8 @@ class ProtectiveField:
         feasibility is not demonstrated.
     scanner : (device id, field in the device frame) or None.
     notes : what the report must say about it.
+    warning : the note that is also a warning of the assessment ("" if none): separation
+        monitoring is not feasible (a shortfall at a known entry).
     """
 
     zone: str
@@ -122,6 +124,7 @@ class ProtectiveField:
     scanner: tuple[str, BaseGeometry] | None
     notes: tuple[str, ...]
     entry_known: bool = True
+    warning: str = ""
 
     @property
     def feasible(self) -> bool:
@@ -189,13 +192,15 @@ def protective_field(
             f"demonstrated; check that every entrance is at least {depth_m:.2f} m from the "
             "hazard zone"
         )
+    warning = ""
     if shortfall > 0:
-        notes.append(
+        warning = (
             f"separation monitoring is not feasible here: people walk onto the floor across the "
             f"cell boundary {d_entry:.2f} m from the hazard zone, {shortfall:.2f} m inside the "
             f"separation distance {depth_m:.2f} m; move the boundary (fence it) at least "
             f"{depth_m:.2f} m away, or reduce the separation distance (speed, stop time)"
         )
+        notes.append(warning)
     if len(_polygons(field)) > 1 or any(p.interiors for p in _polygons(field)):
         notes.append(
             "the field has several parts or holes (objects, fences): use protective_field_cell, "
@@ -212,5 +217,14 @@ def protective_field(
                 "plane (approximate)"
             )
     return ProtectiveField(
-        zone_id, float(depth_m), field, footprint, d_entry, shortfall, sc, tuple(notes), entry_known
+        zone_id,
+        float(depth_m),
+        field,
+        footprint,
+        d_entry,
+        shortfall,
+        sc,
+        tuple(notes),
+        entry_known,
+        warning,
     )

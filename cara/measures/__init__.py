@@ -3,7 +3,7 @@
 Computed quantities follow the record of docs/architecture.md (:class:`Quantity`).
 """
 
-from cara.measures.axis_limits import AxisLimitProposal, apply_axis_checks, propose_axis_limits
+from cara.measures.axis_limits import apply_axis_checks
 from cara.measures.evaluate import MeasureRecord, Options, RiskResult, ZoneRisk, estimate, evaluate
 from cara.measures.guards import minimum_gap, opening_safety_distance, reach_over_distance
 from cara.measures.iso13855 import parallel_distance, perpendicular_distance, reach_over_c_ro
@@ -12,9 +12,7 @@ from cara.measures.quantity import Input, Quantity
 from cara.measures.ssm import protective_separation_distance
 
 __all__ = [
-    "propose_axis_limits",
     "apply_axis_checks",
-    "AxisLimitProposal",
     "evaluate",
     "estimate",
     "Options",

@@ -10,9 +10,8 @@ from types import MappingProxyType
 from typing import Any
 
 from cara.body import NO_CONTACT_REGIONS
-from cara.measures.axis_limits import propose_axis_limits
 from cara.measures.devices import installed_device_distances
-from cara.measures.field import protective_field_polygon
+from cara.measures.field import ssm_field
 from cara.measures.guards import reach_over_distance
 from cara.measures.options import DEFAULTS, Options
 from cara.measures.pfl import NOT_ADMISSIBLE, clamping_check, clamping_speed, pfl_speed
@@ -246,29 +245,31 @@ def _clamping(zone, robot, lim: _PflLimits, speed: float) -> Quantity | None:
     )
 
 
-def _measure(kind, mid, cell, zone, options, lim: _PflLimits, speed_after: float):
+def _measure(kind, mid, cell, zone, options, lim: _PflLimits, speed_after: float, warnings):
     robot = cell.robot(zone.robot)
     edition = cell.iso13855_edition
     if kind == "ssm":
         sc = scanner_for(cell.devices, zone.robot)
         fd = protective_field_depth(robot, sc, options, edition)
-        footprint = zone.footprint or _reach_disc(robot)
-        poly = protective_field_polygon(footprint, fd.depth_m, cell.floor or None)
+        pf = ssm_field(cell, zone, robot, fd)
         params = {
             "field_depth_m": fd.depth_m,
             "governs": fd.governs,
-            "protective_field": [list(p) for p in poly],
+            "protective_field": pf.outline,
             "times_s": dict(fd.times),
             "T_iso13855_s": sum(fd.times.values()),  # sensor response + robot reaction + stop
             "edition": edition,
             "scanner": fd.scanner,
             "defaults_used": list(fd.defaults_used),
-            "footprint": "hazard zone" if zone.footprint else "robot reach disc",
+            "footprint": pf.footprint,
         }
         if fd.noncompliant:
             params["noncompliant"] = fd.noncompliant
         if sc is not None and len(sc.field) >= 3:
-            params["installed_field_check"] = _installed_field_check(sc, poly)
+            params["installed_field_check"] = _installed_field_check(sc, pf.required)
+        params.update(pf.parameters)
+        if pf.warning:
+            warnings.append(f"measure {mid}: {pf.warning}")
         return MeasureRecord(
             mid,
             kind,
@@ -314,25 +315,22 @@ def _measure(kind, mid, cell, zone, options, lim: _PflLimits, speed_after: float
         }
         return MeasureRecord(mid, kind, zone.id, MappingProxyType(params), (q,), "ISO 13857:2019")
     if kind == "axis_limits":
-        proposals = ()
-        if zone.joint_intervals and robot.joint_limits:
-            proposals = propose_axis_limits(robot, zone)
         params = {
             "robot": zone.robot,
             "exclude_zone": zone.id,
             "joints": list(zone.joints),
-            "proposals": [p.to_dict() for p in proposals],
-            "status": "proposed: the pipeline re-runs reach and hazards with the limits",
+            "status": "proposed: the axis-limit step (cara.axis_limits) finds base-joint "
+            "limits and re-runs the reach with them",
         }
         return MeasureRecord(mid, kind, zone.id, MappingProxyType(params), (), "ISO 10218-1:2011")
     raise ValueError(f"unknown measure kind {kind!r}")
 
 
-def _installed_field_check(sc, required) -> dict:
-    """How much of the required protective field the installed scanner's field covers."""
+def _installed_field_check(sc, need) -> dict:
+    """How much of the required protective field ``need`` (shapely) the installed scanner's
+    field covers."""
     from shapely.geometry import Polygon
 
-    need = Polygon(required).buffer(0)
     have = Polygon(sc.field).buffer(0)
     share = need.intersection(have).area / need.area if need.area > 0 else 1.0
     ok = share >= 1.0 - 1e-6
@@ -347,12 +345,6 @@ def _installed_field_check(sc, required) -> dict:
             "protective field: enlarge it to the required polygon"
         ),
     }
-
-
-def _reach_disc(robot):
-    from shapely.geometry import Point
-
-    return Point(robot.base_xy).buffer(robot.reach_radius, quad_segs=32)
 
 
 def _rules(options: Options) -> RuleSet:
@@ -543,7 +535,7 @@ def evaluate(cell_facts: CellFacts, zone_facts, options: Options = _DEFAULT_OPTI
         mids = []
         for kind in kinds:
             mid = f"{zone.id}.{kind}"
-            m = _measure(kind, mid, cell_facts, zone, options, lim, speed_after)
+            m = _measure(kind, mid, cell_facts, zone, options, lim, speed_after, warnings)
             measures.append(m)
             mids.append(mid)
             unverified.update(

@@ -88,7 +88,6 @@ class RobotFacts:
     moving_mass : total mass of the moving parts (kg).
     reach_radius : horizontal reach from the base axis (m); base_xy : base position (m, cell frame).
     max_force : highest quasi-static force the robot can exert at the TCP (N), None if unknown.
-    joint_limits : ((joint, lower, upper), ...) effective limits (rad or m), for axis-limit proposals.
     defaults_used : names of the figures that are defaults (shown in the report).
     """
 
@@ -104,7 +103,6 @@ class RobotFacts:
     reach_radius: float = 1.0
     base_xy: tuple[float, float] = (0.0, 0.0)
     max_force: float | None = None
-    joint_limits: tuple[tuple[str, float, float], ...] = ()
     stopping_is_default: bool = False
     defaults_used: tuple[str, ...] = ()
 
@@ -158,7 +156,8 @@ class DeviceFacts:
     safety function. response_time : s. detection_capability : ESPE resolution d (m).
     approach : ``perpendicular`` | ``parallel`` | None. height : H of a horizontal detection
     plane (m). heights : (lowest, highest) beam or zone edge (m). robots : robots it stops
-    (empty = all). field : floor polygon of its protective field (m, cell frame).
+    (empty = all). field : floor polygon of its protective field (m, cell frame). pose :
+    (4, 4) nested tuple, device frame → cell frame, None if the layout gives none.
     """
 
     id: str
@@ -171,6 +170,7 @@ class DeviceFacts:
     heights: tuple[float, float] | None = None
     robots: tuple[str, ...] = ()
     field: Polygon = ()
+    pose: tuple[tuple[float, ...], ...] | None = None
 
     def __post_init__(self) -> None:
         _check(
@@ -198,7 +198,13 @@ class DeviceFacts:
 @dataclass(frozen=True)
 class CellFacts:
     """The cell: ``robots``, ``areas``, ``devices``, ``floor`` polygon (m), the risk ``method``
-    (``iso13849`` | ``iec62061`` | ``hrn``) and the ``iso13855_edition`` (``2010`` | ``2024``)."""
+    (``iso13849`` | ``iec62061`` | ``hrn``) and the ``iso13855_edition`` (``2010`` | ``2024``).
+
+    accessible_floor : the floor people can walk onto (``cara.access.floor.FloorAccess``, read
+    duck-typed: shapely ``standing``, ``entry``, ``unknown_entry``), or None when not known:
+    with it (and a zone's ``floor_footprint``) the SSM measure's protective field is the
+    geometric one of :func:`cara.hazards.field.protective_field`; without it the footprint
+    grown by the field depth and clipped to ``floor``."""
 
     robots: tuple[RobotFacts, ...]
     areas: tuple[AreaFacts, ...] = ()
@@ -206,6 +212,7 @@ class CellFacts:
     floor: Polygon = ()
     method: str = "iso13849"
     iso13855_edition: str = "2010"
+    accessible_floor: object | None = None
 
     def __post_init__(self) -> None:
         _check(self.method in METHODS, "CellFacts.method", self.method, f"one of {METHODS}")
@@ -238,9 +245,9 @@ class ZoneFacts:
     min_gap_m : smallest gap between robot and a clamping object (m), None if no clamping.
     nearest_approach_m : closest horizontal distance of an access area to the zone (m).
     height_range_m : (zmin, zmax) of the zone (m). footprint : floor polygon of the zone (m).
-    joints : joints whose motion sweeps the zone (for proposing axis limits).
-    joint_intervals : ((joint, lo, hi), ...): for each joint, an interval (rad or m) outside of
-        which the robot cannot enter the zone (a conservative superset, from the geometry).
+    floor_footprint : the union of the floor squares of the zone's voxel columns (a shapely
+    geometry, m, cell frame; :func:`cara.hazards.field.zone_footprint`), None if not known.
+    joints : joints whose motion sweeps the zone.
     """
 
     id: str
@@ -256,7 +263,7 @@ class ZoneFacts:
     height_range_m: tuple[float, float] = (0.0, 0.0)
     footprint: Polygon = ()
     joints: tuple[str, ...] = field(default_factory=tuple)
-    joint_intervals: tuple[tuple[str, float, float], ...] = ()
+    floor_footprint: object | None = None
 
     def __post_init__(self) -> None:
         _check(
@@ -389,10 +396,6 @@ def _robot_facts(spec_r, robot, reach) -> tuple[RobotFacts, RobotNotes]:
         moving_mass=float(robot.moving_mass),
         reach_radius=float(reach_r),
         base_xy=base_xy,
-        joint_limits=tuple(
-            (n, float(a), float(b))
-            for n, a, b in zip(robot.joint_names, robot.lower, robot.upper, strict=True)
-        ),
         max_force=None if spec_r.max_force is None else float(spec_r.max_force),
         stopping_is_default=any(d.startswith("stopping") for d in defaults),
         defaults_used=tuple(defaults),
@@ -415,6 +418,7 @@ def _device_facts(d) -> DeviceFacts:
         heights=tuple(d.heights) if d.heights is not None else None,
         robots=tuple(d.robots or ()),
         field=tuple(tuple(map(float, p)) for p in (d.field or ())),
+        pose=None if d.pose is None else tuple(tuple(map(float, r)) for r in d.pose.matrix()),
     )
 
 
@@ -451,13 +455,15 @@ def cell_facts(lay, robots, reaches, access=None) -> tuple[CellFacts, dict[str, 
         floor=tuple(tuple(map(float, p)) for p in lay.cell.floor),
         method=lay.assessment.method,
         iso13855_edition=str(lay.assessment.iso13855_edition),
+        accessible_floor=getattr(access, "floor", None),
     )
     return cell, notes
 
 
-def zone_facts(zone, robot, footprint) -> ZoneFacts:
+def zone_facts(zone, robot, footprint, floor_footprint=None) -> ZoneFacts:
     """ZoneFacts of a hazard zone (``cara.hazards.HazardZone``) of ``robot`` (its RobotModel)
-    with its floor ``footprint`` ((n, 2) polygon exterior, m, cell frame)."""
+    with its floor ``footprint`` ((n, 2) convex polygon exterior, m, cell frame) and
+    ``floor_footprint`` (the union of its columns' squares, a shapely geometry)."""
     b = zone.bounds
     return ZoneFacts(
         id=zone.id,
@@ -473,4 +479,5 @@ def zone_facts(zone, robot, footprint) -> ZoneFacts:
         height_range_m=tuple(zone.height_range_m),
         footprint=tuple(tuple(p) for p in footprint),
         joints=tuple(robot.joint_names),
+        floor_footprint=floor_footprint,
     )
