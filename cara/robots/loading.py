@@ -17,6 +17,7 @@ from scipy.spatial.transform import Rotation
 from cara.errors import ModelLoadError
 from cara.robots.builtin import BuiltinModel, builtin_entry
 from cara.robots.chain import TOOL_LINK, JointInfo
+from cara.robots.limits import apply_limits
 from cara.robots.meshes import box_mesh, capsule_mesh, load_mesh_file, sphere_mesh
 from cara.robots.model import RobotModel, RobotSource, ToolGeometry
 
@@ -110,49 +111,6 @@ def tool_from_spec(spec, *, root=None, file=None, key_path: str = "tool") -> Too
         mesh.apply_transform(T)
         tip = T[:3, :3] @ tip + T[:3, 3]
     return ToolGeometry(kind=kind, mesh=mesh, tip=tip, mass=mass, edges=edges)
-
-
-def apply_limits(backend_names, lo, hi, kinds, joint_limits, file, key_path="joint_limits"):
-    """(lo, hi, warnings): the hardware limits ``lo``, ``hi`` (nq,) intersected with the
-    software ``joint_limits`` {joint: (lo, hi)} (rad or m); ModelLoadError naming the joint
-    for an unknown joint, lo > hi or a range outside the hardware."""
-    lo, hi = lo.copy(), hi.copy()
-    warnings = []
-    for name, rng in (joint_limits or {}).items():
-        if name not in backend_names:
-            raise ModelLoadError(
-                "unknown joint in joint_limits",
-                file=file,
-                key_path=f"{key_path}.{name}",
-                found=repr(name),
-                expected=f"one of {list(backend_names)}",
-            )
-        i = backend_names.index(name)
-        a, b = (float(v) for v in rng)
-        unit = "m" if kinds[i] == "prismatic" else "rad"
-        if not a <= b:
-            raise ModelLoadError(
-                "joint limit lower bound above upper bound",
-                file=file,
-                key_path=f"{key_path}.{name}",
-                found=f"[{a}, {b}] {unit}",
-                expected="lo <= hi",
-            )
-        if b < lo[i] or a > hi[i]:
-            raise ModelLoadError(
-                "software limit outside the hardware range",
-                file=file,
-                key_path=f"{key_path}.{name}",
-                found=f"[{a:.6g}, {b:.6g}] {unit}",
-                expected=f"a range overlapping the hardware [{lo[i]:.6g}, {hi[i]:.6g}] {unit}",
-            )
-        if a < lo[i] or b > hi[i]:
-            warnings.append(
-                f"{key_path}.{name}: software limit [{a:.6g}, {b:.6g}] {unit} exceeds the "
-                f"hardware range [{lo[i]:.6g}, {hi[i]:.6g}] {unit}; using the intersection"
-            )
-        lo[i], hi[i] = max(lo[i], a), min(hi[i], b)
-    return lo, hi, warnings
 
 
 def _assemble(

@@ -14,6 +14,7 @@ from scipy.spatial.transform import Rotation
 from cara.robots.builtin import Datasheet
 from cara.robots.chain import TOOL_LINK, JointInfo
 from cara.robots.kinematics import fk_batch
+from cara.robots.limits import apply_limits
 from cara.robots.meshes import description_mesh
 
 __all__ = ["RobotModel", "RobotSource", "ToolGeometry"]
@@ -196,8 +197,6 @@ class RobotModel:
         limits, as when loading); every other joint keeps its effective limits. The model,
         meshes and tool are shared, not reloaded. Raises :class:`cara.errors.ModelLoadError`
         for an unknown joint, lo > hi or a range outside the hardware."""
-        from cara.robots.loading import apply_limits
-
         lo, hi, _ = apply_limits(
             self._joint_names, self._hw_lo, self._hw_hi, self.kinematic_kinds(), limits, None
         )
