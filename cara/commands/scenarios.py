@@ -133,11 +133,15 @@ def layout_context(loaded, robot: str | None, task: str | None, zones_path: str 
 
 
 def _compute_reach(loaded, robot_id):
+    """The robot's free-space reach on the layout's assessment grid: the grid ``cara assess``
+    uses (:func:`cara.preflight.prepare`: every robot's reach box and the floor, cut at the
+    floor, at ``assessment.resolution``), so that a computed reach and a ``zones.npz`` one
+    share their voxels."""
     from cara.errors import ScenarioError
 
     try:
-        from cara.geometry.reach import cell_grid_spec, reach_volume
-        from cara.robots import load_robot_entry
+        from cara.geometry.reach import reach_volume
+        from cara.preflight import prepare
     except ImportError as exc:
         raise ScenarioError(
             "the reach computation is not available in this build",
@@ -147,9 +151,6 @@ def _compute_reach(loaded, robot_id):
         ) from None
     from cara.layout.select import select_robot
 
-    layout = loaded.layout
-    index, _entry = select_robot(loaded, robot_id)
-    robot = load_robot_entry(loaded, index)
-    res = layout.assessment.resolution if layout.assessment else 0.02
-    spec = cell_grid_spec(layout.cell.floor, [robot], res)
-    return reach_volume(robot, spec).grid
+    _, entry = select_robot(loaded, robot_id)
+    prepared = prepare(loaded)
+    return reach_volume(prepared.robots[entry.id], prepared.spec).grid
