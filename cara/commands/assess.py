@@ -12,8 +12,6 @@ import os
 import sys
 from pathlib import Path
 
-LEVELS = ("a", "b", "c", "d", "e")
-
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("layout", type=Path, help="the cell layout (layout.yaml)")

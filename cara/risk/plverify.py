@@ -34,6 +34,8 @@ from types import MappingProxyType
 from typing import Any
 
 from cara.io import load_yaml_data
+from cara.risk.iec62061 import SIL_ORDER as _SIL_LEVELS
+from cara.risk.iso13849 import PL_LEVELS
 from cara.risk.tables import load_standard, marked
 
 __all__ = [
@@ -62,8 +64,8 @@ __all__ = [
     "format_pfh",
 ]
 
-PL_ORDER: tuple[str, ...] = ("a", "b", "c", "d", "e")
-SIL_ORDER: tuple[str, ...] = ("SIL 1", "SIL 2", "SIL 3")
+PL_ORDER: tuple[str, ...] = PL_LEVELS
+SIL_ORDER: tuple[str, ...] = tuple(s for s in _SIL_LEVELS if s.startswith("SIL "))
 CATEGORIES: tuple[str, ...] = ("B", "1", "2", "3", "4")
 ROLES: tuple[str, ...] = ("sensor", "logic", "actuator", "robot")
 
