@@ -15,6 +15,7 @@ from types import MappingProxyType
 
 __all__ = ["apply_axis_checks"]
 
+
 def apply_axis_checks(risk, checks: Mapping):
     """``risk`` (a :class:`cara.measures.evaluate.RiskResult`) with the outcome of the
     axis-limit step: ``checks`` {measure id: ``cara.axis_limits.AxisLimitCheck`` or None (the
