@@ -96,19 +96,17 @@ def test_no_import_cycles(package):
     assert touching == []
 
 
-def test_mujoco_is_called_at_run_time_from_the_sim_module_only():
-    planning = (CARA / "planning" / "arm.py").read_text(encoding="utf-8")
-    assert "import mujoco" not in planning  # the planner's arm model runs on a cara.envs Sim
-    # cara.envs.sim: the run time (data, sync, IK, contacts, distances, render);
-    # cara.envs.scene: the build (MjSpec composition); robots.py: the robot file as an MjSpec.
+def test_mujoco_is_imported_by_the_envs_build_and_run_time_modules_only():
+    # cara.envs.sim: the run time (data, sync, kinematics, IK, contacts, distances, render; the
+    # envs, the winnability check, the planner's arm model and the shield run on it);
+    # cara.envs.scene: the build (the robot file as an MjSpec, the cell composed around it).
     users = {
-        path.name
-        for path in (CARA / "envs").glob("*.py")
+        path.relative_to(CARA).as_posix()
+        for path in CARA.rglob("*.py")
         if any(
-            (isinstance(n, ast.Import) and any(a.name == "mujoco" for a in n.names))
-            or (isinstance(n, ast.ImportFrom) and n.module == "mujoco")
+            (isinstance(n, ast.Import) and any(a.name.split(".")[0] == "mujoco" for a in n.names))
+            or (isinstance(n, ast.ImportFrom) and (n.module or "").split(".")[0] == "mujoco")
             for n in ast.walk(ast.parse(path.read_text(encoding="utf-8")))
         )
     }
-    assert "sim.py" in users and "scene.py" in users
-    assert users <= {"sim.py", "scene.py", "robots.py"}, users
+    assert users == {"envs/sim.py", "envs/scene.py"}, users

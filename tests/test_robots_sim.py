@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cara.envs.robots import robot_spec
+from cara.envs.scene import robot_spec
 from cara.robots import BUILTIN_MODELS, load_builtin, load_mjcf, load_urdf
 from cara.robots.sim import builtin_sim_robot, flange_chain
 

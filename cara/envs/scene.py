@@ -2,6 +2,13 @@
 (the build half of the MuJoCo seam; :mod:`cara.envs.sim` runs the compiled model).
 :func:`robot_reach_bound` measures the robot alone for the layout cell's motion box.
 
+The robot alone (:func:`robot_spec`, an untagged MuJoCo spec) comes from a ``cara.robots``
+``SimRobot`` (``RobotModel.sim``): built-in models from the registry (example-robot-data URDFs,
+gymnasium-robotics' FetchReach scene), layout URDF and MJCF files as loaded there. URDF visual
+meshes are dropped (MuJoCo reads STL/OBJ, not the .dae visuals); collision meshes are used as
+MuJoCo convex hulls, which over-approximate the links (a contact is reported no later than with
+the exact meshes).
+
 Collision filtering (``contype`` / ``conaffinity`` bits): robot geoms (the tool included) have
 contype ``ROBOT_HITS_OBSTACLE | ROBOT_HITS_FIXTURE`` and conaffinity 0 (no self-collision);
 obstacle and person geoms have conaffinity ``ROBOT_HITS_OBSTACLE``; table and fixture geoms
@@ -35,7 +42,6 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from cara.envs.cells import CellSpec, ToolSpec
-from cara.envs.robots import robot_spec
 from cara.errors import ConfigError, ModelLoadError
 
 __all__ = [
@@ -47,6 +53,7 @@ __all__ = [
     "Scene",
     "build_scene",
     "robot_reach_bound",
+    "robot_spec",
 ]
 
 ROBOT_HITS_OBSTACLE = 1
@@ -433,6 +440,53 @@ def _apply_joint_limits(model, cell: CellSpec, jids, lower, upper) -> None:
         lower[i], upper[i] = new_lo, new_hi
         model.jnt_limited[jids[i]] = 1
         model.jnt_range[jids[i]] = (new_lo, new_hi)
+
+
+def robot_spec(source):
+    """A ``mujoco.MjSpec`` holding only the robot of ``source`` (a ``cara.robots.SimRobot``;
+    robot geoms on non-world bodies).
+
+    For an MJCF scene, ``remove_bodies`` and all equality constraints (e.g. a mocap weld) and
+    actuators are removed. Raises ModelLoadError naming the file if MuJoCo cannot parse it.
+    """
+    import mujoco
+
+    try:
+        if source.kind == "urdf":
+            spec = mujoco.MjSpec.from_string(source.urdf_text())
+        elif source.kind == "mjcf":
+            spec = mujoco.MjSpec.from_file(str(source.path))
+            for name in source.remove_bodies:
+                body = spec.body(name)
+                if body is not None:
+                    spec.delete(body)
+            for eq in list(spec.equalities):
+                spec.delete(eq)
+            for act in list(spec.actuators):
+                spec.delete(act)
+        else:
+            raise ModelLoadError(
+                "unknown robot file kind",
+                key_path="robot.kind",
+                found=repr(source.kind),
+                expected="urdf | mjcf",
+            )
+    except ValueError as exc:
+        raise ModelLoadError(
+            "MuJoCo cannot load the robot",
+            file=str(source.path),
+            found=str(exc),
+            expected="a valid model",
+        ) from exc
+    if len(source.home) != len(source.arm_joints):
+        raise ModelLoadError(
+            "home configuration does not match the arm joints",
+            file=str(source.path),
+            key_path="robot.home",
+            found=f"{len(source.home)} values",
+            expected=f"{len(source.arm_joints)} (one per arm joint)",
+        )
+    return spec
 
 
 def robot_reach_bound(source) -> tuple[float, np.ndarray]:
