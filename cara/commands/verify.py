@@ -183,11 +183,8 @@ def _env_and_policy(args, loaded=None):
     policy_name = args.policy
     cfg = None
     if policy_name.endswith(".zip"):
-        from cara.training.run import make_env
-
         tcfg = _run_config(Path(policy_name))
-        proto = make_env(tcfg)
-        cfg = proto.config
+        cfg = tcfg.env
         robot = args.robot or tcfg.env.robot
         if getattr(args, "_default_strategy", False) and not cfg.human:
             args.strategy = "static3"  # the model's env has no person slots

@@ -141,7 +141,11 @@ class EnvConfig:
         ``cara.scenarios`` strategy name or YAML path for the env's own sampler.
     robot : built-in robot id (:data:`cara.robots.BUILTIN_MODEL_IDS`) whose built-in cell an
         env given no ``cell`` and no ``robot`` argument uses (a training config's
-        ``env.robot``).
+        ``env.robot``); with ``layout``, the layout's robot id.
+    layout, task, layout_scenarios : a training config's layout run
+        (:mod:`cara.training.layout_source`): the layout file, its task id (None: the only
+        one) and the size of the training set drawn from its hazard zones (``strategy``, None:
+        ``human`` with ``human``, else ``static3``). The env itself does not read them.
     """
 
     n_obstacles: int = 3
@@ -158,14 +162,25 @@ class EnvConfig:
     strategy: str | None = None
     end_at_success: str = "dynamic"
     robot: str = "ur5"
+    layout: str | None = None
+    task: str | None = None
+    layout_scenarios: int = 20_000
 
     def __post_init__(self) -> None:
-        _one_of("env.robot", "built-in robot", self.robot, BUILTIN_MODEL_IDS)
+        if self.layout is None:  # a layout's robot id is checked against the layout
+            _one_of("env.robot", "built-in robot", self.robot, BUILTIN_MODEL_IDS)
+        if self.layout is None and self.task is not None:
+            raise ConfigError(
+                "env.task needs env.layout",
+                key_path="env.task",
+                found=repr(self.task),
+                expected="env.layout: LAYOUT.yaml beside it, or no env.task",
+            )
         check_end_at_success(self.end_at_success)
         _one_of(
             "env.observation_frame", "observation frame", self.observation_frame, OBSERVATION_FRAMES
         )
-        for name in ("n_obstacles", "max_steps", "ik_iterations"):
+        for name in ("n_obstacles", "max_steps", "ik_iterations", "layout_scenarios"):
             value = getattr(self, name)
             if not isinstance(value, int) or isinstance(value, bool) or value < 0:
                 raise ConfigError(
@@ -174,13 +189,14 @@ class EnvConfig:
                     found=repr(value),
                     expected="a non-negative integer",
                 )
-        if self.max_steps < 1 or self.ik_iterations < 1:
-            raise ConfigError(
-                "env.max_steps and env.ik_iterations must be at least 1",
-                key_path="env.max_steps" if self.max_steps < 1 else "env.ik_iterations",
-                found=repr(min(self.max_steps, self.ik_iterations)),
-                expected=">= 1",
-            )
+        for name in ("max_steps", "ik_iterations", "layout_scenarios"):
+            if getattr(self, name) < 1:
+                raise ConfigError(
+                    f"env.{name} must be at least 1",
+                    key_path=f"env.{name}",
+                    found=repr(getattr(self, name)),
+                    expected=">= 1",
+                )
         _positive("env", "step_size", self.step_size)
         _positive("env", "control_dt", self.control_dt)
         _positive("env", "ik_damping", self.ik_damping)

@@ -20,6 +20,7 @@ vectorised envs).
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 from typing import Any, Literal
 
@@ -192,9 +193,17 @@ class TrainConfig(_Model):
         return env
 
     def check(self, file: str | Path | None = None) -> TrainConfig:
-        """Cross-field checks (reward mode vs algorithm)."""
+        """Cross-field checks (reward mode vs algorithm; a layout run's scenarios)."""
         mode = self.env.reward.mode
         algo = self.agent.algo
+        if self.env.layout is not None and self.train_scenarios is not None:
+            raise ConfigError(
+                "a layout run draws its scenarios from the layout's hazard zones",
+                file=file,
+                key_path="train_scenarios",
+                found="train_scenarios with env.layout",
+                expected="no train_scenarios (env.layout_scenarios sets the layout set's size)",
+            )
         if algo == "hra" and mode == "sparse":
             raise ConfigError(
                 "HRA needs a decomposed reward",
@@ -270,4 +279,8 @@ def load_config(path: str | Path, overrides: dict | None = None) -> TrainConfig:
     if scen is not None and not Path(scen).is_absolute():
         val = cfg.validation.model_copy(update={"scenarios": str(path.parent / scen)})
         cfg = cfg.model_copy(update={"validation": val})
+    lay = cfg.env.layout
+    if lay is not None and not Path(lay).is_absolute():
+        env = dataclasses.replace(cfg.env, layout=str((path.parent / lay).resolve()))
+        cfg = cfg.model_copy(update={"env": env})
     return cfg

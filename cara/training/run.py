@@ -80,12 +80,22 @@ class TrainSummary:
 
 
 def make_env(cfg: TrainConfig, seed: int | None = None, scenarios=None):
-    """One safe-reach env for ``cfg.env`` (not vectorised); ``scenarios``: its scenario source
-    (None: the env's own sampler; a :class:`cara.training.curriculum.ScenarioMix`, ...); with
-    ``cfg.shield`` the env acts through a :class:`cara.shield.Shield` (its motion filter)."""
+    """One safe-reach env for ``cfg.env`` (not vectorised): the built-in cell of
+    ``env.robot``, or with ``env.layout`` the layout's robot and task on scenarios from its
+    hazard zones (:mod:`cara.training.layout_source`); ``scenarios``: its scenario source
+    (None: the env's own sampler or the layout's set; a
+    :class:`cara.training.curriculum.ScenarioMix`, ...); with ``cfg.shield`` the env acts
+    through a :class:`cara.shield.Shield` (its motion filter)."""
     from cara.envs.safe_reach import SafeReachEnv
 
-    env = SafeReachEnv(config=cfg.env, scenarios=scenarios)
+    e = cfg.env
+    if e.layout is not None and scenarios is None:
+        from cara.training.layout_source import layout_env, layout_source
+
+        src = layout_source(e, log=_quiet)
+        env = layout_env(src, e, seed=cfg.seed, n=e.layout_scenarios)
+    else:
+        env = SafeReachEnv(config=e, scenarios=scenarios)
     if cfg.shield:
         from cara.shield import install_shield
 
@@ -115,6 +125,10 @@ def training_scenarios(cfg: TrainConfig):
 
     bare = make_env(cfg.model_copy(update={"shield": False}))
     return training_mix(bare, ts.blocked_share, ts.candidates, ts.seed)
+
+
+def _quiet(*_args) -> None:
+    """A log function that prints nothing (the layout source of every env after the first)."""
 
 
 def _vec_env(cfg: TrainConfig, scenarios=None):
@@ -264,7 +278,13 @@ def _make_model(cfg: TrainConfig, venv):
 def _validation(cfg: TrainConfig) -> tuple[list, dict]:
     """The validation envs (``validation.batch`` of them) and the episodes for ``evaluate``."""
     v = cfg.validation
-    if v.scenarios is not None:
+    if cfg.env.layout is not None and v.scenarios is None:
+        from cara.training.layout_source import layout_source, layout_validation
+
+        src = layout_source(cfg.env, log=_quiet)
+        scen = layout_validation(src, v.strategy, v.episodes, v.seed)
+        episodes = {"scenarios": scen}
+    elif v.scenarios is not None:
         from cara.scenarios import load_scenarios
 
         scen = load_scenarios(v.scenarios)
@@ -398,6 +418,10 @@ def train(
     th.set_num_threads(cfg.torch_threads)
     out = Path(output) if output is not None else Path("runs") / cfg.name
     out.mkdir(parents=True, exist_ok=True)
+    if cfg.env.layout is not None:  # the hazard zones first (reused or assessed), then the envs
+        from cara.training.layout_source import layout_source
+
+        layout_source(cfg.env)
     venv = _vec_env(cfg, training_scenarios(cfg))
     records: list[EpochRecord] = []
     state_path = out / "checkpoint" / "state.json"
