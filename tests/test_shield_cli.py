@@ -4,12 +4,18 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
+import torch as th
+from stable_baselines3.common.vec_env import DummyVecEnv
 from test_training import small_config
 
 from cara.cli import main
 from cara.shield import Shield
 from cara.training.config import parse_config
+from cara.training.explain import explain_episode, head_values
+from cara.training.hra import HRA
 from cara.training.run import make_env, train
+from cara.training.validation import validation_scenarios
 
 
 def test_verify_shield_reports_time_and_interventions_and_no_contact(tmp_path):
@@ -36,7 +42,37 @@ def test_training_with_the_shield_trains_and_its_model_verifies(tmp_path):
     s = train(cfg, output=tmp_path / "run", resume=False)
     assert s.status == "completed" and s.records[-1].val_collision == 0.0
     model = tmp_path / "run" / "model.zip"
-    rc = main(["verify", "--policy", str(model), "-n", "4", "--shield", "-o", str(tmp_path / "v")])
-    assert rc == 0
-    doc = json.loads((tmp_path / "v" / "verification.json").read_text())
+    out = tmp_path / "v"
+    argv = ["verify", "--policy", str(model), "-n", "4", "--shield", "--explain", "2"]
+    assert main([*argv, "-o", str(out)]) == 0
+    doc = json.loads((out / "verification.json").read_text())
     assert doc["collision_rate"] == 0.0 and doc["shield"]["steps"] > 0
+    # The explainer: per-step head values of the actions taken, as the critic computes them.
+    assert doc["explain"]["heads"] == ["goal", "box 0", "box 1", "box 2"]
+    assert [(out / p).read_bytes()[:8] for p in doc["explain"]["plots"]] == [
+        b"\x89PNG\r\n\x1a\n"
+    ] * 2
+    episodes = json.loads((out / "explain.json").read_text())["episodes"]
+    first = episodes[0]
+    values = np.array(first["values"])
+    assert values.shape == (len(first["actions"]), 4) and len(first["distance_m"]) == len(values)
+    env = make_env(cfg)
+    model_obj = HRA.load(str(model), env=DummyVecEnv([lambda: env]), device="cpu")
+    scen = validation_scenarios(env, "static3", 4, 0)[0]
+    expl = explain_episode(model_obj, env, scen)
+    np.testing.assert_allclose(expl.values, values, atol=1e-4)
+    obs, _ = env.reset(options={"scenario": scen})
+    batch = {k: v[None] for k, v in obs.items()}
+    act, _ = model_obj.predict(batch, deterministic=True)
+    with th.no_grad():
+        obs_t, _ = model_obj.policy.obs_to_tensor(batch)
+        q = model_obj.critic(obs_t, th.as_tensor(act, dtype=th.float32))[0].numpy()
+    np.testing.assert_allclose(head_values(model_obj, batch, act), q, atol=1e-6)
+    np.testing.assert_allclose(values[0], q[0], atol=1e-4)
+
+
+def test_explain_needs_an_hra_model(tmp_path, capsys):
+    rc = main(
+        ["verify", "--robot", "ur5", "--policy", "straight", "--explain", "1", "-o", str(tmp_path)]
+    )
+    assert rc == 2 and "--explain needs an HRA model" in capsys.readouterr().err

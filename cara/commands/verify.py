@@ -29,6 +29,11 @@ into ``DIR/assessment.json`` and re-renders ``DIR/report.html`` with it, as one 
 (:func:`cara.io.write_file_set`; an earlier ``report.pdf``, which lacks the section, is removed).
 ``-o`` is then not used.
 
+``--explain K`` (a ``MODEL.zip`` of ``agent.algo: hra``): after the rollouts the first K
+episodes are rolled out again recording the critic's head values (goal, each box, the person)
+of every action (:mod:`cara.training.explain`): a table on stdout, ``DIR/explain/episode_NNN.png``
+and ``DIR/explain.json``; ``verification.json`` lists them under ``explain``.
+
 ``--shield`` (not with ``--assessment``): the policy acts through :class:`cara.shield.Shield`
 (installed as the env's motion filter); ``verification.json`` then has ``shield`` with
 ``ms_per_step``, ``intervention_rate``, ``stop_rate``, ``mean_scale`` and the shield's settings
@@ -65,6 +70,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--scenarios", help="a cara scenarios file to use instead of the split")
     parser.add_argument("-o", "--output", help="output folder (verification.json)")
     parser.add_argument(
+        "--explain",
+        type=int,
+        default=0,
+        metavar="K",
+        help="HRA models: per-step critic head values of the first K episodes (table, "
+        "DIR/explain/episode_NNN.png, DIR/explain.json)",
+    )
+    parser.add_argument(
         "--shield",
         action="store_true",
         help="run the policy through the safety shield (cara.shield, docs/shield.md)",
@@ -89,6 +102,12 @@ def _bad(what: str, key: str, found, expected: str):
 def _check_args(args) -> None:
     from cara.robots.builtin import BUILTIN_MODEL_IDS
 
+    if args.explain < 0:
+        raise _bad("--explain must not be negative", "--explain", args.explain, "K >= 0")
+    if args.explain and not args.policy.endswith(".zip"):
+        raise _bad(
+            "--explain needs an HRA model", "--policy", args.policy, "a MODEL.zip (algo hra)"
+        )
     if args.assessment is None and args.output is None:
         raise _bad("no output folder", "-o", "nothing", "-o DIR (or --assessment DIR)")
     if args.assessment is not None:
@@ -343,6 +362,8 @@ def run(args: argparse.Namespace) -> int:
     )
     if shield is not None:
         doc["shield"] = dict(shield.stats().to_dict(), settings=shield.describe())
+    if args.explain:
+        doc["explain"] = _explain(args, env, policy, scenarios[: args.explain], out)
     plans = getattr(policy, "plans", None)
     if plans is not None:
         doc["planner"] = _plan_summary(plans)
@@ -478,6 +499,34 @@ def _rates(stats) -> dict:
         "collision_rate": stats.collisions / n,
         "collision_rate_ci95": wilson_interval(stats.collisions, n),
     }
+
+
+def _explain(args, env, model, scenarios, out: Path) -> dict:
+    """Per-step HRA head values of ``scenarios`` (:mod:`cara.training.explain`): printed as
+    tables, plotted to ``out/explain/episode_NNN.png``, all values in ``out/explain.json``."""
+    from cara.io import atomic_write_bytes, atomic_write_json
+    from cara.training.explain import explain_episode, plot_explanation
+
+    if _run_config(Path(args.policy)).agent.algo != "hra":
+        raise _bad(
+            "--explain needs an HRA model",
+            "--policy",
+            f"{args.policy} (agent.algo {_run_config(Path(args.policy)).agent.algo!r})",
+            "a model trained with agent.algo: hra",
+        )
+    folder = out / "explain"
+    folder.mkdir(parents=True, exist_ok=True)
+    episodes, files = [], []
+    for i, scen in enumerate(scenarios):
+        expl = explain_episode(model, env, scen)
+        name = f"episode_{i:03d}.png"
+        atomic_write_bytes(folder / name, plot_explanation(expl, f"episode {i}: HRA head values"))
+        files.append(f"explain/{name}")
+        episodes.append(expl.to_dict())
+        print(f"episode {i} (head values of the action taken, every 10th step):")
+        print(expl.table())
+    atomic_write_json(out / "explain.json", {"format": "cara.explain/1", "episodes": episodes})
+    return {"episodes": len(episodes), "heads": episodes[0]["heads"], "plots": files}
 
 
 def _plan_summary(plans) -> dict:

@@ -53,6 +53,22 @@ class ShieldStats:
     def intervention_rate(self) -> float:
         return self.interventions / self.steps if self.steps else 0.0
 
+    @classmethod
+    def combine(cls, parts) -> ShieldStats:
+        """The totals of several shields' stats (e.g. one per env of a batch)."""
+        parts = list(parts)
+        steps = sum(p.steps for p in parts)
+        w = max(steps, 1)
+        return cls(
+            steps=steps,
+            interventions=sum(p.interventions for p in parts),
+            stops=sum(p.stops for p in parts),
+            mean_scale=sum(p.mean_scale * p.steps for p in parts) / w if steps else 1.0,
+            ms_per_step=sum(p.ms_per_step * p.steps for p in parts) / w,
+            max_ms=max([0.0, *(p.max_ms for p in parts)]),
+            cpu_ms_per_step=sum(p.cpu_ms_per_step * p.steps for p in parts) / w,
+        )
+
     def to_dict(self) -> dict:
         out = asdict(self)
         out["intervention_rate"] = self.intervention_rate
@@ -101,6 +117,8 @@ class Shield:
     stop_time_s: float | None = None
     stop_time_source: str = ""
     reaction_time_s: float | None = None
+    #: The share of the last checked motion the shield let through (1.0: unchanged).
+    last_scale: float = 1.0
     _tables: _Tables | None = field(default=None, repr=False)
     _n: _Counters = field(default_factory=_Counters, repr=False)
 
@@ -168,6 +186,7 @@ class Shield:
     def __call__(self, env, q_from: np.ndarray, q_to: np.ndarray) -> np.ndarray:
         t0, c0 = time.perf_counter(), time.thread_time()
         s = self.scale(env, q_from, q_to)
+        self.last_scale = s
         q = q_to if s >= 1.0 else q_from + s * (q_to - q_from)
         dt = time.perf_counter() - t0
         n = self._n
