@@ -23,8 +23,16 @@ import numpy as np
 __all__ = ["Explanation", "explain_episode", "head_names", "head_values", "plot_explanation"]
 
 
-def head_names(env) -> tuple[str, ...]:
-    """Names of the reward components of ``env`` in head order (``goal``, ``box 0``, ...)."""
+def head_names(env, model=None) -> tuple[str, ...]:
+    """Names of the reward components of ``env`` in head order (``goal``, ``box 0``, ...);
+    with a Lagrangian ``model`` (:mod:`cara.training.lagrangian`) its last head, ``cost``."""
+    names = _component_names(env)
+    if model is not None and getattr(model, "lagrangian", None) is not None:
+        names = (*names, "cost")
+    return names
+
+
+def _component_names(env) -> tuple[str, ...]:
     cfg = env.config
     mode = cfg.reward.mode
     if mode == "sparse":
@@ -124,7 +132,7 @@ def explain_episode(model, env, scenario) -> Explanation:
         if terminated or truncated:
             break
     return Explanation(
-        heads=head_names(env),
+        heads=head_names(env, model),
         values=np.array(rows),
         actions=np.array(acts),
         distance=np.array(dist),
