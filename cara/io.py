@@ -24,6 +24,7 @@ __all__ = [
     "atomic_write_text",
     "atomic_write_json",
     "atomic_write_npz",
+    "atomic_write_figure",
     "json_bytes",
     "npz_bytes",
     "write_file_set",
@@ -102,6 +103,16 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
         except FileNotFoundError:
             pass
         raise
+
+
+def atomic_write_figure(path: str | Path, fig, dpi: int = 100) -> None:
+    """Write a matplotlib figure as a PNG file (atomically) and close it."""
+    import matplotlib.pyplot as plt
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    plt.close(fig)
+    atomic_write_bytes(path, buf.getvalue())
 
 
 def atomic_write_text(path: str | Path, text: str) -> None:

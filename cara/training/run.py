@@ -30,7 +30,7 @@ import numpy as np
 
 from cara.config import validate_model
 from cara.errors import ConfigError
-from cara.io import atomic_write_json, atomic_write_text
+from cara.io import atomic_write_figure, atomic_write_json, atomic_write_text
 from cara.training.config import TrainConfig, load_config
 
 __all__ = [
@@ -356,12 +356,7 @@ def _plot(out: Path, records: list[EpochRecord], title: str) -> None:
     ax.set_title(title)
     ax.legend(loc="lower right")
     fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=100)
-    plt.close(fig)
-    from cara.io import atomic_write_bytes
-
-    atomic_write_bytes(out / "learning_curve.png", buf.getvalue())
+    atomic_write_figure(out / "learning_curve.png", fig)
 
 
 @contextlib.contextmanager

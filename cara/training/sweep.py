@@ -34,7 +34,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from cara.config import validate_model
 from cara.errors import ConfigError
-from cara.io import atomic_write_bytes, atomic_write_text
+from cara.io import atomic_write_figure, atomic_write_text
 from cara.training.config import TrainConfig, _merge, parse_config, read_mapping
 
 __all__ = ["SweepConfig", "SweepTrial", "load_sweep", "expand_trials", "run_sweep"]
@@ -251,7 +251,4 @@ def _plot(out: Path, rows: list[dict], sweep: SweepConfig) -> None:
     ax.set_title(sweep.name)
     ax.legend(loc="best")
     fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=100)
-    plt.close(fig)
-    atomic_write_bytes(out / "results.png", buf.getvalue())
+    atomic_write_figure(out / "results.png", fig)
