@@ -1,6 +1,7 @@
 """One reader of a layout's robot entry (cara.robots.load_robot_entry): the same bad entry
-gives the same one-line message and exit 2 from every command that reads it, whichever side
-(assessment or simulation) would meet it first. (`cara train` takes no layout yet.)"""
+gives the same one-line message and exit 2 from every command that reads it (cara check,
+assess, scenarios, verify, train), whichever side (assessment or simulation) would meet it
+first."""
 
 from __future__ import annotations
 
@@ -51,6 +52,17 @@ def _layout(tmp_path: Path, edit, files: dict) -> Path:
     return path
 
 
+def _train_config(tmp_path: Path, layout: Path) -> Path:
+    path = tmp_path / "train.yaml"
+    path.write_text(
+        "cara_training: 1\nname: bad_robot\n"
+        f"env: {{layout: {layout}, robot: ur5, task: screw_driving}}\n"
+        "agent: {algo: her_td3}\ntotal_steps: 100\nepoch_steps: 100\n",
+        encoding="utf-8",
+    )
+    return path
+
+
 @pytest.mark.parametrize(("case", "edit", "files", "phrases"), CASES, ids=[c[0] for c in CASES])
 def test_same_bad_robot_entry_same_message_from_every_command(
     tmp_path, capsys, case, edit, files, phrases
@@ -62,6 +74,7 @@ def test_same_bad_robot_entry_same_message_from_every_command(
         "assess": ["assess", str(path), "-o", str(out / "a"), "-q"],
         "scenarios": ["scenarios", str(path), "-n", "2", "-o", str(out / "s.npz")],
         "verify": ["verify", str(path), "--policy", "straight", "-n", "1", "-o", str(out / "v")],
+        "train": ["train", str(_train_config(tmp_path, path)), "-o", str(out / "t")],
     }
     messages = {}
     for name, argv in commands.items():

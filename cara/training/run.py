@@ -412,11 +412,11 @@ def train(
     # env stepping) that oversubscribes them and was the main cause of 2-3 steps/s.
     th.set_num_threads(cfg.torch_threads)
     out = Path(output) if output is not None else Path("runs") / cfg.name
-    out.mkdir(parents=True, exist_ok=True)
     if cfg.env.layout is not None:  # the hazard zones first (reused or assessed), then the envs
         from cara.training.layout_source import layout_source
 
-        layout_source(cfg.env)
+        layout_source(cfg.env)  # a bad layout is refused before the run folder exists
+    out.mkdir(parents=True, exist_ok=True)
     venv = _vec_env(cfg, training_scenarios(cfg))
     records: list[EpochRecord] = []
     state_path = out / "checkpoint" / "state.json"
