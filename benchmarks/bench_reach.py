@@ -27,69 +27,42 @@ import tracemalloc
 from pathlib import Path
 
 import numpy as np
-import trimesh
 from scipy import ndimage
 
 from cara.geometry import GridSpec
 from cara.geometry.reach import cell_grid_spec, reach_bounds, reach_volume
+from cara.geometry.reach_check import check_cover, occupancy
 from cara.robots import load_builtin
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def configurations(robot, n: int, rng: np.random.Generator) -> np.ndarray:
-    """(n, nq): uniform in the effective limits, 10 % at limit corners, 10 % stretched."""
-    lo, hi = robot.lower, robot.upper
-    Q = rng.uniform(lo, hi, size=(n, robot.nq))
-    k = n // 10
-    Q[:k] = np.where(rng.random((k, robot.nq)) < 0.5, lo, hi)
-    Q[k : 2 * k, 1:] = np.clip(0.0, lo[1:], hi[1:])
-    return Q
-
-
-def _world_points(robot, F, pts: dict) -> np.ndarray:
-    li = {k: i for i, k in enumerate(robot.link_names)}
-    out = []
-    for k, p in pts.items():
-        T = F[:, li[k]]
-        out.append((np.einsum("mij,nj->mni", T[:, :3, :3], p) + T[:, None, :3, 3]).reshape(-1, 3))
-    return np.concatenate(out)
+def _uniform(robot, n: int, rng: np.random.Generator) -> np.ndarray:
+    return rng.uniform(robot.lower, robot.upper, size=(n, robot.nq))
 
 
 def monte_carlo(robot, spec, n, seed, pts_per_link=200, chunk=2000):
     """Plain Monte Carlo occupancy (bool, spec.shape): uniform q in the effective limits,
     ``pts_per_link`` fixed surface points of every collision mesh (plus its vertices)."""
     rng = np.random.default_rng(seed)
-    meshes = robot.collision_meshes()
-    pts = {
-        k: np.vstack([trimesh.sample.sample_surface(m, pts_per_link, seed=seed)[0], m.vertices])
-        for k, m in meshes.items()
-    }
-    occ = spec.empty()
-    for s in range(0, n, chunk):
-        Q = rng.uniform(robot.lower, robot.upper, size=(min(chunk, n - s), robot.nq))
-        idx = spec.index_of(_world_points(robot, robot.fk_batch(Q), pts))
-        i = idx[spec.inside(idx)]
-        occ[i[:, 0], i[:, 1], i[:, 2]] = True
-    return occ
+    return occupancy(
+        robot, spec, None, n, rng, points_per_link=pts_per_link, sampler=_uniform, chunk=chunk
+    )[0]
 
 
 def misses(robot, grid, n, seed, pts_per_link=32, chunk=5000) -> tuple[int, int]:
     """(points outside ``grid``, points checked): ``n`` configurations (uniform, corners,
     stretched), each with ``pts_per_link`` fresh random surface points of every link."""
-    rng = np.random.default_rng(seed)
-    meshes = robot.collision_meshes()
-    miss = total = 0
-    for s in range(0, n, chunk):
-        Q = configurations(robot, min(chunk, n - s), rng)
-        pts = {
-            k: trimesh.sample.sample_surface(m, pts_per_link, seed=int(rng.integers(2**31)))[0]
-            for k, m in meshes.items()
-        }
-        inside = grid.contains_points(_world_points(robot, robot.fk_batch(Q), pts))
-        miss += int((~inside).sum())
-        total += inside.size
-    return miss, total
+    c = check_cover(
+        robot,
+        grid,
+        None,
+        n,
+        np.random.default_rng(seed),
+        points_per_link=pts_per_link,
+        chunk=chunk,
+    )
+    return c.misses + c.below_floor, c.points
 
 
 def timed(fn):

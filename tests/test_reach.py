@@ -18,6 +18,7 @@ from cara.geometry.reach import (
     reach_bounds,
     reach_volume,
 )
+from cara.geometry.reach_check import configurations
 from cara.geometry.surface import surface_samples
 from cara.robots import load_builtin, load_urdf
 
@@ -30,13 +31,7 @@ def _volume(robot, h=H) -> ReachVolume:
 
 def _configs(robot, n: int, seed: int) -> np.ndarray:
     """Seeded configurations: uniform, at the limits (corners), and stretched (q2.. = 0)."""
-    rng = np.random.default_rng(seed)
-    lo, hi = robot.lower, robot.upper
-    Q = rng.uniform(lo, hi, size=(n, robot.nq))
-    k = n // 5
-    Q[:k] = np.where(rng.random((k, robot.nq)) < 0.5, lo, hi)
-    Q[k : 2 * k, 1:] = np.clip(0.0, lo[1:], hi[1:])
-    return Q
+    return configurations(robot, n, np.random.default_rng(seed), every=5)
 
 
 def _misses(robot, rv: ReachVolume, n: int, seed: int) -> tuple[int, int]:

@@ -2,15 +2,18 @@
 
 from __future__ import annotations
 
+import functools
+
 import fcl
 import numpy as np
 import pytest
 import trimesh
 
 from cara.errors import GeometryError
-from cara.geometry import GridSpec
+from cara.geometry import GridSpec, VoxelGrid
 from cara.geometry.configspace import CollisionOptions, classify_cells, split_plan
 from cara.geometry.reach import cell_grid_spec, reach_volume
+from cara.geometry.reach_check import check_cover, free_configurations
 from cara.geometry.solids import CellSolids, Solid, floor_solid
 from cara.robots import load_builtin
 
@@ -63,7 +66,9 @@ def _lowest(robot, q) -> float:
     return float(_points(robot, q, 30, moving=True)[:, 2].min())
 
 
-def _lift_with_lowest(robot, z):
+@functools.cache
+def _lift_with_lowest(z):
+    robot = _ur5()
     lifts = np.linspace(-0.6, 0.6, 241)
     lows = np.array([_lowest(robot, _stretched(a)) for a in lifts])
     return float(lifts[np.argmin(np.abs(lows - z))])
@@ -71,8 +76,8 @@ def _lift_with_lowest(robot, z):
 
 def test_a_configuration_through_the_table_is_not_in_the_reach_one_just_above_is(setup):
     robot, spec, solids, rv = setup
-    above = _stretched(_lift_with_lowest(robot, TABLE_TOP + 0.02))
-    through = _stretched(_lift_with_lowest(robot, TABLE_TOP - 0.25))
+    above = _stretched(_lift_with_lowest(TABLE_TOP + 0.02))
+    through = _stretched(_lift_with_lowest(TABLE_TOP - 0.25))
     pa, pt = _points(robot, above), _points(robot, through)
     low_a = _points(robot, above, moving=True)[:, 2].min()
     assert TABLE_TOP < low_a < TABLE_TOP + 0.04 and pt[:, 2].min() < TABLE_TOP - 0.2
@@ -99,6 +104,27 @@ def test_collision_free_configurations_stay_covered(setup):
             kept += 1
             assert rv.grid.contains_points(p).all()
     assert kept > 100
+
+
+def test_the_sampled_check_calls_through_the_table_in_collision_and_finds_holes():
+    robot, solids = _ur5(), _table_solids()
+    floor = np.array([[-1.5, -1.5], [2.5, -1.5], [2.5, 1.5], [-1.5, 1.5]])
+    spec = cell_grid_spec(floor, [robot], H)
+    rv = reach_volume(robot, spec, solids=solids)
+    above = _stretched(_lift_with_lowest(TABLE_TOP + 0.02))
+    through = _stretched(_lift_with_lowest(TABLE_TOP - 0.25))
+    Q, _, m = next(
+        free_configurations(
+            robot, solids, 2, None, sampler=lambda r, n, g: np.stack([above, through])
+        )
+    )
+    assert m == 2 and np.array_equal(Q, above[None])
+    c = check_cover(robot, rv.grid, solids, 2000, np.random.default_rng(3))
+    assert c.misses == 0 and c.free > 500
+    holed = rv.grid.occupancy.copy()
+    holed[:, :, spec.index_of([[0, 0, TABLE_TOP + 0.3]])[0, 2] :] = False  # 0.3 m above the top
+    c = check_cover(robot, VoxelGrid(spec, holed), solids, 2000, np.random.default_rng(3))
+    assert c.misses > 1000 and np.all(c.miss_points[:, 2] > TABLE_TOP + 0.3 - H)
 
 
 def test_dropped_cells_are_in_collision_everywhere():
@@ -160,6 +186,20 @@ def test_deep_voxels_of_a_box_by_hand():
     assert np.allclose(d, [0.0, 0.3, np.sqrt(3) * 0.05])
 
 
+def test_deep_voxels_of_a_grid_aligned_box_equal_the_corner_test_of_a_turned_one():
+    # a box of 0.83 x 0.5 x 0.36 m turned by 90 degrees about z (the corner test) against
+    # the same box with swapped extents and no rotation (the index ranges)
+    T = np.eye(4)
+    T[:3, 3] = [0.61, 0.4, 0.2]
+    Rz = T.copy()
+    Rz[:2, :2] = [[0.0, -1.0], [1.0, 0.0]]
+    spec = GridSpec((0.0, 0.0, -0.1), 0.05, (30, 30, 14))
+    turned = CellSolids((Solid("a", [0.25, 0.415, 0.18], Rz),), tol=0.005).deep_voxels(spec)
+    aligned = CellSolids((Solid("b", [0.415, 0.25, 0.18], T),), tol=0.005).deep_voxels(spec)
+    # x: (0.2, 1.02) holds voxels 5..19; y: (0.155, 0.645) 4..11; z: (0.025, 0.375) 3..8
+    assert turned.sum() == 15 * 8 * 6 and np.array_equal(turned, aligned)
+
+
 def test_bad_solids_are_refused():
     with pytest.raises(GeometryError, match="bad solid"):
         Solid("x", [0.1, -0.1, 0.1], np.eye(4))
@@ -169,34 +209,14 @@ def test_bad_solids_are_refused():
 
 @pytest.mark.slow
 def test_collision_aware_reach_covers_20000_collision_free_configurations():
+    """The benchmark's check (benchmarks/bench_reach_cell.py, 10^6 configurations) with
+    fewer samples: 0 surface points of sampled collision-free configurations outside."""
     robot = _ur5()
     floor = np.array([[-1.5, -1.5], [2.5, -1.5], [2.5, 1.5], [-1.5, 1.5]])
     solids = _table_solids()
-    for h, cells in ((0.05, CollisionOptions()), (0.03, None)):
+    for h, cells in ((0.05, CollisionOptions()), (0.03, None), (0.02, None)):
         spec = cell_grid_spec(floor, [robot], h)
         rv = reach_volume(robot, spec, solids=solids, joint_cells=cells)
-        rng = np.random.default_rng(11)
-        meshes = robot.collision_meshes()
-        li = {k: i for i, k in enumerate(robot.link_names)}
-        dense = {
-            k: np.vstack([trimesh.sample.sample_surface(m, 200, seed=2)[0], m.vertices])
-            for k, m in meshes.items()
-        }
-        kept = 0
-        for _ in range(10):
-            Q = rng.uniform(robot.lower, robot.upper, size=(2000, robot.nq))
-            F = robot.fk_batch(Q)
-            P = np.concatenate(
-                [
-                    np.matmul(F[:, li[k], :3, :3], p.T).transpose(0, 2, 1)
-                    + F[:, li[k], None, :3, 3]
-                    for k, p in dense.items()
-                ],
-                axis=1,
-            )
-            free = np.all(
-                solids.distance_to_eroded(P.reshape(-1, 3)).reshape(len(Q), -1) > 0, axis=1
-            )
-            kept += int(free.sum())
-            assert rv.grid.contains_points(P[free].reshape(-1, 3)).all()
-        assert kept > 8000
+        c = check_cover(robot, rv.grid, solids, 20000, np.random.default_rng(11))
+        assert c.misses == 0, c.miss_points
+        assert c.sampled == 20000 and c.free > 10000 and c.points > 10**6
