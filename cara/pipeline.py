@@ -118,13 +118,16 @@ def assess(
         robots = dict(layout.robots)
         scene = scene_from_layout(loaded)
         reach_kw = {"solids": cell_solids(lay, scene, spec), "joint_cells": joint_cell_options(lay)}
+    # the access volume first: its temporaries are the largest, and are freed before the
+    # reach sweeps kept for the axis-limit re-runs accumulate
+    with progress.step("human-accessible volume"):
+        access = accessible_volume(loaded, spec)
     reaches = {}
-    reach_cache = ReachCache()  # joint sweeps reused by the axis-limit re-runs
+    # joint sweeps reused by the axis-limit re-runs (they narrow only the base joint)
+    reach_cache = ReachCache(outermost_only=True)
     for rid, robot in robots.items():
         with progress.step(f"reach volume of {rid}"):
             reaches[rid] = reach_volume(robot, spec, cache=reach_cache, **reach_kw)
-    with progress.step("human-accessible volume"):
-        access = accessible_volume(loaded, spec)
     with progress.step("hazard zones"):
         fixed = fixed_objects_grid(scene, spec)
         zones = hazard_zones(

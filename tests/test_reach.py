@@ -145,6 +145,16 @@ def test_cache_reuses_distal_sweeps_and_changes_nothing(ur5, ur5_reach):
     got = reach_volume(elbow, spec, cache=cache)
     assert cache.hits == hits + 1  # only the wrist sweep below the elbow is reused
     assert np.array_equal(got.grid.occupancy, reach_volume(elbow, spec).grid.occupancy)
+    # keeping only the outermost sweep: the base-joint re-run still hits, the elbow one not
+    outer = ReachCache(outermost_only=True)
+    assert np.array_equal(
+        reach_volume(ur5, spec, cache=outer).grid.occupancy, ur5_reach.grid.occupancy
+    )
+    assert len(outer._d) == 1
+    again = reach_volume(limited, spec, cache=outer)
+    assert outer.hits == 1 and np.array_equal(again.grid.occupancy, fresh.grid.occupancy)
+    reach_volume(elbow, spec, cache=outer)
+    assert outer.hits == 1
 
 
 def test_base_pose_moves_the_volume(ur5, ur5_reach):

@@ -128,10 +128,14 @@ class ReachCache:
     its subtree (joint kinds, origins, axes, effective limits, collision meshes), the voxel
     size and the options are all equal (keyed by a SHA-1 of them). Holds at most
     ``max_entries`` sweeps (least recently used dropped); the cached arrays are read-only.
+    ``outermost_only``: store only the sweeps that hang directly below the first moving
+    joint from the base (all that re-runs narrowing only that joint can reuse; the deeper
+    sweeps are about 40 % of the memory).
     """
 
-    def __init__(self, max_entries: int = 64):
+    def __init__(self, max_entries: int = 64, outermost_only: bool = False):
         self.max_entries = int(max_entries)
+        self.outermost_only = bool(outermost_only)
         self._d: OrderedDict = OrderedDict()
         self.hits = 0
 
@@ -259,6 +263,7 @@ class _Ctx:
         self.max_rho = 0.0
         self.levels: list[dict] = []
         self._own: dict[str, tuple[np.ndarray, float]] = {}
+        self._depth = 0  # sweeps being computed around the current one
         known = set(robot.link_names)
         for name in self.meshes:
             if name not in known:
@@ -316,10 +321,14 @@ class _Ctx:
                 self.levels.append({"joint": j.name, "cached": True})
                 return pieces
         before, self.max_rho = self.max_rho, 0.0
-        sub = self.cover(j.child)
-        pieces = self._prismatic(sub, j) if j.kind == "prismatic" else self._revolve(sub, j)
+        self._depth += 1
+        try:
+            sub = self.cover(j.child)
+            pieces = self._prismatic(sub, j) if j.kind == "prismatic" else self._revolve(sub, j)
+        finally:
+            self._depth -= 1
         inner, self.max_rho = self.max_rho, max(before, self.max_rho)
-        if key is not None:
+        if key is not None and not (self.cache.outermost_only and self._depth > 0):
             for p, _, _ in pieces:
                 p.setflags(write=False)
             self.cache.put(key, (pieces, inner))

@@ -127,12 +127,22 @@ class CellSolids:
     def deep_voxels(self, spec: GridSpec) -> np.ndarray:
         """bool ``spec.shape``: voxels (closed cubes) whose every point lies strictly inside
         some eroded box, i.e. penetrates a solid by more than ``tol``. A box is convex, so a
-        cube lies in the open eroded box when its 8 corners do (1 nm margin)."""
+        cube lies in the open eroded box when its 8 corners do (1 nm margin); for a box
+        aligned with the grid axes that is an index range per axis."""
         out = spec.empty()
         s = spec.voxel_size
         o = spec.origin_array
+        shape = np.asarray(spec.shape)
         for sol, e in self._eroded():
             R, t = sol.T[:3, :3], sol.T[:3, 3]
+            if np.array_equal(R, np.eye(3)):
+                # voxel i = [o + i s, o + (i + 1) s] inside (t - e, t + e) per axis
+                i0 = np.floor((t - e + 1e-9 - o) / s).astype(int) + 1
+                i1 = np.ceil((t + e - 1e-9 - o) / s).astype(int) - 1
+                i0, i1 = np.clip(i0, 0, shape), np.clip(i1, 0, shape)
+                if np.all(i1 > i0):
+                    out[i0[0] : i1[0], i0[1] : i1[1], i0[2] : i1[2]] = True
+                continue
             corners = np.array([[a, b, c] for a in (-1, 1) for b in (-1, 1) for c in (-1, 1)])
             ext = np.abs(R) @ e  # half extents of the box's axis-aligned bound
             i0 = np.clip(np.floor((t - ext - o) / s).astype(int), 0, spec.shape)
