@@ -161,6 +161,7 @@ def _area_access(
         & _z_band(spec, 0.0, stature)[None, None, :]
         & (within(g, e, overhang, s) | standing)
     )
+    del e, g  # (full-grid float arrays: freed before the upper-limb transforms)
 
     # upper-limb volume
     low_enough = _z_band(spec, -1.0, shoulder_top)[None, None, :]

@@ -668,7 +668,7 @@ class _World:
             flat[keep[hit]] = True
 
     def fill(self) -> None:
-        lab, _ = ndimage.label(~self.occ)  # 6-connected background
+        lab, n_lab = ndimage.label(~self.occ)  # 6-connected background
         border = np.unique(
             np.concatenate(
                 [
@@ -681,8 +681,10 @@ class _World:
                 ]
             )
         )
-        outside = np.isin(lab, border[border > 0])
-        self.occ = ~outside
+        # a lookup table instead of np.isin (which sorts a copy of the labels)
+        outside = np.zeros(n_lab + 1, dtype=bool)
+        outside[border[border > 0]] = True
+        self.occ = ~outside[lab]
 
     def into(self, spec: GridSpec) -> tuple[np.ndarray, bool]:
         return self.into_grid(self.occ, spec)
