@@ -108,6 +108,41 @@ def _components(mask: np.ndarray) -> list[np.ndarray]:
     return out
 
 
+@dataclass(frozen=True)
+class _CropDistance:
+    """A distance grid of ``shape`` stored on its crop: ``values`` on the index box ``box``,
+    ``inf`` elsewhere (``box`` None: ``inf`` everywhere). Saves a full float64 grid per
+    clamping object."""
+
+    shape: tuple[int, ...]
+    box: tuple[slice, ...] | None
+    values: np.ndarray | None
+
+    def full(self) -> np.ndarray:
+        out = np.full(self.shape, np.inf)
+        if self.box is not None:
+            out[self.box] = self.values
+        return out
+
+    def below(self, mask: np.ndarray, t: float) -> np.ndarray:
+        """Flat indices (C order, full grid) of the ``mask`` voxels with a value below ``t``."""
+        if self.box is None:
+            return np.zeros(0, dtype=np.int64)
+        local = np.nonzero(mask[self.box] & (self.values < t))
+        idx = tuple(a + b.start for a, b in zip(local, self.box, strict=True))
+        return np.ravel_multi_index(idx, self.shape)
+
+    def at(self, flat: np.ndarray) -> np.ndarray:
+        """Values at flat indices of the full grid (all inside the box: from :meth:`below`)."""
+        idx = np.unravel_index(flat, self.shape)
+        return self.values[tuple(a - b.start for a, b in zip(idx, self.box, strict=True))]
+
+    def min_in(self, mask: np.ndarray) -> float:
+        """Smallest value over the ``mask`` voxels (those outside the box are ``inf``)."""
+        inner = self.values[mask[self.box]] if self.box is not None else np.zeros(0)
+        return float(inner.min()) if len(inner) else np.inf
+
+
 def _distance_lower_bound(
     target: np.ndarray, s: float, limit: float | None = None, where: np.ndarray | None = None
 ) -> np.ndarray:
@@ -120,10 +155,19 @@ def _distance_lower_bound(
         crop get ``inf``. A target within that distance of a ``where`` voxel lies in both grown
         boxes, so the crop holds it.
     """
+    return _crop_lower_bound(target, s, limit, where).full()
+
+
+def _crop_lower_bound(
+    target: np.ndarray, s: float, limit: float | None = None, where: np.ndarray | None = None
+) -> _CropDistance:
+    """:func:`_distance_lower_bound` kept on its crop (the same values)."""
     diag = np.sqrt(3.0) * s
     if limit is None:
-        return np.maximum(euclidean_distance(target, s) - diag, 0.0)
-    out = np.full(target.shape, np.inf)
+        box = tuple(slice(0, n) for n in target.shape)
+        return _CropDistance(
+            target.shape, box, np.maximum(euclidean_distance(target, s) - diag, 0.0)
+        )
     pad = int(np.ceil((limit + diag) / s)) + 1
     box = bounding_slices(target, pad)
     if where is not None and box is not None:
@@ -137,9 +181,9 @@ def _distance_lower_bound(
             )
         )
     if box is None or any(b.stop <= b.start for b in box) or not target[box].any():
-        return out
-    out[box] = np.maximum(euclidean_distance(np.ascontiguousarray(target[box]), s) - diag, 0.0)
-    return out
+        return _CropDistance(target.shape, None, None)
+    values = np.maximum(euclidean_distance(np.ascontiguousarray(target[box]), s) - diag, 0.0)
+    return _CropDistance(target.shape, box, values)
 
 
 def _nearest_approach(standing: np.ndarray, reach: np.ndarray, s: float) -> float:
@@ -204,13 +248,11 @@ def hazard_zones(
         if g.spec == spec:
             where |= g.occupancy
     where &= access.grid.occupancy
-    obj_dist = {
-        oid: _distance_lower_bound(g.occupancy, s, g_max, where) for oid, g in fixed.items()
-    }
+    obj_dist = {oid: _crop_lower_bound(g.occupancy, s, g_max, where) for oid, g in fixed.items()}
     # robot against robot: every other robot may be anywhere in its reach, so its reach is a
     # clamping object for this one (id ``robot:<other>``)
     robot_dist = {
-        f"robot:{o}": _distance_lower_bound(reaches[o].occupancy, s, g_max, where)
+        f"robot:{o}": _crop_lower_bound(reaches[o].occupancy, s, g_max, where)
         for o in robot_ids
         if len(robot_ids) > 1 and o in reaches and reaches[o].spec == spec
     }
@@ -236,10 +278,10 @@ def hazard_zones(
         crush_parts: dict[tuple[str, str], np.ndarray] = {}
         objects = obj_dist | {o: d for o, d in robot_dist.items() if o != f"robot:{rid}"}
         for oid, d in objects.items():
-            near = np.flatnonzero(impact & (d < g_max))
+            near = d.below(impact, g_max)
             if not len(near):
                 continue
-            d_near = d.ravel()[near]
+            d_near = d.at(near)
             for region in BODY_REGIONS:
                 m = near[region_flat[region][near] & (d_near < gaps[region])]
                 if len(m):
@@ -268,7 +310,7 @@ def _zone(rid, kind, n, comp, spec, access, crush_parts, obj_dist, approach, z_l
         hit = [(o, r) for (o, r), m in crush_parts.items() if flat[m].any()]
         regions = tuple(r for r in BODY_REGIONS if any(r == h[1] for h in hit))
         clamping = tuple(sorted({o for o, _ in hit}))
-        min_gap = float(min(obj_dist[o][comp].min() for o in clamping))
+        min_gap = float(min(obj_dist[o].min_in(comp) for o in clamping))
     ks = np.nonzero(comp.any(axis=(0, 1)))[0]
     near = min((approach[a] for a in areas), default=float("inf"))
     return HazardZone(
