@@ -304,6 +304,10 @@ def test_axis_checks_replace_the_open_item_and_fill_the_measure():
     )
     before = risk.to_dict()
     assert len(att) == len(before["risks"][0]["attention"])
+    # the residual-risk statement is written from the new attention list
+    text = done["risks"][0]["residual"]["text"]
+    assert HEAD_FACE_ATTENTION in before["risks"][0]["residual"]["text"]
+    assert HEAD_FACE_ATTENTION not in text and text.endswith("; still open: " + "; ".join(att))
     none = apply_axis_checks(risk, {"h.axis_limits": None}).to_dict()
     axis = next(m for m in none["measures"] if m["kind"] == "axis_limits")
     assert axis["parameters"]["status"].startswith("not applicable")

@@ -21,8 +21,9 @@ def apply_axis_checks(risk, checks: Mapping):
     axis-limit step: ``checks`` {measure id: ``cara.axis_limits.AxisLimitCheck`` or None (the
     robot has no revolute base joint)}. Each checked measure's parameters get ``status`` and
     ``geometry_check``; the risk of each zone with a check gets the outcome as its last
-    attention item, in place of the open "confirm the axis limits" item."""
-    from cara.measures.evaluate import HEAD_FACE_ATTENTION
+    attention item, in place of the open "confirm the axis limits" item, and its residual-risk
+    statement is written again from that attention list."""
+    from cara.measures.evaluate import HEAD_FACE_ATTENTION, residual_statement
 
     measures, by_zone = [], {}
     for m in risk.measures:
@@ -37,13 +38,28 @@ def apply_axis_checks(risk, checks: Mapping):
             by_zone[m.hazard_zone] = check
         params = MappingProxyType(dict(m.parameters) | update)
         measures.append(dataclasses.replace(m, parameters=params))
+    kind_of = {m.id: m.kind for m in risk.measures}
     risks = []
     for r in risk.risks:
         check = by_zone.get(r.hazard_zone)
         if check is not None:
             att = [a for a in r.attention if a != HEAD_FACE_ATTENTION]
             att.append(_outcome(check))
-            r = dataclasses.replace(r, attention=tuple(att))
+            kinds = [kind_of[mid] for mid in r.measures]
+            sf_ids = [
+                sf["id"] for sf in risk.safety_functions if r.hazard_zone in sf["hazard_zones"]
+            ]
+            residual = residual_statement(
+                r.hazard_zone,
+                kinds,
+                r.measures,
+                r.before,
+                r.after,
+                att,
+                "guard" not in kinds,
+                sf_ids,
+            )
+            r = dataclasses.replace(r, attention=tuple(att), residual=MappingProxyType(residual))
         risks.append(r)
     return dataclasses.replace(risk, measures=tuple(measures), risks=tuple(risks))
 

@@ -389,19 +389,20 @@ def _after(cell, zone, rules, kinds, speed, options, warnings, exposed):
     return rec, f_after, elements, after
 
 
-def _residual(zone, kinds, mids, before, after, attention, exposed, sf_ids) -> dict:
-    """The ISO 12100:2010 residual-risk statement of one hazard after all measures."""
+def residual_statement(zone_id, kinds, mids, before, after, attention, exposed, sf_ids) -> dict:
+    """The ISO 12100:2010 residual-risk statement of hazard zone ``zone_id`` after all its
+    measures (``mids``, of ``kinds``) with what is still open (``attention``)."""
     independent = [m for m, k in zip(mids, kinds, strict=True) if k in INDEPENDENT_MEASURES]
     if not exposed:
         text = (
-            f"After the guard(s) {', '.join(independent)} nobody can reach zone {zone.id} in "
+            f"After the guard(s) {', '.join(independent)} nobody can reach zone {zone_id} in "
             "operation; residual risk: access for rare tasks (setting, maintenance) through "
             "the guard, to be covered by its interlock and by safe working procedures "
             "(information for use, ISO 12100 6.4)"
         )
     else:
         text = (
-            f"After the measures the estimated risk of zone {zone.id} is {after.level} "
+            f"After the measures the estimated risk of zone {zone_id} is {after.level} "
             f"({after.standard}; before: {before.level})"
         )
         if sf_ids:
@@ -570,7 +571,7 @@ def evaluate(cell_facts: CellFacts, zone_facts, options: Options = _DEFAULT_OPTI
     safety_functions = _safety_functions(cell_facts, zone_data, options)
     for zone, before, mids, after, attention, exposed, kinds, clamp in pending:
         sf_ids = [sf["id"] for sf in safety_functions if zone.id in sf["hazard_zones"]]
-        res = _residual(zone, kinds, mids, before, after, attention, exposed, sf_ids)
+        res = residual_statement(zone.id, kinds, mids, before, after, attention, exposed, sf_ids)
         risks.append(
             ZoneRisk(zone.id, before, mids, after, attention, MappingProxyType(res), clamp)
         )
