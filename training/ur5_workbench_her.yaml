@@ -1,7 +1,6 @@
 # RL quick start (README): the bundled UR5 workbench layout with a person moving at random in its
-# access areas (strategy `human`: up to 3 boxes, half of them moving, and a person in every
-# episode, half of the persons at a hazard zone of the assessment) -- the seed paper's final
-# experiment. cara train assesses the layout first (or reuses reports/ur5_workbench/ when it is
+# access areas (strategy `human_only`: a person in every episode, half of the persons at a hazard
+# zone of the assessment, no boxes) -- the seed paper's final experiment. cara train assesses the layout first (or reuses reports/ur5_workbench/ when it is
 # up to date) and trains HER + TD3 with the throughput settings (4 envs, one 512-sample update
 # per 4 env steps). Validation: 50 evenly spaced episodes of the layout's validation split.
 cara_training: 1
@@ -10,8 +9,9 @@ env:
   layout: ../layouts/ur5_workbench.yaml
   robot: ur5
   task: screw_driving
-  n_obstacles: 3
+  n_obstacles: 0
   human: true
+  strategy: human_only
   reward: {mode: sparse}
 agent:
   algo: her_td3
@@ -19,8 +19,8 @@ agent:
   action_noise: 0.1
   hyperparameters: {learning_rate: 0.001, batch_size: 512, learning_starts: 1000, gamma: 0.95,
                     train_freq: 1, gradient_steps: 1}
-total_steps: 30000
-epoch_steps: 3000
+total_steps: 16000
+epoch_steps: 2000
 n_envs: 4
 seed: 0
 validation: {episodes: 50, seed: 0, batch: 25}
