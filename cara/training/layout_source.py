@@ -68,14 +68,17 @@ def assessment_folder(layout: str | Path) -> Path:
 
 
 def _up_to_date(folder: Path, sha: str) -> bool:
-    import json
+    """Whether ``folder`` holds a readable assessment of the layout bytes ``sha`` and its
+    ``zones.npz`` (an unreadable or foreign one is assessed again, not an error)."""
+    from cara.errors import CaraError
+    from cara.report.document import load_assessment
 
     doc, zones = folder / "assessment.json", folder / "zones.npz"
     if not (doc.is_file() and zones.is_file()):
         return False
     try:
-        return json.loads(doc.read_text(encoding="utf-8"))["layout"]["sha256"] == sha
-    except (ValueError, KeyError, TypeError):
+        return load_assessment(doc)["layout"]["sha256"] == sha
+    except CaraError:
         return False
 
 
