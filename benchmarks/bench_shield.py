@@ -112,7 +112,28 @@ def _line(label, name, a, b) -> str:
     )
 
 
-def _human(layout: str, n: int, stop_time: float, seed: int) -> list[dict]:
+def _max_person_speeds(scenarios, dt: float = 0.01) -> tuple[float, float]:
+    """(arm/hand, other) largest capsule endpoint speeds, m/s, of the scenarios' person motions
+    (finite differences over the first 4 s at ``dt``): whether assumption A3 of docs/shield.md
+    holds for them."""
+    from cara.scenarios.human import CAPSULE_NAMES
+
+    arm = np.array([("arm" in n or "hand" in n) for n in CAPSULE_NAMES])
+    best = np.zeros(2)
+    for sc in scenarios:
+        prev = None
+        for t in np.arange(0.0, 4.0, dt):
+            seg = np.asarray(sc.human.capsules_at(t)[0])
+            if prev is not None:
+                v = np.linalg.norm(seg - prev, axis=-1).max(axis=1) / dt
+                best = np.maximum(best, [v[arm].max(), v[~arm].max()])
+            prev = seg
+    return float(best[0]), float(best[1])
+
+
+def _human(
+    layout: str, n: int, stop_time: float, seed: int, speeds: tuple[float, float] | None = None
+) -> list[dict]:
     """Person episodes (strategy ``human`` on a layout's cell): steps on which the arm moved
     and touched the person."""
     from cara.commands.scenarios import layout_context
@@ -128,11 +149,18 @@ def _human(layout: str, n: int, stop_time: float, seed: int) -> list[dict]:
     cfg = EnvConfig(n_obstacles=3, human=True)
     env = SafeReachEnv.from_layout(loaded, robot=ctx.robot_id, task=ctx.task_id, config=cfg)
     scen = list(generate(ctx, "human", "train", n, seed))
+    arm_v, body_v = _max_person_speeds(scen)
+    print(json.dumps({"person_max_speed_m_s": {"arm_hand": arm_v, "other": body_v}}))
+    extra = {} if speeds is None else {"hand_arm_speed": speeds[0], "walking_speed": speeds[1]}
     k = env.config.n_obstacles
     rows = []
     for name in ("straight", "random"):
         for shielded in (False, True):
-            shield = install_shield(env, ShieldConfig(stop_time_s=stop_time)) if shielded else None
+            shield = (
+                install_shield(env, ShieldConfig(stop_time_s=stop_time, **extra))
+                if shielded
+                else None
+            )
             if not shielded:
                 env.motion_filter = None
             pol = (
@@ -222,6 +250,13 @@ def main() -> None:
     ap.add_argument("--human", type=int, default=0, help="person episodes (0: none)")
     ap.add_argument("--human-stop-time", type=float, default=0.3)
     ap.add_argument("--human-layout", default="layouts/ur5_workbench.yaml")
+    ap.add_argument(
+        "--human-speeds",
+        type=float,
+        nargs=2,
+        metavar=("ARM", "BODY"),
+        help="the shield's person speeds (m/s) instead of ISO 13855's 2.0 / 1.6",
+    )
     ap.add_argument("--timing", type=int, default=0, help="steps of the timing run (0: none)")
     ap.add_argument("--json", help="write all figures to this file")
     args = ap.parse_args()
@@ -244,7 +279,10 @@ def main() -> None:
             result["runs"].append({"set": label, "policy": name, "plain": a, "shielded": b})
             print(_line(label, name, a, b), flush=True)
     if args.human:
-        result["human"] = _human(args.human_layout, args.human, args.human_stop_time, args.seed)
+        speeds = tuple(args.human_speeds) if args.human_speeds else None
+        result["human"] = _human(
+            args.human_layout, args.human, args.human_stop_time, args.seed, speeds
+        )
     result["load_after"] = _load()
     print("load average before / after:", result["load_before"], result["load_after"])
     if args.json:
