@@ -14,7 +14,8 @@ workbench) with the straight and random policies, counting
 the steps on which the arm moved and touched the person (the shield's claim: none), the
 shield's stop time set to ``--human-stop-time``. ``--timing N``: N random-policy steps on one
 env, env step time without the shield against shield time in the same run (state load
-printed). A ``MODEL.zip`` is a ``cara train`` model (its run folder's config builds the env).
+printed). ``--walker N``: a person walking through the UR5 cell against N random-policy
+episodes, without the shield and with it for each ``--walker-stop-times``. A ``MODEL.zip`` is a ``cara train`` model (its run folder's config builds the env).
 """
 
 from __future__ import annotations
@@ -206,6 +207,83 @@ def _human(
     return rows
 
 
+def _walker_scenario(env, start_x: float = 1.8, speed: float = 1.0):
+    """UR5 cell: a person walking along -x at ``speed`` m/s from ``start_x`` straight through
+    the robot's table (the env's person model does not collide with the table), no boxes."""
+    from cara.scenarios.dynamics import DynamicsParams
+    from cara.scenarios.types import HumanMotion, Scenario
+
+    cell = env.cell
+    motion = HumanMotion(
+        kind="sudden_approach",
+        stature=1.75,
+        times=np.array([0.0, 4.0]),
+        root=np.array([[start_x, 0.0, 0.0], [start_x - 4.0 * speed, 0.0, 0.0]]),
+        yaw=np.array([np.pi, np.pi]),
+        lean=np.zeros(2),
+        hand_target=np.full((2, 3), np.nan),
+    )
+    return Scenario(
+        goal=np.array([0.65, -0.35, 0.88]),
+        obstacles=(),
+        human=motion,
+        workspace_lower=cell.workspace_lower,
+        workspace_upper=cell.workspace_upper,
+        table_center=cell.table.center,
+        table_half_size=cell.table.half_size,
+        process_seed=1,
+        dynamics=DynamicsParams(),
+        index=0,
+        seed=0,
+        split="validation",
+    )
+
+
+def _walker(seeds: int, stop_times: list[float]) -> list[dict]:
+    """The walking person of :func:`_walker_scenario` against the random policy (seeds 0..n-1,
+    100 steps each, episodes not ended at success): steps on which the arm moved and touched
+    the person, without the shield and with it for each stop time."""
+    from cara.envs import EnvConfig, SafeReachEnv
+    from cara.shield import ShieldConfig, install_shield
+    from cara.verify.baselines import RandomPolicy
+
+    env = SafeReachEnv(
+        robot="ur5", config=EnvConfig(n_obstacles=0, human=True, end_at_success="never")
+    )
+    env.reset(seed=0)
+    scen = _walker_scenario(env)
+    rows = []
+    for stop in [None, *stop_times]:
+        tot = np.zeros(3, dtype=int)
+        for seed in range(seeds):
+            if stop is None:
+                env.motion_filter = None
+            else:
+                install_shield(env, ShieldConfig(stop_time_s=stop))
+            pol = RandomPolicy(seed)
+            obs, _ = env.reset(options={"scenario": scen})
+            q = env.sim.data.qpos.copy()
+            for _ in range(env.config.max_steps):
+                a, _ = pol.predict(obs)
+                obs, _, _, _, info = env.step(a)
+                q_new = env.sim.data.qpos.copy()
+                moved = not np.array_equal(q, q_new)
+                touch = bool(info["contact"][0])
+                tot += (moved, moved and touch, (not moved) and touch)
+                q = q_new
+        row = {
+            "stop_time_s": stop,
+            "steps": seeds * env.config.max_steps,
+            "moved_steps": int(tot[0]),
+            "person_contact_steps_while_moving": int(tot[1]),
+            "person_contact_steps_while_stopped": int(tot[2]),
+        }
+        rows.append(row)
+        print(json.dumps(row))
+    env.motion_filter = None
+    return rows
+
+
 def _timing(robot: str, n: int) -> dict:
     """Env step time without the shield against the shield's own time, same run, one env."""
     from cara.shield import install_shield
@@ -257,6 +335,8 @@ def main() -> None:
         metavar=("ARM", "BODY"),
         help="the shield's person speeds (m/s) instead of ISO 13855's 2.0 / 1.6",
     )
+    ap.add_argument("--walker", type=int, default=0, help="walking-person episodes (0: none)")
+    ap.add_argument("--walker-stop-times", type=float, nargs="*", default=[0.1, 0.3, 1.0])
     ap.add_argument("--timing", type=int, default=0, help="steps of the timing run (0: none)")
     ap.add_argument("--json", help="write all figures to this file")
     args = ap.parse_args()
@@ -278,6 +358,8 @@ def main() -> None:
             b = _roll(name, envs, scen, args.seed, shield=True)
             result["runs"].append({"set": label, "policy": name, "plain": a, "shielded": b})
             print(_line(label, name, a, b), flush=True)
+    if args.walker:
+        result["walker"] = _walker(args.walker, args.walker_stop_times)
     if args.human:
         speeds = tuple(args.human_speeds) if args.human_speeds else None
         result["human"] = _human(
