@@ -227,3 +227,20 @@ def test_config_refuses_constraint_on_agents_without_it(agent, key):
     with pytest.raises(ConfigError) as exc:
         parse_config({"name": "t", "agent": agent, "total_steps": 10})
     assert key in str(exc.value)
+
+
+def test_buffer_saved_before_the_cost_columns_resumes(tmp_path):
+    """A replay buffer pickled by an earlier version (no shaping/cost columns) loads with zero
+    columns and samples (a 300k-step run's checkpoint failed to resume with AttributeError)."""
+    cfg = parse_config(_cfg(algo="her_ddpg", total_steps=300, epoch_steps=300))
+    venv = DummyVecEnv([lambda: make_env(cfg)])
+    model = make_model(cfg, venv)
+    model.learn(250)
+    del model.replay_buffer.extra  # as an earlier version pickled it
+    model.save_replay_buffer(tmp_path / "buf.pkl")
+    again = make_model(cfg, DummyVecEnv([lambda: make_env(cfg)]))
+    again.load_replay_buffer(tmp_path / "buf.pkl")
+    buf = again.replay_buffer
+    assert buf.extra.shape == (buf.buffer_size, buf.n_envs, 2) and not buf.extra.any()
+    batch = buf.sample(16, env=again._vec_normalize_env)
+    assert tuple(batch.rewards.shape)[0] == 16

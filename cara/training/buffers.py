@@ -63,6 +63,13 @@ class ComponentHerReplayBuffer(HerReplayBuffer):
         self.cost = bool(cost)
         self.extra = np.zeros((self.buffer_size, self.n_envs, 2), dtype=np.float32)  # F, cost
 
+    def __setstate__(self, state: dict) -> None:
+        """Load a pickled buffer; one saved before the shaping/cost columns existed gets zero
+        columns (a checkpoint of an earlier version resumes)."""
+        super().__setstate__(state)
+        if "extra" not in state:
+            self.extra = np.zeros((self.buffer_size, self.n_envs, 2), dtype=np.float32)
+
     def add(self, obs, next_obs, action, reward, done, infos: list[dict[str, Any]]) -> None:  # type: ignore[override]
         rows = [np.asarray(info[FORCES_KEY], dtype=np.float32).reshape(-1) for info in infos]
         if self.forces is None:
