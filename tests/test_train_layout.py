@@ -18,7 +18,8 @@ LAYOUT = UR5_LAYOUT + "assessment: {resolution: 0.05}\n"
 CONFIG = """\
 cara_training: 1
 name: small_layout
-env: {layout: cell.yaml, robot: ur5, task: screw_driving, n_obstacles: 3, human: true,
+env: {layout: cell.yaml, robot: ur5, task: screw_driving, n_obstacles: 0, human: true,
+      strategy: human_only,
       layout_scenarios: 40, reward: {mode: sparse}}
 agent:
   algo: her_td3
@@ -46,14 +47,14 @@ def test_layout_source_reuses_an_up_to_date_assessment_and_redoes_a_stale_one(ce
     doc = json.loads((cell / "reports/cell/assessment.json").read_text())
     cfg = load_config(cell / "train.yaml")
     src = layout_source(cfg.env, log=lambda *_: None)
-    assert src.reused and src.sha256 == doc["layout"]["sha256"] and src.strategy == "human"
+    assert src.reused and src.sha256 == doc["layout"]["sha256"] and src.strategy == "human_only"
     env = make_env(cfg)
     zones = {z["id"] for z in doc["hazard_zones"]}
     placed = set()
     for seed in range(12):
         env.reset(seed=seed)
         sc = env.scenario
-        assert sc.human is not None  # strategy human: a person in every training episode
+        assert sc.human is not None and not sc.obstacles  # human_only: a person, no box
         placed.add(sc.human.zone)
     assert placed - {""} and placed - {""} <= zones  # some persons at the assessment's zones
     (cell / "cell.yaml").write_text(LAYOUT.replace("per_hour: 30", "per_hour: 31"))
@@ -76,7 +77,7 @@ def test_assess_train_verify_report(cell, capsys):
     assert (v["policy"], v["episodes"], v["strategy"], v["blocked"]) == (
         "model.zip",
         6,
-        "human",
+        "human_only",  # the model's own strategy (its env has no box slots)
         None,
     )
     assert set(v["hazard_zones"]) == {z["id"] for z in doc["hazard_zones"]}

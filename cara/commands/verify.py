@@ -205,8 +205,10 @@ def _env_and_policy(args, loaded=None):
         tcfg = _run_config(Path(policy_name))
         cfg = tcfg.env
         robot = args.robot or tcfg.env.robot
-        if getattr(args, "_default_strategy", False) and not cfg.human:
-            args.strategy = "static3"  # the model's env has no person slots
+        if getattr(args, "_default_strategy", False):
+            # The model's own scenario strategy (its env's slots fit it); else a person only
+            # where the model's env has person slots.
+            args.strategy = cfg.strategy or (args.strategy if cfg.human else "static3")
     else:
         cfg = EnvConfig(n_obstacles=3, human=_has_person(args.strategy))
         robot = args.robot
