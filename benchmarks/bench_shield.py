@@ -23,10 +23,14 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import sys
 import time
 from pathlib import Path
 
 import numpy as np
+
+# the hand-built scenario of the env tests (tests/envs_support.py)
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 
 def _load():
@@ -210,8 +214,9 @@ def _human(
 def _walker_scenario(env, start_x: float = 1.8, speed: float = 1.0):
     """UR5 cell: a person walking along -x at ``speed`` m/s from ``start_x`` straight through
     the robot's table (the env's person model does not collide with the table), no boxes."""
-    from cara.scenarios.dynamics import DynamicsParams
-    from cara.scenarios.types import HumanMotion, Scenario
+    from envs_support import cell_scenario
+
+    from cara.scenarios.types import HumanMotion
 
     cell = env.cell
     motion = HumanMotion(
@@ -223,20 +228,7 @@ def _walker_scenario(env, start_x: float = 1.8, speed: float = 1.0):
         lean=np.zeros(2),
         hand_target=np.full((2, 3), np.nan),
     )
-    return Scenario(
-        goal=np.array([0.65, -0.35, 0.88]),
-        obstacles=(),
-        human=motion,
-        workspace_lower=cell.workspace_lower,
-        workspace_upper=cell.workspace_upper,
-        table_center=cell.table.center,
-        table_half_size=cell.table.half_size,
-        process_seed=1,
-        dynamics=DynamicsParams(),
-        index=0,
-        seed=0,
-        split="validation",
-    )
+    return cell_scenario(cell, [0.65, -0.35, 0.88], human=motion, process_seed=1)
 
 
 def _walker(seeds: int, stop_times: list[float]) -> list[dict]:

@@ -9,10 +9,11 @@ import textwrap
 
 import mujoco
 import numpy as np
+from envs_support import cell_scenario
 
 from cara.envs.safe_reach import SafeReachEnv
 from cara.scenarios.human import CAPSULE_NAMES
-from cara.scenarios.types import DynamicsParams, HumanMotion, Scenario
+from cara.scenarios.types import HumanMotion, Scenario
 
 #: The backend this machine must render with; set CARA_EXPECT_GL=none where no GL library
 #: exists, and the test then asserts that rendering fails with a clear cara error instead.
@@ -90,20 +91,7 @@ def person_reaching(env: SafeReachEnv, hand) -> Scenario:
         lean=np.array([0.2, 0.2]),
         hand_target=np.array([hand, hand]),
     )
-    return Scenario(
-        goal=np.asarray(hand, float),
-        obstacles=(),
-        human=motion,
-        workspace_lower=cell.workspace_lower,
-        workspace_upper=cell.workspace_upper,
-        table_center=cell.table.center,
-        table_half_size=cell.table.half_size,
-        process_seed=1,
-        dynamics=DynamicsParams(),
-        index=0,
-        seed=0,
-        split="validation",
-    )
+    return cell_scenario(cell, hand, human=motion, process_seed=1)
 
 
 def test_person_capsules_are_observed_and_register_contact():
