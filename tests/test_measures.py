@@ -352,10 +352,14 @@ def test_faster_or_slower_stopping_robot_in_evaluate_never_shrinks_the_field():
 
 
 def test_device_kinds_match_the_layout_format():
-    from cara.layout.schema import DEVICE_KINDS as LAYOUT_KINDS
+    from cara.layout.schema import layout_json_schema
     from cara.rules.facts import DEVICE_KINDS
 
-    assert DEVICE_KINDS == LAYOUT_KINDS
+    kind = layout_json_schema()["$defs"]["SafetyDevice"]["properties"]["kind"]
+    assert tuple(kind["enum"]) == DEVICE_KINDS
+    assert "laser_scanner" in DEVICE_KINDS and "two_hand_control" in DEVICE_KINDS
+    for k in DEVICE_KINDS:
+        assert DeviceFacts("s", k).kind == k
     with pytest.raises(ValueError, match="laser_scanner"):
         DeviceFacts("s", "scanner")
 

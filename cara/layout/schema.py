@@ -33,6 +33,9 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
+# The kinds of objects, tool edges and devices (re-exported; shared with cara.rules.facts).
+from cara.kinds import DEVICE_KINDS, EDGE_KINDS, OBJECT_KINDS
+
 # Built-in robot model ids a layout may name in ``robots[].model``: the keys of the one
 # registry, ``cara.robots.BUILTIN_MODELS`` (re-exported here for the schema's users).
 from cara.robots.builtin import BUILTIN_MODEL_IDS
@@ -78,20 +81,6 @@ __all__ = [
 
 FORMAT_VERSION = 1
 
-
-OBJECT_KINDS: tuple[str, ...] = ("table", "fixture", "machine", "wall", "fence", "box")
-EDGE_KINDS: tuple[str, ...] = ("blunt", "edged", "pointed")
-DEVICE_KINDS: tuple[str, ...] = (
-    "laser_scanner",
-    "light_curtain",
-    "light_beam",
-    "pressure_mat",
-    "interlocked_guard",
-    "fence",
-    "enabling_device",
-    "emergency_stop",
-    "two_hand_control",
-)
 
 BuiltinModel = Literal[BUILTIN_MODEL_IDS]  # type: ignore[valid-type]
 ObjectKind = Literal[OBJECT_KINDS]  # type: ignore[valid-type]

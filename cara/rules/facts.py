@@ -16,6 +16,8 @@ from dataclasses import dataclass, field
 
 from cara.body import BODY_REGIONS
 from cara.errors import ConfigError
+from cara.kinds import DEVICE_KINDS
+from cara.kinds import EDGE_KINDS as TOOL_EDGES
 
 __all__ = [
     "TOOL_EDGES",
@@ -36,22 +38,9 @@ __all__ = [
     "tcp_speed",
 ]
 
-TOOL_EDGES: tuple[str, ...] = ("blunt", "edged", "pointed")
 ZONE_TYPES: tuple[str, ...] = ("impact", "crushing")
 METHODS: tuple[str, ...] = ("iso13849", "iec62061", "hrn")
 ISO13855_EDITIONS: tuple[str, ...] = ("2010", "2024")
-#: Safety-device kinds, as in the layout format (cara.layout.schema.DEVICE_KINDS).
-DEVICE_KINDS: tuple[str, ...] = (
-    "laser_scanner",
-    "light_curtain",
-    "light_beam",
-    "pressure_mat",
-    "interlocked_guard",
-    "fence",
-    "enabling_device",
-    "emergency_stop",
-    "two_hand_control",
-)
 #: Exposure assumed where it is unknown (no access area, or an area without exposure):
 #: (per_hour, duration_s) = continuous presence.
 WORST_EXPOSURE: tuple[float, float] = (60.0, 3600.0)
