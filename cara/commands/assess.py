@@ -29,6 +29,18 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="exit 1 if a residual risk is at or above LEVEL (PLr a..e for iso13849, "
         "SIL 1..3 for iec62061, an HRN band for hrn)",
     )
+    add_grid_arguments(p)
+    p.add_argument(
+        "--pdf",
+        action="store_true",
+        help="also print report.pdf (A4) through headless Chromium (Debian 'chromium')",
+    )
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
+
+
+def add_grid_arguments(p: argparse.ArgumentParser) -> None:
+    """``--resolution M`` and ``--max-memory SIZE``, the grid arguments of ``cara assess``
+    and ``cara check`` (both validate them with :func:`check_arguments`)."""
     p.add_argument(
         "--resolution",
         type=float,
@@ -43,12 +55,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="refuse grids estimated above SIZE, e.g. 8G or 512M (default: half of the "
         "machine's memory)",
     )
-    p.add_argument(
-        "--pdf",
-        action="store_true",
-        help="also print report.pdf (A4) through headless Chromium (Debian 'chromium')",
-    )
-    p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
 
 
 def check_arguments(args: argparse.Namespace) -> int | None:

@@ -9,24 +9,14 @@ import argparse
 import sys
 from pathlib import Path
 
+from cara.commands.assess import add_grid_arguments
+
 __all__ = ["add_arguments", "run", "summary"]
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("layout", type=Path, help="the cell layout (layout.yaml)")
-    p.add_argument(
-        "--resolution",
-        type=float,
-        default=None,
-        metavar="M",
-        help="voxel edge in metres (overrides assessment.resolution), as for cara assess",
-    )
-    p.add_argument(
-        "--max-memory",
-        metavar="SIZE",
-        default=None,
-        help="grid memory limit, as for cara assess (default: half of the machine's memory)",
-    )
+    add_grid_arguments(p)
 
 
 def _xyz(v) -> str:
