@@ -8,7 +8,6 @@ the ``<= 1 h`` row. The Pr row and the SIL matrix are [M] (unverified) and flagg
 from __future__ import annotations
 
 import math
-from types import MappingProxyType
 
 from cara.risk.elements import RiskElements
 from cara.risk.result import SchemeResult
@@ -75,12 +74,6 @@ def estimate_iec62061(e: RiskElements) -> SchemeResult:
         f"Pr {pr_row['value']}: {pr_row['text']}",
         f"Av {av_row['value']}: {av_row['text']}",
     )
-    return SchemeResult(
-        "iec62061",
-        std,
-        MappingProxyType(fields),
-        sil,
-        float(SIL_ORDER.index(sil) + 1),
-        tuple(unverified),
-        just + e.justification,
+    return SchemeResult.on_scale(
+        "iec62061", std, fields, sil, SIL_ORDER, tuple(unverified), just + e.justification
     )

@@ -10,8 +10,6 @@ probability lowers the PLr by one level (ISO 13849-1:2023 Annex A [V]), never be
 
 from __future__ import annotations
 
-from types import MappingProxyType
-
 from cara.risk.elements import RiskElements
 from cara.risk.result import SchemeResult
 from cara.risk.tables import load_standard, marked
@@ -72,12 +70,6 @@ def estimate_iso13849(
             f"PLr {graph_plr} -> {plr}: low probability of occurrence ({e.probability}), ISO 13849-1:2023 Annex A"
         )
     fields = {"severity": s, "frequency": f, "avoidance": p, "plr": plr, "graph_plr": graph_plr}
-    return SchemeResult(
-        "iso13849",
-        std,
-        MappingProxyType(fields),
-        plr,
-        float(PL_LEVELS.index(plr) + 1),
-        tuple(unverified),
-        tuple(just) + e.justification,
+    return SchemeResult.on_scale(
+        "iso13849", std, fields, plr, PL_LEVELS, tuple(unverified), tuple(just) + e.justification
     )

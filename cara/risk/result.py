@@ -41,6 +41,30 @@ class SchemeResult:
     justification: tuple[str, ...] = field(default_factory=tuple)
 
     @classmethod
+    def on_scale(
+        cls,
+        scheme: str,
+        standard: str,
+        fields: dict,
+        level: str,
+        scale: tuple[str, ...],
+        unverified: tuple[str, ...],
+        justification: tuple[str, ...],
+    ) -> SchemeResult:
+        """The result of a scheme whose headline ``level`` is a step of an ordered ``scale``
+        (lowest first: PLr a..e, or '-', OM, SIL 1..3): rank = its position + 1, so that 0
+        stays the rank of a hazard nobody is exposed to."""
+        return cls(
+            scheme,
+            standard,
+            MappingProxyType(fields),
+            level,
+            float(scale.index(level) + 1),
+            unverified,
+            justification,
+        )
+
+    @classmethod
     def not_exposed(cls, scheme: str, standard: str, fields: dict) -> SchemeResult:
         """The result of every scheme where nobody is exposed: level ``none``, rank 0, the
         scheme's ``fields`` (its headline parameter at its no-risk value)."""
