@@ -89,9 +89,18 @@ class Profile:
         """(3, 3): columns ``e1, e2, u`` (child frame)."""
         return np.column_stack([self.e1, self.e2, self.u])
 
-    def add(self, x: np.ndarray, y: np.ndarray, h: np.ndarray, radius: float, sub: int = 3) -> None:
+    def add(
+        self,
+        x: np.ndarray,
+        y: np.ndarray,
+        h: np.ndarray,
+        radius: float,
+        sub: int = 3,
+        rho: np.ndarray | None = None,
+    ) -> None:
         """Mark the sweep of every point within ``radius`` (m) of the points whose
-        coordinates along ``e1, e2, u`` are ``x, y, h`` (each (n,), metres, child frame).
+        coordinates along ``e1, e2, u`` are ``x, y, h`` (each (n,), metres, child frame);
+        ``rho``: ``np.hypot(x, y)`` if the caller has it.
 
         Points are binned into sub-squares of ``cell / sub``; a cell is marked when the disc
         about some point of an occupied sub-square can meet it. The angle interval uses
@@ -100,50 +109,79 @@ class Profile:
         if len(x) == 0:
             return
         radius = float(radius) + _GUARD
+        rho = np.hypot(x, y) if rho is None else rho
         if self.full:
-            self._add_full(np.hypot(x, y), h, radius, 4)
+            self._add_full(rho, h, radius, 4)
             return
         c, K = self.cell, self.bins
-        rho = np.hypot(x, y)
-        ir = (rho / c).astype(np.int64)  # rho >= 0 and h - h0 >= 2 cell: truncation = floor
-        ih = ((h - self.h0) / c).astype(np.int64)
-        fr = rho - ir * c  # position inside the cell, [0, c)
-        fh = (h - self.h0) - ih * c
-        psi = np.mod(np.arctan2(y, x), _TWO_PI)
-        b = np.minimum((psi / (_TWO_PI / K)).astype(np.int64), K - 1)
         W = self.words
         q = c / sub
-        cls = np.minimum((fr / q).astype(np.int64), sub - 1) * sub
-        cls += np.minimum((fh / q).astype(np.int64), sub - 1)
-        # one bit set per point, one array per sub-square class, in source cells
-        size = self.nr * self.nh * W
-        raws = np.zeros(sub * sub * size, dtype=np.uint64)
-        lin = cls * size + (ir * self.nh + ih) * W + (b >> 6)
-        np.bitwise_or.at(raws, lin, np.left_shift(np.uint64(1), (b & 63).astype(np.uint64)))
-        raws = raws.reshape(sub * sub, self.nr, self.nh, W)
+        # (in-place forms of the same float operations: fewer temporaries of n points)
+        t = np.divide(rho, c)
+        ir = t.astype(np.int64)  # rho >= 0 and h - h0 >= 2 cell: truncation = floor
+        hr = np.subtract(h, self.h0)
+        np.divide(hr, c, out=t)
+        ih = t.astype(np.int64)
+        np.multiply(ir, c, out=t)
+        np.subtract(rho, t, out=t)  # position inside the cell, [0, c)
+        np.divide(t, q, out=t)
+        cls = t.astype(np.int64)
+        np.minimum(cls, sub - 1, out=cls)
+        cls *= sub
+        np.multiply(ih, c, out=t)
+        np.subtract(hr, t, out=t)
+        np.divide(t, q, out=t)
+        fh = t.astype(np.int64)
+        np.minimum(fh, sub - 1, out=fh)
+        cls += fh
+        psi = np.arctan2(y, x, out=hr)
+        np.mod(psi, _TWO_PI, out=psi)
+        np.divide(psi, _TWO_PI / K, out=psi)
+        b = psi.astype(np.int64)
+        np.minimum(b, K - 1, out=b)
+        del t, hr, psi, fh
         k = int(np.floor(radius / c)) + 1
-        nr, nh = self.nr, self.nh
+        # only the window of the occupied cells grown by k is touched (shifts beyond it fall
+        # past the array edges, where they are dropped anyway)
+        r0, r1 = max(0, int(ir.min()) - k), min(self.nr, int(ir.max()) + k + 1)
+        c0, c1 = max(0, int(ih.min()) - k), min(self.nh, int(ih.max()) + k + 1)
+        nr, nh = r1 - r0, c1 - c0
+        # classes with the same stencil (the cells that a disc about a point of the sub-square
+        # can meet) are marked together; for radius < cell there is one group
+        groups = _stencil_groups(c, sub, k, radius)
+        per_class = len(groups) > 2 * k + 1
+        gid = np.arange(sub * sub, dtype=np.int64)
+        if not per_class:
+            for g, (members, _) in enumerate(groups):
+                gid[list(members)] = g
+        n_raw = sub * sub if per_class else len(groups)
+        size = nr * nh * W
+        raws = np.zeros(n_raw * size, dtype=np.uint64)
+        lin = gid[cls] * size + ((ir - r0) * nh + (ih - c0)) * W + (b >> 6)
+        np.bitwise_or.at(raws, lin, np.left_shift(np.uint64(1), (b & 63).astype(np.uint64)))
+        raws = raws.reshape(n_raw, nr, nh, W)
+        dst = self.bits[r0:r1, c0:c1]
+        # the angle spread depends on the source row only and is linear in the bit sets: it
+        # is applied once per group (before its shifts) or once per row offset (after the
+        # h shifts of every class, as in the sum over classes), whichever is fewer
+        if not per_class:
+            for g, (_, rows) in enumerate(groups):
+                _or_stencil(dst, self._spread(raws[g], radius, r0), rows)
+            return
         for oi in range(-k, k + 1):
             acc = np.zeros((nr, nh, W), dtype=np.uint64)  # source rows, shifted in h only
             hit = False
-            for ca in range(sub):
-                gi = max(0.0, oi * c - (ca + 1) * q, ca * q - (oi + 1) * c)
-                if gi > radius:
-                    continue
-                for cb in range(sub):
-                    raw = raws[ca * sub + cb]
-                    for oj in range(-k, k + 1):
-                        gj = max(0.0, oj * c - (cb + 1) * q, cb * q - (oj + 1) * c)
-                        if gi * gi + gj * gj > radius * radius:
-                            continue
-                        b0, b1 = max(0, oj), min(nh, nh + oj)
-                        acc[:, b0:b1] |= raw[:, b0 - oj : b1 - oj]
+            for members, rows in groups:
+                for o, lo, hi in rows:
+                    if o != oi:
+                        continue
+                    for m in members:
+                        _or_shifted_h(acc, raws[m], lo, hi)
                         hit = True
-            if not hit:
-                continue
-            spread = self._spread(acc, radius, 0)  # angle widths of the source rows
-            a0, a1 = max(0, oi), min(nr, nr + oi)  # rows below rho = 0 do not exist
-            self.bits[a0:a1] |= spread[a0 - oi : a1 - oi]
+            if hit:
+                spread = self._spread(acc, radius, r0)
+                a0, a1 = max(0, oi), min(nr, nr + oi)  # rows below rho = 0 do not exist
+                dst[a0:a1] |= spread[a0 - oi : a1 - oi]
 
     def _add_full(self, rho: np.ndarray, h: np.ndarray, radius: float, sub: int = 4) -> None:
         """Full-turn marking: points are binned into sub-squares of ``cell / sub``; a cell is
@@ -175,12 +213,12 @@ class Profile:
                         out[a0:a1, b0:b1] |= raw[a0 - oi : a1 - oi, b0 - oj : b1 - oj]
         self.bits[out] = _ONES
 
-    def _spread(self, src: np.ndarray, radius: float, oi: int) -> np.ndarray:
-        """Angle bins of ``src`` (nr, nh, words) widened by the joint range and each source
-        row's angular extent of the disc (source row = target row - ``oi``)."""
+    def _spread(self, src: np.ndarray, radius: float, row0: int = 0) -> np.ndarray:
+        """Angle bins of ``src`` (n, nh, words), rows ``row0 .. row0 + n - 1`` of the profile,
+        widened by the joint range and each row's angular extent of the disc."""
         c, K = self.cell, self.bins
         w = _TWO_PI / K
-        rho_low = (np.arange(self.nr) - oi) * c
+        rho_low = (row0 + np.arange(len(src))) * c
         with np.errstate(divide="ignore", invalid="ignore"):
             alpha = np.where(radius < rho_low, np.arcsin(np.minimum(radius / rho_low, 1)), np.pi)
         d_lo = np.floor((self.lo - alpha) / w).astype(np.int64)
@@ -284,6 +322,54 @@ class Profile:
         pts[:, 1] = r * np.sin(ang)
         pts[:, 2] = self.h0 + (np.concatenate([ih[rep], faces[:, 1]]) + 0.5) * c
         return pts, radius
+
+
+def _stencil_groups(c: float, sub: int, k: int, radius: float) -> list:
+    """Sub-square classes grouped by stencil: ``[(classes, rows), ...]`` where ``rows`` is
+    ``((oi, oj_lo, oj_hi), ...)``: the cells at offset ``(oi, oj)``, ``oj_lo <= oj <= oj_hi``,
+    are those whose square lies within ``radius`` of the class's sub-square (edge ``c / sub``,
+    cell edge ``c``, offsets ``-k .. k``); the allowed ``oj`` of one ``oi`` form an interval
+    because the gap grows with ``|oj|`` on either side."""
+    q = c / sub
+    offs = range(-k, k + 1)
+    gap = [[max(0.0, o * c - (a + 1) * q, a * q - (o + 1) * c) for o in offs] for a in range(sub)]
+    out: dict = {}
+    for ca in range(sub):
+        for cb in range(sub):
+            rows = []
+            for i, oi in enumerate(offs):
+                ok = [
+                    oj
+                    for j, oj in enumerate(offs)
+                    if gap[ca][i] * gap[ca][i] + gap[cb][j] * gap[cb][j] <= radius * radius
+                ]
+                if ok:
+                    assert ok == list(range(ok[0], ok[-1] + 1))  # an interval (see above)
+                    rows.append((oi, ok[0], ok[-1]))
+            out.setdefault(tuple(rows), []).append(ca * sub + cb)
+    return [(tuple(m), rows) for rows, m in out.items()]
+
+
+def _or_stencil(dst: np.ndarray, src: np.ndarray, rows) -> None:
+    """``dst[i + oi, j + oj] |= src[i, j]`` for every ``(oi, oj_lo, oj_hi)`` of ``rows`` and
+    ``oj_lo <= oj <= oj_hi`` (both (nr, nh, ...); shifts past the array edges are dropped)."""
+    nr = src.shape[0]
+    runs: dict[tuple[int, int], np.ndarray] = {}
+    for oi, lo, hi in rows:
+        acc = runs.get((lo, hi))
+        if acc is None:
+            acc = runs[(lo, hi)] = np.zeros_like(src)
+            _or_shifted_h(acc, src, lo, hi)
+        a0, a1 = max(0, oi), min(nr, nr + oi)
+        dst[a0:a1] |= acc[a0 - oi : a1 - oi]
+
+
+def _or_shifted_h(acc: np.ndarray, src: np.ndarray, lo: int, hi: int) -> None:
+    """``acc[:, j + oj] |= src[:, j]`` for ``lo <= oj <= hi`` (shifts past the edge dropped)."""
+    nh = src.shape[1]
+    for oj in range(lo, hi + 1):
+        b0, b1 = max(0, oj), min(nh, nh + oj)
+        acc[:, b0:b1] |= src[:, b0 - oj : b1 - oj]
 
 
 def _unpack(bits: np.ndarray, bins: int) -> np.ndarray:

@@ -50,19 +50,30 @@ _EYE = np.eye(4)
 _EYE.setflags(write=False)
 
 
-def _or_table(bits: np.ndarray, lr: int, lh: int) -> np.ndarray:
-    """``out[i, j]`` = OR of ``bits[i : i + 2**lr, j : j + 2**lh]`` (nr, nh, words) uint64
-    (windows cut at the array end; queries use only full windows)."""
-    a = bits.copy()
-    step = 1
-    for _ in range(lr):
-        a[:-step] = a[:-step] | a[step:]
-        step *= 2
-    step = 1
-    for _ in range(lh):
-        a[:, :-step] = a[:, :-step] | a[:, step:]
-        step *= 2
-    return a
+def _double(a: np.ndarray, axis: int, step: int) -> None:
+    """``a[i] |= a[i + step]`` along ``axis`` (0 or 1) in place: windows of ``w`` cells become
+    windows of ``2 w`` when ``step = w`` (windows cut at the array end; queries use only
+    full windows)."""
+    if axis == 0:
+        a[:-step] |= a[step:].copy()
+    else:
+        a[:, :-step] |= a[:, step:].copy()
+
+
+#: Voxels per block edge of the rasterisation's pre-pass (:meth:`_World.rasterise`).
+_BLOCK = 8
+
+
+def _summed(mask: np.ndarray) -> np.ndarray:
+    """(n + 1, m + 1) int64 summed-area table of a (n, m) bool array."""
+    out = np.zeros((mask.shape[0] + 1, mask.shape[1] + 1), dtype=np.int64)
+    out[1:, 1:] = mask.cumsum(0).cumsum(1)
+    return out
+
+
+def _box_sum(sat: np.ndarray, i0, i1, j0, j1) -> np.ndarray:
+    """Count of True cells in rows [i0, i1) x columns [j0, j1) (index arrays) by ``sat``."""
+    return sat[i1, j1] - sat[i0, j1] - sat[i1, j0] + sat[i0, j0]
 
 
 @dataclass(frozen=True)
@@ -468,7 +479,7 @@ class _Ctx:
             h_lo = min(h_lo, float(xyz[2].min()) - r)
             h_hi = max(h_hi, float(xyz[2].max()) + r)
             big_r = max(big_r, r)
-            coords.append((xyz, r))
+            coords.append((xyz, r, rho))
         self.max_rho = max(self.max_rho, big_r)
         if not coords:
             h_lo = h_hi = 0.0
@@ -484,9 +495,9 @@ class _Ctx:
         prof = Profile(
             u, lo, hi, self.opt.profile_cell * self.h, self.opt.angle_bins, rho_max, h_lo, h_hi
         )
-        for xyz, r in coords:
-            prof.add(xyz[0], xyz[1], xyz[2], r)
-        self.levels.append({"joint": j.name, "points_in": sum(len(x[0]) for x, _ in coords)})
+        for xyz, r, rho in coords:
+            prof.add(xyz[0], xyz[1], xyz[2], r, rho=rho)
+        self.levels.append({"joint": j.name, "points_in": sum(len(x[0]) for x, _, _ in coords)})
         return prof
 
     def _revolve(self, sub, j):
@@ -570,7 +581,14 @@ class _World:
         The ranges are those of the voxel cube itself: rho from the distance of the axis to
         the cube's projection (a zonotope, the same for every voxel) to its farthest corner,
         h from the corners, psi from the corners' angles (the projection is convex and does
-        not contain the axis; a full turn when it does)."""
+        not contain the axis; a full turn when it does).
+
+        Blocks of ``_BLOCK``³ voxels are tested first with (rho, h) ranges that contain
+        those of every voxel centre in them (1-Lipschitz: within the half diagonal of the
+        block's centres, plus a cell of margin): a block that meets no marked cell holds no
+        candidate and is skipped; a block whose centre ranges lie in fully marked cells is
+        marked whole (each of its voxels is a hit by the centre-cell test below). The
+        voxels of the other blocks get exactly the per-voxel tests."""
         from scipy.spatial import ConvexHull
 
         s = self.spec.voxel_size
@@ -584,7 +602,6 @@ class _World:
         c, K, H0 = prof.cell, prof.bins, prof.h0
         w = _TWO_PI / K
         tiny = 1e-9
-        tables: dict[tuple[int, int], np.ndarray] = {}
         ranges = interval_bits(K)
         any_partial = not prof.full
         ax = self.centers()
@@ -592,17 +609,53 @@ class _World:
         r_perp = 0.5 * s * np.sqrt(3.0 - np.min((signs @ F[:, 2]) ** 2))
         any2d = np.any(prof.bits != 0, axis=-1)
         full2d = np.all(prof.bits == np.uint64(0xFFFFFFFFFFFFFFFF), axis=-1)
-        sat = np.zeros((prof.nr + 1, prof.nh + 1), dtype=np.int64)
-        sat[1:, 1:] = any2d.cumsum(0).cumsum(1)
-        per = max(1, 200_000 // (self.shape[1] * self.shape[2]))
-        for ix in range(0, self.shape[0], per):
-            xs = ax[0][ix : ix + per]
-            X = np.stack(np.meshgrid(xs, ax[1], ax[2], indexing="ij"), -1).reshape(-1, 3) - t
-            L = np.column_stack(
-                [X[:, 0] * F[0, i] + X[:, 1] * F[1, i] + X[:, 2] * F[2, i] for i in range(3)]
-            )
-            rho_c = np.hypot(L[:, 0], L[:, 1])
-            hh = L[:, 2]
+        sat = _summed(any2d)
+
+        def local(x0, x1, x2):
+            """(rho, h, L) of points given by their cell-frame offsets from the joint."""
+            L = [x0 * F[0, i] + x1 * F[1, i] + x2 * F[2, i] for i in range(3)]
+            return np.hypot(L[0], L[1]), L[2], L
+
+        # ---- block pre-pass
+        B = _BLOCK
+        nb = [-(-n // B) for n in self.shape]
+        bc = [self.origin[a] + s * (B * np.arange(nb[a]) + 0.5 * B) - t[a] for a in range(3)]
+        rb, hb, _ = local(bc[0][:, None, None], bc[1][None, :, None], bc[2][None, None, :])
+        dd = 0.5 * (B - 1) * s * np.sqrt(3.0)  # voxel centre to block centre, at most
+        i0 = np.clip(np.floor((rb - dd - r_perp) / c) - 1, 0, prof.nr).astype(np.int64)
+        i1 = np.clip(np.floor((rb + dd + r_perp) / c) + 2, 0, prof.nr).astype(np.int64)
+        j0 = np.clip(np.floor((hb - dd - h_half - H0) / c) - 2, 0, prof.nh).astype(np.int64)
+        j1 = np.clip(np.floor((hb + dd + h_half - H0) / c) + 3, 0, prof.nh).astype(np.int64)
+        active = _box_sum(sat, i0, i1, j0, j1) > 0
+        # centre cells of every voxel of the block: rows [f0, f1), columns [g0, g1)
+        f0 = np.maximum(np.floor((rb - dd) / c) - 1, 0)
+        f1 = np.floor((rb + dd) / c) + 2
+        g0 = np.floor((hb - dd - H0) / c) - 1
+        g1 = np.floor((hb + dd - H0) / c) + 2
+        sure_b = active & (f1 <= prof.nr) & (g0 >= 0) & (g1 <= prof.nh)
+        if sure_b.any():
+            sat_full = _summed(full2d)
+            a0 = np.minimum(f0, prof.nr).astype(np.int64)
+            a1 = np.clip(f1, 0, prof.nr).astype(np.int64)
+            b0 = np.clip(g0, 0, prof.nh).astype(np.int64)
+            b1 = np.clip(g1, 0, prof.nh).astype(np.int64)
+            sure_b &= _box_sum(sat_full, a0, a1, b0, b1) == (a1 - a0) * (b1 - b0)
+        crop = tuple(slice(0, n) for n in self.shape)
+        up = lambda m: m.repeat(B, 0).repeat(B, 1).repeat(B, 2)[crop]  # noqa: E731
+        self.occ |= up(sure_b)
+        idx = np.flatnonzero(up(active & ~sure_b))
+        del active, sure_b, rb, hb, i0, i1, j0, j1, f0, f1, g0, g1
+
+        # ---- per-voxel tests of the remaining blocks
+        occ = self.occ.reshape(-1)
+        ny, nz = self.shape[1], self.shape[2]
+        todo = []  # (voxel, r0, h0, r1, h1, k0, span) of the voxels that need the bit sets
+        per = 200_000
+        for st in range(0, len(idx), per):
+            vox = idx[st : st + per]
+            ix, rest = np.divmod(vox, ny * nz)
+            iy, iz = np.divmod(rest, nz)
+            rho_c, hh, L = local(ax[0][ix] - t[0], ax[1][iy] - t[1], ax[2][iz] - t[2])
             # cheap pre-test with the bounding ranges rho +- r_perp (a superset of the exact
             # ranges); voxels whose centre lies in a fully marked cell are hits
             ok = rho_c <= reach_rho
@@ -610,17 +663,15 @@ class _World:
             lr1 = np.clip(np.floor((rho_c + r_perp) / c) + 1, 0, prof.nr).astype(np.int64)
             lh0 = np.clip(np.floor((hh - h_half - H0) / c) - 1, 0, prof.nh).astype(np.int64)
             lh1 = np.clip(np.floor((hh + h_half - H0) / c) + 2, 0, prof.nh).astype(np.int64)
-            tot = sat[lr1, lh1] - sat[lr0, lh1] - sat[lr1, lh0] + sat[lr0, lh0]
-            cand = ok & (tot > 0)
+            cand = ok & (_box_sum(sat, lr0, lr1, lh0, lh1) > 0)
             ci = np.clip(np.floor(rho_c / c), 0, prof.nr - 1).astype(np.int64)
             cj = np.clip(np.floor((hh - H0) / c), 0, prof.nh - 1).astype(np.int64)
             sure = cand & full2d[ci, cj]
-            flat = self.occ[ix : ix + per].reshape(-1)
-            flat[sure] = True
+            occ[vox[sure]] = True
             keep = np.flatnonzero(cand & ~sure)
             if len(keep) == 0:
                 continue
-            P = L[keep, :2]
+            P = np.column_stack([L[0][keep], L[1][keep]])
             hk = hh[keep]
             corners = P[:, None, :] + D[None, :, :2]  # (n, 8, 2)
             rho_max = np.hypot(corners[..., 0], corners[..., 1]).max(axis=1)
@@ -650,22 +701,42 @@ class _World:
                 k1 = np.floor((phi + dphi.max(axis=1) + tiny) / w).astype(np.int64)
                 span = np.where(inside | (rho_min <= tiny), K, np.minimum(k1 - k0 + 1, K))
                 k0 = np.mod(k0, K)
-            hit = np.zeros(len(keep), dtype=bool)
+            else:
+                k0 = span = np.zeros(len(keep), dtype=np.int64)
             sel = np.flatnonzero(ok)
-            lr = np.floor(np.log2(r1[sel] - r0[sel])).astype(np.int64)
-            lh = np.floor(np.log2(h1[sel] - h0[sel])).astype(np.int64)
-            for a_, b_ in set(zip(lr.tolist(), lh.tolist(), strict=True)):
-                if (a_, b_) not in tables:
-                    tables[(a_, b_)] = _or_table(prof.bits, a_, b_)
-                tab = tables[(a_, b_)]
-                g = sel[(lr == a_) & (lh == b_)]
-                i0, j0 = r0[g], h0[g]
-                i1, j1 = r1[g] - (1 << a_), h1[g] - (1 << b_)
-                bits = tab[i0, j0] | tab[i1, j0] | tab[i0, j1] | tab[i1, j1]
-                if any_partial:
-                    bits = bits & ranges[k0[g], span[g]]
-                hit[g] = np.any(bits != 0, axis=-1)
-            flat[keep[hit]] = True
+            todo.append(
+                np.stack([vox[keep[sel]], r0[sel], h0[sel], r1[sel], h1[sel], k0[sel], span[sel]])
+            )
+        if not todo:
+            return
+        vox, r0, h0, r1, h1, k0, span = np.concatenate(todo, axis=1)
+        del todo
+        # OR of the bit sets over each voxel's cell rectangle: 2-D sparse tables (windows of
+        # 2**a x 2**b cells), four overlapping windows per rectangle; the tables are built
+        # in order of (a, b), each from the last by doubling (two arrays alive at a time)
+        lr = np.floor(np.log2(r1 - r0)).astype(np.int64)
+        lh = np.floor(np.log2(h1 - h0)).astype(np.int64)
+        key = lr * 64 + lh
+        rows, n_rows, tab, n_cols = None, -1, None, 0
+        for kk in np.unique(key).tolist():
+            a_, b_ = divmod(kk, 64)
+            if a_ != n_rows:
+                if rows is None:
+                    rows, n_rows = prof.bits.copy(), 0
+                for _ in range(a_ - n_rows):
+                    _double(rows, 0, 1 << n_rows)
+                    n_rows += 1
+                tab, n_cols = rows.copy(), 0
+            for _ in range(b_ - n_cols):
+                _double(tab, 1, 1 << n_cols)
+                n_cols += 1
+            g = np.flatnonzero(key == kk)
+            i0, j0 = r0[g], h0[g]
+            i1, j1 = r1[g] - (1 << a_), h1[g] - (1 << b_)
+            bits = tab[i0, j0] | tab[i1, j0] | tab[i0, j1] | tab[i1, j1]
+            if any_partial:
+                bits &= ranges[k0[g], span[g]]
+            occ[vox[g[np.any(bits != 0, axis=-1)]]] = True
 
     def fill(self) -> None:
         lab, n_lab = ndimage.label(~self.occ)  # 6-connected background
