@@ -17,6 +17,7 @@ from shapely.geometry import Polygon
 
 from cara.access.anthropometry import Anthropometry, Person, Population, load_anthropometry
 from cara.errors import GeometryError
+from cara.robots.mesh_files import read_mesh
 
 __all__ = [
     "Obstacle",
@@ -149,8 +150,8 @@ def _door_objects(layout) -> set[str]:
 def scene_from_layout(layout, *, anthropometry: Anthropometry | None = None) -> Scene:
     """Build a :class:`Scene` from a :class:`cara.layout.Layout` or a ``LoadedLayout``.
 
-    Mesh files are read with trimesh (paths are already absolute in a loaded layout). A fence
-    with ``openings`` lets hands and lower arms reach through by the ISO 13857 Table 4 distance,
+    Mesh files are read by :func:`cara.robots.mesh_files.read_mesh` (paths are already
+    absolute in a loaded layout). A fence with ``openings`` lets hands and lower arms reach through by the ISO 13857 Table 4 distance,
     lets arms through where that distance is 850 mm or the opening exceeds the table (120 mm),
     and a body through above 180 mm (§7 of standards.md); a fence or wall named by an
     ``interlocked_guard`` safety device is a door (people can walk through it when open).
@@ -185,26 +186,13 @@ def scene_from_layout(layout, *, anthropometry: Anthropometry | None = None) -> 
                 )
             )
             continue
-        try:
-            loaded = trimesh.load(str(obj.mesh.file), force="mesh")
-        except Exception as exc:  # trimesh raises many types for bad files
-            raise GeometryError(
-                "cannot read mesh",
-                file=file,
-                key_path=f"{key}.mesh.file",
-                found=f"{obj.mesh.file}: {exc}",
-                expected="a mesh file trimesh can read",
-            ) from None
-        if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
-            raise GeometryError(
-                "mesh has no faces",
-                file=file,
-                key_path=f"{key}.mesh.file",
-                found=str(obj.mesh.file),
-                expected="a non-empty triangle mesh",
-            )
-        mesh = loaded.copy()
-        mesh.apply_scale(obj.mesh.scale)
+        mesh = read_mesh(
+            obj.mesh.file,
+            obj.mesh.scale,
+            error=GeometryError,
+            file=file,
+            key_path=f"{key}.mesh.file",
+        )
         mesh.apply_transform(obj.mesh.pose.matrix())
         obstacles.append(Obstacle(obj.id, obj.kind, mesh, None, arm, body, key, through))
     areas = None

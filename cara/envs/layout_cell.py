@@ -137,27 +137,9 @@ def _box_aabb(box) -> tuple[np.ndarray, np.ndarray]:
 
 def _mesh_aabb(mesh, file, key_path: str) -> tuple[np.ndarray, np.ndarray]:
     """Bounding box of a layout mesh object's vertices, placed (scale, rpy, xyz), cell frame."""
-    import trimesh
+    from cara.robots.mesh_files import mesh_vertices
 
-    try:
-        loaded = trimesh.load(str(mesh.file), force="mesh")
-        vertices = np.asarray(loaded.vertices, dtype=float)
-    except Exception as exc:  # trimesh raises many types for unreadable files
-        raise LayoutError(
-            "cannot read the mesh",
-            file=str(file),
-            key_path=key_path,
-            found=f"{mesh.file}: {exc}",
-            expected="a readable STL/OBJ/PLY mesh",
-        ) from exc
-    if vertices.size == 0:
-        raise LayoutError(
-            "the mesh has no vertices",
-            file=str(file),
-            key_path=key_path,
-            found=str(mesh.file),
-            expected="a non-empty mesh",
-        )
+    vertices = mesh_vertices(mesh.file, error=LayoutError, file=str(file), key_path=key_path)
     placed = (vertices * float(mesh.scale)) @ rpy_matrix(mesh.rpy).T + np.asarray(mesh.xyz)
     lo, hi = placed.min(axis=0), placed.max(axis=0)
     return (lo + hi) / 2, np.maximum((hi - lo) / 2, 1e-4)

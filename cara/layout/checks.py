@@ -14,7 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
+from cara.errors import LayoutError
 from cara.layout.schema import Layout, ObjectSpec, rpy_matrix
+from cara.robots.mesh_files import mesh_vertices
 
 __all__ = [
     "Finding",
@@ -53,41 +55,13 @@ def box_corners(size, xyz, rpy) -> np.ndarray:
     return (signs * half) @ rpy_matrix(rpy).T + np.asarray(xyz, dtype=float)
 
 
-def _binary_stl_vertices(path: Path) -> np.ndarray | None:
-    """(3n, 3) float vertices of a binary STL file (the triangle corners, as trimesh reads them,
-    without merging: the same bounds), or None when the file is not a binary STL of exactly
-    84 + 50·n bytes with finite coordinates (then trimesh decides). Avoids importing trimesh
-    (most of ``cara check``'s start-up) for the common case."""
-    if path.suffix.lower() != ".stl":
-        return None
-    try:
-        data = path.read_bytes()
-    except OSError:
-        return None
-    if len(data) < 84:
-        return None
-    n = int(np.frombuffer(data, dtype="<u4", count=1, offset=80)[0])
-    if n == 0 or len(data) != 84 + 50 * n:
-        return None
-    rec = np.dtype([("normal", "<f4", 3), ("v", "<f4", (3, 3)), ("attr", "<u2")])
-    v = np.frombuffer(data, dtype=rec, count=n, offset=84)["v"].reshape(-1, 3).astype(float)
-    return v if np.isfinite(v).all() else None
-
-
 def object_bounds(obj: ObjectSpec) -> np.ndarray:
     """(2, 3) float axis-aligned bounds [[xmin, ymin, zmin], [xmax, ymax, zmax]] of an object,
     metres, cell frame. Mesh objects are read from disk (``mesh.file`` must be absolute)."""
     if obj.box is not None:
         pts = box_corners(obj.box.size, obj.box.xyz, obj.box.rpy)
     else:
-        pts = _binary_stl_vertices(Path(obj.mesh.file))
-        if pts is None:  # not a plain binary STL: trimesh reads every format
-            import trimesh
-
-            pts = np.asarray(trimesh.load(obj.mesh.file, force="mesh").vertices, dtype=float)
-        pts = pts * obj.mesh.scale
-        if len(pts) == 0:
-            raise ValueError("mesh has no vertices")
+        pts = mesh_vertices(obj.mesh.file, error=LayoutError) * obj.mesh.scale
         pts = pts @ rpy_matrix(obj.mesh.rpy).T + np.asarray(obj.mesh.xyz)
     return np.stack([pts.min(axis=0), pts.max(axis=0)])
 
@@ -657,13 +631,14 @@ def check_layout(layout: Layout, root: Path) -> list[Finding]:
         for i, obj in enumerate(layout.objects):
             try:
                 bounds[i] = object_bounds(obj)
-            except Exception as exc:  # noqa: BLE001 - any reader failure is bad user input
+            except LayoutError as exc:  # the mesh reader's words on the file
+                issue = exc.issues[0]
                 findings.append(
                     Finding(
                         ("objects", i, "mesh", "file"),
-                        f"cannot read mesh ({exc})",
+                        f"cannot read mesh ({issue.found})",
                         str(obj.mesh.file),
-                        "a mesh file trimesh reads (STL, OBJ, PLY, ...)",
+                        issue.expected,
                     )
                 )
         findings += _geometry(layout, bounds)

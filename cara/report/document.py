@@ -226,12 +226,10 @@ def _object_dict(o) -> dict:
             "rpy": list(o.box.rpy or (0, 0, 0)),
         }
     else:
-        import trimesh
-
         from cara.layout.schema import rpy_matrix
+        from cara.robots.mesh_files import read_mesh
 
-        m = trimesh.load(o.mesh.file, force="mesh")
-        m.apply_scale(float(o.mesh.scale or 1.0))
+        m = read_mesh(o.mesh.file, float(o.mesh.scale or 1.0))
         T = np.eye(4)
         T[:3, :3] = rpy_matrix(o.mesh.rpy or (0, 0, 0))
         T[:3, 3] = o.mesh.xyz

@@ -14,7 +14,7 @@ import importlib.metadata
 import os
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from functools import lru_cache
 from pathlib import Path
 from types import MappingProxyType
@@ -50,12 +50,8 @@ class Figure:
     default: bool = False
 
     def to_dict(self) -> dict:
-        return {
-            "value": self.value,
-            "unit": self.unit,
-            "source": self.source,
-            "default": self.default,
-        }
+        """{value, unit, source, default} (JSON-able)."""
+        return asdict(self)
 
 
 @dataclass(frozen=True)
@@ -139,48 +135,38 @@ class BuiltinModel:
         return (example_robot_data_dir().parent,) if self.kind == "urdf" else ()
 
 
+def _package_data(distribution: str, folder: str, marker: str) -> Path:
+    """The data ``folder`` (relative to its site folder) of an installed ``distribution``,
+    checked to hold ``marker`` (a path inside it); ModelLoadError saying what to install."""
+    try:
+        dist = importlib.metadata.distribution(distribution)
+    except importlib.metadata.PackageNotFoundError as exc:
+        raise ModelLoadError(
+            f"the {distribution} package is not installed",
+            found="no distribution",
+            expected=f"pip install {distribution}",
+        ) from exc
+    path = Path(str(dist.locate_file(folder)))
+    if not (path / marker).exists():
+        raise ModelLoadError(
+            f"{distribution} has no robot descriptions",
+            file=path,
+            found=f"missing {marker}",
+            expected=f"{folder}/{marker}",
+        )
+    return path
+
+
 @lru_cache(maxsize=1)
 def example_robot_data_dir() -> Path:
     """``.../cmeel.prefix/share/example-robot-data`` of the installed wheel."""
-    try:
-        dist = importlib.metadata.distribution("example-robot-data")
-    except importlib.metadata.PackageNotFoundError as exc:
-        raise ModelLoadError(
-            "the example-robot-data package is not installed",
-            found="no distribution",
-            expected="pip install example-robot-data",
-        ) from exc
-    path = Path(str(dist.locate_file("cmeel.prefix/share/example-robot-data")))
-    if not (path / "robots").is_dir():
-        raise ModelLoadError(
-            "example-robot-data has no robots folder",
-            file=path,
-            found="missing folder",
-            expected="cmeel.prefix/share/example-robot-data/robots",
-        )
-    return path
+    return _package_data("example-robot-data", "cmeel.prefix/share/example-robot-data", "robots")
 
 
 @lru_cache(maxsize=1)
 def fetch_assets_dir() -> Path:
     """``gymnasium_robotics/envs/assets`` of the installed gymnasium-robotics."""
-    try:
-        dist = importlib.metadata.distribution("gymnasium-robotics")
-    except importlib.metadata.PackageNotFoundError as exc:
-        raise ModelLoadError(
-            "the gymnasium-robotics package is not installed",
-            found="no distribution",
-            expected="pip install gymnasium-robotics",
-        ) from exc
-    path = Path(str(dist.locate_file("gymnasium_robotics/envs/assets")))
-    if not (path / "fetch" / "robot.xml").is_file():
-        raise ModelLoadError(
-            "gymnasium-robotics has no Fetch assets",
-            file=path,
-            found="missing robot.xml",
-            expected="gymnasium_robotics/envs/assets/fetch/robot.xml",
-        )
-    return path
+    return _package_data("gymnasium-robotics", "gymnasium_robotics/envs/assets", "fetch/robot.xml")
 
 
 def _strip_prefix(elem: ET.Element, prefix: str = "robot0:") -> None:

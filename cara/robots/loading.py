@@ -17,8 +17,9 @@ from scipy.spatial.transform import Rotation
 from cara.errors import ModelLoadError
 from cara.robots.builtin import BuiltinModel, builtin_entry
 from cara.robots.chain import TOOL_LINK, JointInfo
-from cara.robots.limits import apply_limits
-from cara.robots.meshes import box_mesh, capsule_mesh, load_mesh_file, sphere_mesh
+from cara.robots.limits import apply_limits, layout_limits
+from cara.robots.mesh_files import read_mesh
+from cara.robots.meshes import box_mesh, capsule_mesh, sphere_mesh
 from cara.robots.model import RobotModel, RobotSource, ToolGeometry
 
 __all__ = [
@@ -40,6 +41,21 @@ def _field(obj, key, default=None):
     if isinstance(obj, Mapping):
         return obj.get(key, default)
     return getattr(obj, key, default)
+
+
+def _exactly_one(spec, keys: tuple[str, ...], what: str, file, key_path: str) -> str:
+    """The one of ``keys`` that ``spec`` gives (not None); ModelLoadError at ``key_path``
+    naming ``what`` needs it when none or several are given."""
+    given = [k for k in keys if _field(spec, k) is not None]
+    if len(given) != 1:
+        raise ModelLoadError(
+            f"{what} needs exactly one of {', '.join(keys)}",
+            file=file,
+            key_path=key_path,
+            found=str(given or "none"),
+            expected=f"exactly one of {' | '.join(keys)}",
+        )
+    return given[0]
 
 
 def _pose_matrix(xyz, rpy_deg) -> np.ndarray:
@@ -65,16 +81,7 @@ def tool_from_spec(spec, *, root=None, file=None, key_path: str = "tool") -> Too
         return spec
     mass = float(_field(spec, "mass", 0.0) or 0.0)
     edges = _field(spec, "edges")
-    given = [k for k in ("capsule", "box", "sphere", "mesh") if _field(spec, k) is not None]
-    if len(given) != 1:
-        raise ModelLoadError(
-            "a tool needs exactly one shape",
-            file=file,
-            key_path=key_path,
-            found=str(given or "none"),
-            expected="one of capsule, box, sphere, mesh",
-        )
-    kind = given[0]
+    kind = _exactly_one(spec, ("capsule", "box", "sphere", "mesh"), "a tool", file, key_path)
     s = _field(spec, kind)
     try:
         if kind == "capsule":
@@ -91,7 +98,7 @@ def tool_from_spec(spec, *, root=None, file=None, key_path: str = "tool") -> Too
             mpath = Path(_field(s, "file"))
             if not mpath.is_absolute() and root is not None:
                 mpath = Path(root) / mpath
-            mesh = load_mesh_file(mpath, scale if scale is not None else 1.0)
+            mesh = read_mesh(mpath, 1.0 if scale is None else scale, error=ModelLoadError)
             tip = np.array([0, 0, float(mesh.vertices[:, 2].max())])
     except (TypeError, ValueError) as exc:
         raise ModelLoadError(
@@ -118,20 +125,25 @@ def _assemble(
     *,
     name,
     source,
-    flange,
-    flange_offset,
-    base,
-    joint_limits,
-    tool,
-    payload,
-    datasheet,
+    flange=None,
+    flange_offset=None,
+    base=None,
+    joint_limits=None,
+    tool=None,
+    payload=None,
+    datasheet=None,
     file,
     key_path="joint_limits",
     notes=(),
 ) -> RobotModel:
+    """The :class:`RobotModel` of a pinocchio backend: chain, collision geometry, effective
+    limits (hardware ∩ ``joint_limits``, rad or m), the tool mounted at ``flange_offset``
+    (4, 4) in the flange link frame (default identity) and the TCP frame with tool and
+    payload masses (kg) at it."""
     links, chain = backend.chain()
     geoms = backend.geometries()
     hw_lo, hw_hi, kinds = backend.hardware_limits()
+    flange_offset = np.eye(4) if flange_offset is None else flange_offset
     if flange is None:
         flange = _guess_flange(links, chain)
     if flange not in links:
@@ -204,154 +216,87 @@ def _guess_flange(links, chain) -> str:
     return last.child
 
 
-def load_urdf(
-    path,
-    package_dirs=(),
-    *,
-    name: str | None = None,
-    flange: str | None = None,
-    base=None,
-    joint_limits=None,
-    tool=None,
-    payload=None,
-) -> RobotModel:
-    """Load a URDF (``package://`` resolved through ``package_dirs``).
+#: Description kinds: (name in messages, what an existing file is).
+_FILE_KINDS = {
+    "urdf": ("URDF", "an existing .urdf file"),
+    "mjcf": ("MJCF", "an existing MJCF .xml file"),
+}
 
-    flange : link where a tool mounts and the TCP sits (default: 'tool0', 'flange', ... after
-    the last joint, else the last joint's child). base : (4, 4) cell pose of the URDF world.
-    joint_limits : {joint: (lo, hi)} software limits, rad or m. tool : layout tool block or
-    :class:`ToolGeometry`. payload : kg.
-    """
+
+def _backend(kind: str, path: Path, dirs: tuple[Path, ...], locked_joints):
+    """The pinocchio backend of the description ``path`` (``kind`` 'urdf' | 'mjcf';
+    ``package://`` URIs against ``dirs``) with ``locked_joints`` {joint: value} (rad or m)
+    held fixed."""
     from cara.robots.pin_model import PinBackend
 
+    backend = PinBackend.from_urdf(path, dirs) if kind == "urdf" else PinBackend.from_mjcf(path)
+    return backend.locked(dict(locked_joints or {}))
+
+
+def _load_file(kind: str, path, package_dirs=(), locked_joints=None, **options) -> RobotModel:
+    """A robot description file of ``kind`` 'urdf' | 'mjcf' (:func:`load_urdf`,
+    :func:`load_mjcf`); ``options`` as those take them."""
+    what, expected = _FILE_KINDS[kind]
     path = Path(path).resolve()
     if not path.is_file():
         raise ModelLoadError(
-            "URDF file not found",
-            file=path,
-            found="no such file",
-            expected="an existing .urdf file",
+            f"{what} file not found", file=path, found="no such file", expected=expected
         )
     dirs = tuple(Path(p).resolve() for p in package_dirs)
-    backend = PinBackend.from_urdf(path, dirs)
     return _assemble(
-        backend,
-        name=name or path.stem,
-        source=RobotSource("urdf", path, dirs),
-        flange=flange,
-        flange_offset=np.eye(4),
-        base=base,
-        joint_limits=joint_limits,
-        tool=tool,
-        payload=payload,
-        datasheet=None,
+        _backend(kind, path, dirs, locked_joints),
+        name=options.pop("name", None) or path.stem,
+        source=RobotSource(kind, path, dirs),
         file=path,
+        **options,
     )
 
 
-def load_mjcf(
-    path,
-    *,
-    name: str | None = None,
-    flange: str | None = None,
-    base=None,
-    joint_limits=None,
-    tool=None,
-    payload=None,
-    locked_joints=None,
-) -> RobotModel:
+def load_urdf(path, package_dirs=(), **options) -> RobotModel:
+    """Load a URDF (``package://`` resolved through ``package_dirs``).
+
+    Keyword options (all optional): name (default: the file's stem); flange : link where a
+    tool mounts and the TCP sits (default: 'tool0', 'flange', ... after the last joint, else
+    the last joint's child); base : (4, 4) cell pose of the URDF world; joint_limits :
+    {joint: (lo, hi)} software limits, rad or m; tool : layout tool block or
+    :class:`ToolGeometry`; payload : kg.
+    """
+    return _load_file("urdf", path, package_dirs, **options)
+
+
+def load_mjcf(path, *, locked_joints=None, **options) -> RobotModel:
     """Load an MJCF file with pinocchio's MJCF parser (``buildModelFromMJCF``; collision
-    geometry from ``buildGeomFromMJCF``). Arguments as :func:`load_urdf`; locked_joints :
+    geometry from ``buildGeomFromMJCF``). Options as :func:`load_urdf`; locked_joints :
     {joint: value} held fixed (rad or m)."""
-    from cara.robots.pin_model import PinBackend
-
-    path = Path(path).resolve()
-    if not path.is_file():
-        raise ModelLoadError(
-            "MJCF file not found",
-            file=path,
-            found="no such file",
-            expected="an existing MJCF .xml file",
-        )
-    backend = PinBackend.from_mjcf(path).locked(dict(locked_joints or {}))
-    return _assemble(
-        backend,
-        name=name or path.stem,
-        source=RobotSource("mjcf", path),
-        flange=flange,
-        flange_offset=np.eye(4),
-        base=base,
-        joint_limits=joint_limits,
-        tool=tool,
-        payload=payload,
-        datasheet=None,
-        file=path,
-    )
+    return _load_file("mjcf", path, (), locked_joints, **options)
 
 
-def load_builtin(name: str, base=None, joint_limits=None, tool=None, payload=None) -> RobotModel:
+def load_builtin(name: str, **options) -> RobotModel:
     """Load a built-in model (see ``BUILTIN_MODELS`` / ``cara robots``).
 
-    base : (4, 4) cell pose of the robot base (default identity); joint_limits : {joint:
-    (lo, hi)} rad or m; tool : layout tool block or ToolGeometry; payload : kg.
+    Keyword options (all optional): base : (4, 4) cell pose of the robot base (default
+    identity); joint_limits : {joint: (lo, hi)} rad or m; tool : layout tool block or
+    ToolGeometry; payload : kg.
     """
-    from cara.robots.pin_model import PinBackend
-
     entry: BuiltinModel = builtin_entry(name)
     path = entry.description_path()
     dirs = entry.package_dirs()
-    if entry.kind == "urdf":
-        backend = PinBackend.from_urdf(path, dirs)
-    else:
-        backend = PinBackend.from_mjcf(path)
-    backend = backend.locked(dict(entry.locked_joints))
     offset = np.eye(4)
     offset[:3, :3] = Rotation.from_euler("xyz", entry.flange_rpy, degrees=True).as_matrix()
     notes = tuple(entry.datasheet.notes)
     if entry.locked_joints:
         notes += (f"joints held fixed: {dict(entry.locked_joints)}",)
     return _assemble(
-        backend,
+        _backend(entry.kind, path, dirs, entry.locked_joints),
         name=name,
         source=RobotSource("builtin", path, dirs, model=name),
         flange=entry.flange,
         flange_offset=offset,
-        base=base,
-        joint_limits=joint_limits,
-        tool=tool,
-        payload=payload,
         datasheet=entry.datasheet,
         file=path,
         notes=notes,
+        **options,
     )
-
-
-def _check_layout_limit(probe, i, given, converted, kind, file, key_path) -> None:
-    """Refuse a layout joint limit with lo > hi or outside the hardware range, in the
-    layout's own units (degrees for revolute joints, metres for prismatic)."""
-    unit = "m" if kind == "prismatic" else "deg"
-    a, b = (float(v) for v in converted)
-    hw_lo, hw_hi = float(probe.hardware_lower[i]), float(probe.hardware_upper[i])
-    if unit == "deg":
-        hw = [float(v) for v in np.rad2deg([hw_lo, hw_hi])]
-    else:
-        hw = [hw_lo, hw_hi]
-    if not a <= b:
-        raise ModelLoadError(
-            "joint limit lower bound above upper bound",
-            file=file,
-            key_path=key_path,
-            found=f"[{given[0]:.6g}, {given[1]:.6g}] {unit}",
-            expected="lo <= hi",
-        )
-    if b < hw_lo or a > hw_hi:
-        raise ModelLoadError(
-            "software limit outside the hardware range",
-            file=file,
-            key_path=key_path,
-            found=f"[{given[0]:.6g}, {given[1]:.6g}] {unit}",
-            expected=f"a range overlapping the hardware [{hw[0]:.6g}, {hw[1]:.6g}] {unit}",
-        )
 
 
 def load_robot(spec, root, *, file=None, key_path: str = "robot") -> RobotModel:
@@ -364,15 +309,7 @@ def load_robot(spec, root, *, file=None, key_path: str = "robot") -> RobotModel:
     """
     root = Path(root)
     rid = _field(spec, "id") or "robot"
-    sources = [k for k in ("model", "urdf", "mjcf") if _field(spec, k) is not None]
-    if len(sources) != 1:
-        raise ModelLoadError(
-            "a robot needs exactly one of model, urdf, mjcf",
-            file=file,
-            key_path=key_path,
-            found=str(sources or "none"),
-            expected="exactly one of model | urdf | mjcf",
-        )
+    kind = _exactly_one(spec, ("model", "urdf", "mjcf"), "a robot", file, key_path)
     base = _field(spec, "base")
     if base is None:
         T = np.eye(4)
@@ -385,54 +322,21 @@ def load_robot(spec, root, *, file=None, key_path: str = "robot") -> RobotModel:
     payload = _field(spec, "payload")
     tool = tool_from_spec(_field(spec, "tool"), root=root, file=file, key_path=f"{key_path}.tool")
     deg_limits = dict(_field(spec, "joint_limits") or {})
-    kp = f"{key_path}.joint_limits"
 
     def build(limits):
-        kind = sources[0]
+        options = {"base": T, "joint_limits": limits, "tool": tool, "payload": payload}
         if kind == "model":
-            return load_builtin(
-                str(_field(spec, "model")), base=T, joint_limits=limits, tool=tool, payload=payload
-            )
-        p = Path(_field(spec, kind))
-        p = p if p.is_absolute() else root / p
-        if kind == "urdf":
-            dirs = [
-                Path(d) if Path(d).is_absolute() else root / d
-                for d in (_field(spec, "package_dirs") or ())
-            ]
-            return load_urdf(
-                p, dirs, name=rid, base=T, joint_limits=limits, tool=tool, payload=payload
-            )
-        return load_mjcf(p, name=rid, base=T, joint_limits=limits, tool=tool, payload=payload)
+            return load_builtin(str(_field(spec, "model")), **options)
+        dirs = (_field(spec, "package_dirs") or ()) if kind == "urdf" else ()
+        return _load_file(
+            kind, root / _field(spec, kind), [root / d for d in dirs], name=rid, **options
+        )
 
     try:
-        probe = build(None) if deg_limits else None
-        if probe is None:
+        if not deg_limits:
             return build(None)
-        kinds = probe.kinematic_kinds()
-        limits = {}
-        for jn, rng in deg_limits.items():
-            if jn not in probe.joint_names:
-                raise ModelLoadError(
-                    "unknown joint in joint_limits",
-                    file=file,
-                    key_path=f"{kp}.{jn}",
-                    found=repr(jn),
-                    expected=f"one of {list(probe.joint_names)}",
-                )
-            vals = [float(v) for v in rng]
-            if len(vals) != 2:
-                raise ModelLoadError(
-                    "a joint limit is [lo, hi]",
-                    file=file,
-                    key_path=f"{kp}.{jn}",
-                    found=repr(rng),
-                    expected="two numbers",
-                )
-            i = probe.joint_names.index(jn)
-            limits[jn] = vals if kinds[i] == "prismatic" else list(np.deg2rad(vals))
-            _check_layout_limit(probe, i, vals, limits[jn], kinds[i], file, f"{kp}.{jn}")
-        return build(limits)
+        # the limits are checked and converted against the model loaded without them
+        return build(layout_limits(build(None), deg_limits, file, f"{key_path}.joint_limits"))
     except ModelLoadError as exc:
         if exc.file is None and file is not None:
             exc.file = file

@@ -3,25 +3,24 @@
 Primitives are tessellated circumscribed: a sphere, cylinder or capsule is replaced by a
 convex polyhedron whose faces lie outside the exact surface, so the mesh over-approximates
 the volume by at most ``1 - cos`` of the tessellation angle (< 1 % of the radius here).
-Boxes and mesh files are exact. All lengths in metres.
+Boxes and mesh files (read by :mod:`cara.robots.mesh_files`) are exact. All lengths in metres.
 """
 
 from __future__ import annotations
 
 from functools import lru_cache
-from pathlib import Path
 
 import numpy as np
 import trimesh
 
 from cara.errors import ModelLoadError
+from cara.robots.mesh_files import read_mesh
 
 __all__ = [
     "sphere_mesh",
     "capsule_mesh",
     "cylinder_mesh",
     "box_mesh",
-    "load_mesh_file",
     "description_mesh",
 ]
 
@@ -74,37 +73,11 @@ def box_mesh(size, center=(0.0, 0.0, 0.0)) -> trimesh.Trimesh:
     return trimesh.creation.box(extents=np.asarray(size, dtype=float), transform=T)
 
 
-def load_mesh_file(path: str | Path, scale=(1.0, 1.0, 1.0)) -> trimesh.Trimesh:
-    """Load a mesh file (STL, OBJ, PLY, ...) as one Trimesh, scaled per axis."""
-    try:
-        mesh = trimesh.load(str(path), force="mesh", process=True)
-    except Exception as exc:  # trimesh raises many exception types for bad files
-        raise ModelLoadError(
-            "cannot read the mesh file",
-            file=path,
-            found=str(exc)[:200],
-            expected="a mesh format trimesh reads (STL, OBJ, PLY, ...)",
-        ) from exc
-    if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
-        raise ModelLoadError(
-            "mesh file holds no triangles",
-            file=path,
-            found="an empty mesh",
-            expected="a triangle mesh",
-        )
-    scale = np.broadcast_to(np.asarray(scale, dtype=float), (3,))
-    if not np.allclose(scale, 1.0):
-        S = np.diag([*scale, 1.0])
-        mesh = mesh.copy()
-        mesh.apply_transform(S)
-    return mesh
-
-
 def description_mesh(desc) -> trimesh.Trimesh:
     """Mesh of a :class:`~cara.robots.pin_model.GeometryDescription`, in its link frame."""
     p = desc.params
     if desc.kind == "mesh":
-        mesh = load_mesh_file(p["path"], p["scale"]).copy()
+        mesh = read_mesh(p["path"], p["scale"], error=ModelLoadError)
     elif desc.kind == "box":
         mesh = box_mesh(2 * np.asarray(p["half_extents"]))
     elif desc.kind == "sphere":

@@ -46,6 +46,12 @@ class ToolGeometry:
     edges: str | None = None
 
 
+def _read_only(attr: str, doc: str) -> property:
+    """A read-only attribute of :class:`RobotModel` that returns ``self.<attr>`` (set once,
+    frozen arrays or tuples)."""
+    return property(lambda self: getattr(self, attr), doc=doc)
+
+
 class RobotModel:
     """One robot placed in the cell. Read-only: every public attribute is a copy or frozen.
 
@@ -115,48 +121,23 @@ class RobotModel:
 
         return sim_robot(self)
 
-    @property
-    def joint_names(self) -> tuple[str, ...]:
-        return self._joint_names
+    joint_names = _read_only("_joint_names", "(nq,) names of the moving joints, in q's order.")
 
     @property
     def nq(self) -> int:
         return len(self._joint_names)
 
-    @property
-    def lower(self) -> np.ndarray:
-        """(nq,) effective lower limits (hardware ∩ software), rad or m."""
-        return self._lo
-
-    @property
-    def upper(self) -> np.ndarray:
-        return self._hi
-
-    @property
-    def hardware_lower(self) -> np.ndarray:
-        return self._hw_lo
-
-    @property
-    def hardware_upper(self) -> np.ndarray:
-        return self._hw_hi
-
-    @property
-    def base(self) -> np.ndarray:
-        """(4, 4) pose of the mount (model-file world) in the cell frame."""
-        return self._base
-
-    @property
-    def chain(self) -> tuple[JointInfo, ...]:
-        return self._chain
-
-    @property
-    def link_names(self) -> tuple[str, ...]:
-        return self._links
-
-    @property
-    def tcp_in_flange_link(self) -> np.ndarray:
-        """(4, 4) TCP frame in the flange link's frame (tool tip when a tool is given)."""
-        return self._tcp_in_flange_link
+    lower = _read_only("_lo", "(nq,) effective lower limits (hardware ∩ software), rad or m.")
+    upper = _read_only("_hi", "(nq,) effective upper limits (hardware ∩ software), rad or m.")
+    hardware_lower = _read_only("_hw_lo", "(nq,) lower limits of the model file, rad or m.")
+    hardware_upper = _read_only("_hw_hi", "(nq,) upper limits of the model file, rad or m.")
+    base = _read_only("_base", "(4, 4) pose of the mount (model-file world) in the cell frame.")
+    chain = _read_only("_chain", "Tuple of :class:`JointInfo`, parents first, fixed edges too.")
+    link_names = _read_only("_links", "Link names, the root pseudo-link 'mount' first.")
+    tcp_in_flange_link = _read_only(
+        "_tcp_in_flange_link",
+        "(4, 4) TCP frame in the flange link's frame (tool tip when a tool is given).",
+    )
 
     @property
     def moving_mass(self) -> float:

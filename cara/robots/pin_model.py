@@ -73,6 +73,12 @@ def _parsed(kind: str, path: Path, dirs: tuple[str, ...]) -> PinBackend:
     return PinBackend(hit[0].copy(), hit[1].copy(), str(path))
 
 
+def _parse_error(message: str, path, exc: Exception, expected: str) -> ModelLoadError:
+    """The error for a model file that pinocchio cannot read: its own words (cut to 300
+    characters) as what was found."""
+    return ModelLoadError(message, file=path, found=str(exc).strip()[:300], expected=expected)
+
+
 def _se3(T: np.ndarray) -> pin.SE3:
     T = np.asarray(T, dtype=float)
     return pin.SE3(T[:3, :3].copy(), T[:3, 3].copy())
@@ -95,6 +101,11 @@ class PinBackend:
         self._check_joints()
         self._tcp_frame: int | None = None
 
+    def _error(self, message: str, **fields) -> ModelLoadError:
+        """A :class:`ModelLoadError` about this backend's model file (``fields``: key_path,
+        found, expected)."""
+        return ModelLoadError(message, file=self._source, **fields)
+
     # ---------------------------------------------------------------- loading
     @staticmethod
     def from_urdf(path: Path, package_dirs: tuple[Path, ...] = ()) -> PinBackend:
@@ -107,22 +118,19 @@ class PinBackend:
         try:
             model = pin.buildModelFromUrdf(str(path))
         except Exception as exc:  # pinocchio raises plain RuntimeError / ValueError
-            raise ModelLoadError(
-                "cannot parse the URDF file",
-                file=path,
-                found=str(exc).strip()[:300],
-                expected="a valid URDF robot description",
+            raise _parse_error(
+                "cannot parse the URDF file", path, exc, "a valid URDF robot description"
             ) from exc
         try:
             geom = pin.buildGeomFromUrdf(
                 model, str(path), pin.GeometryType.COLLISION, package_dirs=dirs
             )
         except Exception as exc:
-            raise ModelLoadError(
+            raise _parse_error(
                 "cannot load the collision geometry of the URDF",
-                file=path,
-                found=str(exc).strip()[:300],
-                expected=f"mesh files resolvable through package_dirs {dirs or '[]'}",
+                path,
+                exc,
+                f"mesh files resolvable through package_dirs {dirs or '[]'}",
             ) from exc
         return PinBackend(model, geom, str(path))
 
@@ -138,11 +146,11 @@ class PinBackend:
             model = pin.buildModelFromMJCF(str(path))
             geom = pin.buildGeomFromMJCF(model, str(path), pin.GeometryType.COLLISION)
         except Exception as exc:
-            raise ModelLoadError(
+            raise _parse_error(
                 "cannot parse the MJCF file",
-                file=path,
-                found=str(exc).strip()[:300],
-                expected="a valid MJCF model (pinocchio's MJCF parser)",
+                path,
+                exc,
+                "a valid MJCF model (pinocchio's MJCF parser)",
             ) from exc
         return PinBackend(model, geom, str(path))
 
@@ -154,9 +162,8 @@ class PinBackend:
         q_ref = pin.neutral(self._model)
         for name, value in values.items():
             if not self._model.existJointName(name):
-                raise ModelLoadError(
+                raise self._error(
                     "cannot lock an unknown joint",
-                    file=self._source,
                     found=repr(name),
                     expected=f"one of {list(self._model.names)[1:]}",
                 )
@@ -179,9 +186,8 @@ class PinBackend:
         m = self._model
         for j in range(1, m.njoints):
             if m.nvs[j] != 1:
-                raise ModelLoadError(
+                raise self._error(
                     "unsupported joint type",
-                    file=self._source,
                     key_path=f"joint {m.names[j]}",
                     found=f"{m.joints[j].shortname()} with {m.nvs[j]} degrees of freedom",
                     expected="1-DOF joints only (revolute, continuous, prismatic)",
@@ -219,9 +225,8 @@ class PinBackend:
                 kinds.append("continuous")
                 continue
             if not (np.isfinite(a) and np.isfinite(b)) or a > b:
-                raise ModelLoadError(
+                raise self._error(
                     "joint has no usable position limits",
-                    file=self._source,
                     key_path=f"joint {m.names[j]}",
                     found=f"[{a}, {b}]",
                     expected="finite lower <= upper (give limits in the model file)",
@@ -245,9 +250,8 @@ class PinBackend:
             elif np.linalg.norm(lin) > 0.5 and np.linalg.norm(ang) < 1e-9:
                 out[j] = ("prismatic", lin / np.linalg.norm(lin))
             else:
-                raise ModelLoadError(
+                raise self._error(
                     "unsupported joint motion",
-                    file=self._source,
                     key_path=f"joint {m.names[j]}",
                     found=f"motion subspace {J.round(6)}",
                     expected="a pure rotation or translation along a fixed axis",
@@ -272,9 +276,8 @@ class PinBackend:
             if fb.type != body or b == 0:
                 continue
             if fb.name == MOUNT_LINK or fb.name in frame_to_link.values():
-                raise ModelLoadError(
+                raise self._error(
                     "duplicate or reserved link name",
-                    file=self._source,
                     found=repr(fb.name),
                     expected=f"unique link names other than {MOUNT_LINK!r}",
                 )
@@ -284,9 +287,8 @@ class PinBackend:
                 if frames[p].type in (pin.FrameType.JOINT, pin.FrameType.FIXED_JOINT):
                     joint_frame = p
                 if frames[p].parentFrame >= p:
-                    raise ModelLoadError(
+                    raise self._error(
                         "frame tree is not ordered parents first",
-                        file=self._source,
                         key_path=f"frame {frames[p].name}",
                         found="a cycle",
                         expected="a tree",
@@ -320,17 +322,15 @@ class PinBackend:
                 )
             else:
                 if m.parents[jb] != jp:
-                    raise ModelLoadError(
+                    raise self._error(
                         "several moving joints between two links",
-                        file=self._source,
                         key_path=f"link {fb.name}",
                         found=f"joint {m.names[jb]}",
                         expected="one joint per link (tree of 1-DOF joints)",
                     )
                 if np.linalg.norm(pl_b[:3, 3]) > 1e-12:
-                    raise ModelLoadError(
+                    raise self._error(
                         "joint axis does not pass through its child link's origin",
-                        file=self._source,
                         key_path=f"joint {m.names[jb]}",
                         found=f"offset {pl_b[:3, 3]}",
                         expected="joint pos 0 in its body",
@@ -379,9 +379,8 @@ class PinBackend:
             cls = type(g).__name__
             if cls.startswith("BVHModel") or cls == "Convex" or cls.startswith("Convex"):
                 if not obj.meshPath or not Path(obj.meshPath).is_file():
-                    raise ModelLoadError(
+                    raise self._error(
                         "collision mesh file not found",
-                        file=self._source,
                         key_path=f"geometry {obj.name}",
                         found=repr(obj.meshPath),
                         expected="an existing mesh file",
@@ -399,9 +398,8 @@ class PinBackend:
                 kind = "capsule"
                 params = {"radius": float(g.radius), "half_length": float(g.halfLength)}
             else:
-                raise ModelLoadError(
+                raise self._error(
                     "unsupported collision geometry",
-                    file=self._source,
                     key_path=f"geometry {obj.name}",
                     found=cls,
                     expected="mesh, box, sphere, cylinder or capsule",
@@ -417,9 +415,8 @@ class PinBackend:
         model = self._model.copy()
         fid = model.getFrameId(flange_link, pin.FrameType.BODY)
         if fid >= model.nframes:
-            raise ModelLoadError(
+            raise self._error(
                 "unknown flange link",
-                file=self._source,
                 found=repr(flange_link),
                 expected=f"one of {[f.name for f in model.frames if f.type == pin.FrameType.BODY]}",
             )
