@@ -37,7 +37,22 @@ __all__ = [
 
 
 @dataclass(frozen=True)
-class ZoneChange:
+class _Paired:
+    """Something of the old run paired with its counterpart in the new one: ``status`` (what
+    became of it), ``old_id`` and ``new_id`` (None on the side where it is absent)."""
+
+    status: str
+    old_id: str | None
+    new_id: str | None
+
+    @property
+    def id(self) -> str:
+        """The new id, or the old one where it disappeared."""
+        return self.new_id if self.new_id is not None else str(self.old_id)
+
+
+@dataclass(frozen=True)
+class ZoneChange(_Paired):
     """One hazard across the two runs.
 
     status : ``appeared`` | ``disappeared`` | ``changed`` (risk before or after differs, or
@@ -52,9 +67,6 @@ class ZoneChange:
         e.g. a scanner field drawn for the old zone). ``risk_changed``: its risk differs.
     """
 
-    status: str
-    old_id: str | None
-    new_id: str | None
     robot: str
     type: str
     old_before: str | None
@@ -65,10 +77,6 @@ class ZoneChange:
     details: tuple[str, ...]
     reshaped: bool = False
     risk_changed: bool = False
-
-    @property
-    def id(self) -> str:
-        return self.new_id if self.new_id is not None else str(self.old_id)
 
 
 @dataclass(frozen=True)
@@ -95,19 +103,12 @@ class QuantityChange:
 
 
 @dataclass(frozen=True)
-class MeasureChange:
+class MeasureChange(_Paired):
     """status: ``appeared`` | ``disappeared`` | ``changed``; the measure must be revised."""
 
-    status: str
-    old_id: str | None
-    new_id: str | None
     kind: str
     quantities: tuple[QuantityChange, ...]
     parameters: tuple[str, ...]
-
-    @property
-    def id(self) -> str:
-        return self.new_id if self.new_id is not None else str(self.old_id)
 
 
 @dataclass(frozen=True)
