@@ -173,16 +173,8 @@ class Anthropometry:
         return None
 
     def figure(self, name: str) -> Figure:
-        try:
-            return self.reach[name]
-        except KeyError:
-            raise ConfigError(
-                "unknown reach figure",
-                file=self.path,
-                key_path=f"reach.{name}",
-                found=repr(name),
-                expected="one of " + ", ".join(sorted(self.reach)),
-            ) from None
+        _one_of(name, self.reach, "reach figure", file=self.path, key_path=f"reach.{name}")
+        return self.reach[name]
 
 
 def _kind_name(kind: type | tuple[type, ...]) -> str:
@@ -208,6 +200,53 @@ def _get(doc: Any, path: str, file: Path, kind: type | tuple[type, ...]) -> Any:
             "wrong type", file=file, key_path=path, found=repr(node), expected=_kind_name(kind)
         )
     return node
+
+
+def _one_of(
+    value: Any,
+    choices: Any,
+    what: str,
+    *,
+    file: str | Path | None,
+    key_path: str,
+    expected: str | None = None,
+) -> Any:
+    """``value`` when it is one of ``choices`` (a mapping or collection of names); else
+    ConfigError "unknown <what>" naming ``file``, ``key_path``, the value found and
+    ``expected`` (default: the sorted choices)."""
+    if value not in choices:
+        raise ConfigError(
+            f"unknown {what}",
+            file=file,
+            key_path=key_path,
+            found=repr(value),
+            expected=expected or "one of " + ", ".join(sorted(choices)),
+        )
+    return value
+
+
+def _in_range(
+    value: Any,
+    bounds: tuple[float, float],
+    what: str,
+    expected: str,
+    *,
+    file: str | Path | None,
+    key_path: str,
+) -> float:
+    """``value`` as a float when it is a number (not a bool) with ``lo <= value <= hi``
+    (``bounds``, in the value's unit); else ConfigError "<what> out of range" naming ``file``,
+    ``key_path``, the value found and ``expected``."""
+    lo, hi = bounds
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not lo <= value <= hi:
+        raise ConfigError(
+            f"{what} out of range",
+            file=file,
+            key_path=key_path,
+            found=repr(value),
+            expected=expected,
+        )
+    return float(value)
 
 
 def _length(doc: Any, path: str, file: Path) -> float:
@@ -300,30 +339,28 @@ def _read_anthropometry(file: Path) -> Anthropometry:
         )
     fr = _get(doc, "landmarks.fractions", file, dict)
     landmarks = {}
-    for k, v in fr.items():
-        landmarks[k] = float(_get(doc, f"landmarks.fractions.{k}", file, (int, float)))
-        if not 0.0 <= v <= 1.0:
-            raise ConfigError(
-                "landmark fraction out of range",
-                file=file,
-                key_path=f"landmarks.fractions.{k}",
-                found=repr(v),
-                expected="0 <= fraction <= 1",
-            )
+    for k in fr:
+        path = f"landmarks.fractions.{k}"
+        landmarks[k] = _in_range(
+            _get(doc, path, file, (int, float)),
+            (0.0, 1.0),
+            "landmark fraction",
+            "0 <= fraction <= 1",
+            file=file,
+            key_path=path,
+        )
     bands = {}
     regions = _get(doc, "height_bands.regions", file, dict)
     for region in BODY_REGIONS:
         entry = _get(doc, f"height_bands.regions.{region}", file, dict)
         for side in ("low", "high"):
-            name = entry.get(side)
-            if name not in landmarks:
-                raise ConfigError(
-                    "unknown landmark",
-                    file=file,
-                    key_path=f"height_bands.regions.{region}.{side}",
-                    found=repr(name),
-                    expected="one of " + ", ".join(sorted(landmarks)),
-                )
+            _one_of(
+                entry.get(side),
+                landmarks,
+                "landmark",
+                file=file,
+                key_path=f"height_bands.regions.{region}.{side}",
+            )
         margin = float(entry.get("margin", 0.0))
         bands[region] = (entry["low"], entry["high"], margin)
     extra = set(regions) - set(BODY_REGIONS)
@@ -354,15 +391,14 @@ def _read_anthropometry(file: Path) -> Anthropometry:
     allowances = {k: _length(doc, f"allowances.{k}", file) for k in ("shoes", "helmet")}
     persons = []
     for i, p in enumerate(_get(doc, "default_population.persons", file, list)):
-        key = (p.get("table"), p.get("sex"), p.get("percentile"))
-        if key not in statures:
-            raise ConfigError(
-                "unknown stature",
-                file=file,
-                key_path=f"default_population.persons[{i}]",
-                found=repr(key),
-                expected="a (table, sex, percentile) present under statures",
-            )
+        key = _one_of(
+            (p.get("table"), p.get("sex"), p.get("percentile")),
+            statures,
+            "stature",
+            file=file,
+            key_path=f"default_population.persons[{i}]",
+            expected="a (table, sex, percentile) present under statures",
+        )
         persons.append(Person(str(p["id"]), statures[key]))
     allowance = (allowances["shoes"] if doc["default_population"].get("shoes", True) else 0.0) + (
         allowances["helmet"] if doc["default_population"].get("helmet", False) else 0.0
@@ -403,21 +439,16 @@ def population_from_statures(
         )
     persons = []
     for pid, h in statures.items():
-        if isinstance(h, bool) or not isinstance(h, (int, float)) or not 0.5 <= h <= 2.5:
-            raise ConfigError(
-                "stature out of range",
-                file=file,
-                key_path=f"{key_path}.{pid}",
-                found=repr(h),
-                expected="a stature in metres between 0.5 and 2.5",
-            )
-        persons.append(Person(str(pid), float(h)))
-    if not 0.0 <= allowance <= 0.2:
-        raise ConfigError(
-            "allowance out of range",
+        stature = _in_range(
+            h,
+            (0.5, 2.5),
+            "stature",
+            "a stature in metres between 0.5 and 2.5",
             file=file,
-            key_path=f"{key_path}.allowance",
-            found=repr(allowance),
-            expected="0 to 0.2 m",
+            key_path=f"{key_path}.{pid}",
         )
-    return Population(tuple(persons), float(allowance))
+        persons.append(Person(str(pid), stature))
+    allowance = _in_range(
+        allowance, (0.0, 0.2), "allowance", "0 to 0.2 m", file=file, key_path=f"{key_path}.allowance"
+    )
+    return Population(tuple(persons), allowance)
