@@ -36,6 +36,17 @@ def _force(v) -> str:
     return f"{v:.4g}" if _num(v) else "—"
 
 
+def _row(text_cells: tuple[str, ...], number_cells: tuple[str, ...], *, warn: bool = False) -> str:
+    """One ``<tr>`` of a verification table: the text cells, then the number cells
+    (``class=num``, right-aligned), all already escaped HTML; ``warn`` marks the row."""
+    return (
+        f"<tr{' class=warn' if warn else ''}>"
+        + "".join(f"<td>{c}</td>" for c in text_cells)
+        + "".join(f"<td class=num>{c}</td>" for c in number_cells)
+        + "</tr>"
+    )
+
+
 def _interval_plot(title: str, rows: list[tuple[str, object, object, object]]) -> str:
     """An SVG of rates in [0, 1] with their 95 % intervals: rows of (label, rate, ci, n)."""
     h = _ROW_H * (len(rows) + 2)
@@ -105,12 +116,16 @@ def _totals_rows(v: Mapping) -> str:
             else None
         )
         rows.append(
-            f"<tr><td>{t(name)}</td><td>{t(part.get('strategy', '—'))}</td>"
-            f"<td class=num>{t(part.get('episodes'))}</td>"
-            f"<td class=num>{_rate(part.get('safe_success'), part.get('safe_success_ci95'))}</td>"
-            f"<td class=num>{_rate(part.get('success'))}</td>"
-            f"<td class=num>{_rate(part.get('collision_rate'), part.get('collision_rate_ci95'))}</td>"
-            f"<td class=num>{_force(top)}</td></tr>"
+            _row(
+                (t(name), t(part.get("strategy", "—"))),
+                (
+                    t(part.get("episodes")),
+                    _rate(part.get("safe_success"), part.get("safe_success_ci95")),
+                    _rate(part.get("success")),
+                    _rate(part.get("collision_rate"), part.get("collision_rate_ci95")),
+                    _force(top),
+                ),
+            )
         )
     return "".join(rows)
 
@@ -120,14 +135,19 @@ def _zone_rows(zones: Mapping) -> str:
     for zid, z in zones.items():
         if not isinstance(z, Mapping):
             continue
-        untested = not z.get("episodes")
         rows.append(
-            f"<tr{' class=warn' if untested else ''}><td><code>{t(zid)}</code></td>"
-            f"<td class=num>{t(z.get('episodes'))}</td><td class=num>{t(z.get('contacts'))}</td>"
-            f"<td class=num>{t(z.get('person_contacts', '—'))}</td>"
-            f"<td class=num>{_rate(z.get('collision_rate'), z.get('collision_rate_ci95'))}</td>"
-            f"<td class=num>{_rate(z.get('safe_success'))}</td>"
-            f"<td class=num>{_force(z.get('max_contact_force_n'))}</td></tr>"
+            _row(
+                (f"<code>{t(zid)}</code>",),
+                (
+                    t(z.get("episodes")),
+                    t(z.get("contacts")),
+                    t(z.get("person_contacts", "—")),
+                    _rate(z.get("collision_rate"), z.get("collision_rate_ci95")),
+                    _rate(z.get("safe_success")),
+                    _force(z.get("max_contact_force_n")),
+                ),
+                warn=not z.get("episodes"),  # untested
+            )
         )
     return "".join(rows)
 
