@@ -55,6 +55,17 @@ def _pts(poly) -> str:
     return " ".join(f"{_f(x)},{_f(-y)}" for x, y in poly)
 
 
+def _polygon(poly, paint: str, title: str, cls: str | None = None) -> str:
+    """An SVG ``<polygon>`` of the floor points ``poly`` ((x, y) metres, cell frame) painted
+    with the ``paint`` attributes (fill, stroke), its stroke not scaled with the view, and the
+    tooltip ``title`` (escaped HTML); ``cls``: its class."""
+    head = f'<polygon class="{cls}" ' if cls else "<polygon "
+    return (
+        f'{head}points="{_pts(poly)}" {paint} vector-effect="non-scaling-stroke">'
+        f"<title>{title}</title></polygon>"
+    )
+
+
 def _poly_list(value) -> list[tuple[float, float]] | None:
     try:
         pts = [(float(p[0]), float(p[1])) for p in value]
@@ -161,10 +172,8 @@ def floor_plan_svg(
     )
     floor = _poly_list(cell.get("floor") or [])
     if floor:
-        out.append(
-            f'<polygon class="floor" points="{_pts(floor)}" fill="#f1f3f5" stroke="#8a949e" '
-            f'stroke-width="1.2" vector-effect="non-scaling-stroke"><title>cell floor</title></polygon>'
-        )
+        paint = 'fill="#f1f3f5" stroke="#8a949e" stroke-width="1.2"'
+        out.append(_polygon(floor, paint, "cell floor", "floor"))
     else:
         notes.append("The document gives no cell floor polygon.")
     # access areas
@@ -174,11 +183,11 @@ def floor_plan_svg(
             continue
         label = escape.text(area.get("id", "area"))
         act = escape.text(area.get("activity", ""))
-        out.append(
-            f'<g class="area"><polygon points="{_pts(poly)}" fill="url(#hatch)" fill-opacity="0.35" '
-            f'stroke="#1f5f99" stroke-dasharray="6 3" stroke-width="1.2" '
-            f'vector-effect="non-scaling-stroke"><title>access area {label}: {act}</title></polygon>'
+        paint = (
+            'fill="url(#hatch)" fill-opacity="0.35" stroke="#1f5f99" stroke-dasharray="6 3" '
+            'stroke-width="1.2"'
         )
+        out.append('<g class="area">' + _polygon(poly, paint, f"access area {label}: {act}"))
         cx = min(p[0] for p in poly) + u
         cy = max(p[1] for p in poly) - 3 * u
         out.append(f'<text x="{_f(cx)}" y="{_f(-cy)}" fill="#1f5f99">{label}</text></g>')
@@ -239,12 +248,10 @@ def floor_plan_svg(
             continue
         fill, stroke = OBJECT_STYLE.get(str(obj.get("kind")), _DEFAULT_STYLE)
         poly = floor_outline(corners)
-        out.append(
-            f'<g class="object"><polygon points="{_pts(poly)}" fill="{fill}" fill-opacity="0.85" '
-            f'stroke="{stroke}" stroke-width="1" vector-effect="non-scaling-stroke">'
-            f"<title>{oid} ({escape.text(obj.get('kind', ''))}), top at "
-            f"{_f(corners[:, 2].max())} m</title></polygon>"
-        )
+        paint = f'fill="{fill}" fill-opacity="0.85" stroke="{stroke}" stroke-width="1"'
+        kind = escape.text(obj.get("kind", ""))
+        title = f"{oid} ({kind}), top at {_f(corners[:, 2].max())} m"
+        out.append('<g class="object">' + _polygon(poly, paint, title))
         c = poly.mean(axis=0)
         if str(obj.get("kind")) not in ("fence", "wall"):
             out.append(
@@ -262,12 +269,12 @@ def floor_plan_svg(
         ):
             poly = _poly_list(params.get(key) or [])
             if poly:
-                out.append(
-                    f'<polygon class="{key.replace("_", "-")}" points="{_pts(poly)}" fill="{colour}" '
-                    f'fill-opacity="0.06" stroke="{colour}" stroke-width="1.6" stroke-dasharray="{dash}" '
-                    f'vector-effect="non-scaling-stroke"><title>{escape.text(meas.get("id"))}: '
-                    f"{key.replace('_', ' ')}</title></polygon>"
+                paint = (
+                    f'fill="{colour}" fill-opacity="0.06" stroke="{colour}" stroke-width="1.6" '
+                    f'stroke-dasharray="{dash}"'
                 )
+                title = f"{escape.text(meas.get('id'))}: {key.replace('_', ' ')}"
+                out.append(_polygon(poly, paint, title, key.replace("_", "-")))
     # devices
     for dev in cell.get("devices") or []:
         if not isinstance(dev, Mapping):
@@ -275,12 +282,9 @@ def floor_plan_svg(
         label = f"{escape.text(dev.get('id'))} ({escape.text(dev.get('kind', 'device'))})"
         field = dev.get("field")
         if field and len(field) >= 3:  # the installed device's own field, as in the layout
-            out.append(
-                f'<polygon class="device-field" points="{_pts(field)}" fill="#ffd54f" '
-                f'fill-opacity="0.18" stroke="#b08800" stroke-width="2" '
-                f'vector-effect="non-scaling-stroke"><title>{label}: installed field (layout)'
-                f"</title></polygon>"
-            )
+            paint = 'fill="#ffd54f" fill-opacity="0.18" stroke="#b08800" stroke-width="2"'
+            title = f"{label}: installed field (layout)"
+            out.append(_polygon(field, paint, title, "device-field"))
         line = dev.get("line")
         if line and len(line) == 2:
             (ax, ay), (bx_, by_) = line
