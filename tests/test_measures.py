@@ -410,3 +410,35 @@ def test_installed_scanner_field_is_checked_against_the_required_field():
         expected = need.intersection(Polygon(field)).area / need.area
         assert chk["covered_share"] == pytest.approx(expected, abs=1e-4)
         assert (chk["covered_share"] < 0.5) is (not sufficient)
+
+
+def test_quantity_record_is_its_fields_in_order_with_inputs_by_name():
+    from types import MappingProxyType
+
+    from cara.measures.quantity import Input, Quantity
+    from cara.records import plain
+
+    q = Quantity(
+        "S",
+        "minimum distance",
+        512.0,
+        "mm",
+        "S = K·T + C",
+        (("K", Input(1600.0, "mm/s", "walking")), ("T", Input(0.3, "s", "stop"))),
+        "ISO 13855:2010",
+        "6.3",
+        True,
+        ("raised",),
+    )
+    d = q.to_dict()
+    assert list(d) == [
+        "name", "title", "value", "unit", "formula", "inputs", "standard", "clause",
+        "unverified", "notes",
+    ]  # fmt: skip
+    assert d["inputs"] == {
+        "K": {"value": 1600.0, "unit": "mm/s", "source": "walking"},
+        "T": {"value": 0.3, "unit": "s", "source": "stop"},
+    }
+    assert d["notes"] == ["raised"] and d["unverified"] is True and d["value"] == 512.0
+    nested = plain(MappingProxyType({"a": (1, (q,)), "b": MappingProxyType({"c": ("x",)})}))
+    assert nested == {"a": [1, [d]], "b": {"c": ["x"]}}

@@ -17,6 +17,7 @@ from cara.measures.options import DEFAULTS, Options
 from cara.measures.pfl import NOT_ADMISSIBLE, clamping_check, clamping_speed, pfl_speed
 from cara.measures.quantity import Quantity
 from cara.measures.separation import protective_field_depth, scanner_for
+from cara.records import Record
 from cara.risk.biomech import contact_area_cm2
 from cara.risk.elements import AVOIDANCE, PROBABILITY, SEVERITY, RiskElements, worst
 from cara.risk.hrn import estimate_hrn
@@ -66,7 +67,7 @@ HEAD_FACE_ATTENTION = (
 
 
 @dataclass(frozen=True)
-class MeasureRecord:
+class MeasureRecord(Record):
     """A recommended measure: ``id``, ``kind`` (ssm | pfl | guard | axis_limits |
     reduced_speed), ``hazard_zone``, ``parameters`` (plain values), ``quantities``
     (computed-quantity records), ``standard`` (with edition)."""
@@ -78,19 +79,9 @@ class MeasureRecord:
     quantities: tuple[Quantity, ...]
     standard: str
 
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "id": self.id,
-            "kind": self.kind,
-            "hazard_zone": self.hazard_zone,
-            "parameters": _plain(self.parameters),
-            "quantities": [q.to_dict() for q in self.quantities],
-            "standard": self.standard,
-        }
-
 
 @dataclass(frozen=True)
-class ZoneRisk:
+class ZoneRisk(Record):
     """Risk of one hazard zone before and after its measures; ``attention`` lists what still
     needs the engineer (empty when the residual risk is handled); ``residual`` the ISO 12100
     residual-risk statement; ``clamping`` the ``clamping_ok`` quantity of a crushing zone."""
@@ -104,21 +95,15 @@ class ZoneRisk:
     clamping: Quantity | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        out = {
-            "hazard_zone": self.hazard_zone,
-            "before": self.before.to_dict(),
-            "measures": list(self.measures),
-            "after": self.after.to_dict(),
-            "attention": list(self.attention),
-            "residual": _plain(self.residual),
-        }
-        if self.clamping is not None:
-            out["clamping_ok"] = self.clamping.to_dict()
+        out = super().to_dict()
+        clamping = out.pop("clamping")  # the last field; the document names it clamping_ok
+        if clamping is not None:
+            out["clamping_ok"] = clamping
         return out
 
 
 @dataclass(frozen=True)
-class RiskResult:
+class RiskResult(Record):
     """Everything ``evaluate`` found. ``standards``: ({id, edition, unverified_values}, ...);
     ``safety_functions``: the rated safety functions (docs/risk-and-measures.md);
     ``assumptions``: every default used ({name, title, value, unit, source, unverified, text})."""
@@ -131,26 +116,6 @@ class RiskResult:
     standards: tuple[MappingProxyType, ...] = field(default_factory=tuple)
     safety_functions: tuple[MappingProxyType, ...] = field(default_factory=tuple)
     assumptions: tuple[MappingProxyType, ...] = field(default_factory=tuple)
-
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "risks": [r.to_dict() for r in self.risks],
-            "measures": [m.to_dict() for m in self.measures],
-            "findings": [f.to_dict() for f in self.findings],
-            "warnings": list(self.warnings),
-            "unverified": list(self.unverified),
-            "standards": [_plain(s) for s in self.standards],
-            "safety_functions": [_plain(s) for s in self.safety_functions],
-            "assumptions": [_plain(a) for a in self.assumptions],
-        }
-
-
-def _plain(obj: Any) -> Any:
-    if isinstance(obj, (dict, MappingProxyType)):
-        return {k: _plain(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_plain(v) for v in obj]
-    return obj
 
 
 def estimate(

@@ -6,25 +6,23 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
+from cara.records import Record
 from cara.risk.checks import check_inputs
 
 __all__ = ["Input", "Quantity", "check_inputs"]
 
 
 @dataclass(frozen=True)
-class Input:
+class Input(Record):
     """One formula input: ``value`` in ``unit``, and where it came from (``source``)."""
 
     value: float | None
     unit: str
     source: str
 
-    def to_dict(self) -> dict[str, Any]:
-        return {"value": self.value, "unit": self.unit, "source": self.source}
-
 
 @dataclass(frozen=True)
-class Quantity:
+class Quantity(Record):
     """A computed quantity; ``to_dict()`` gives the JSON record of docs/architecture.md."""
 
     name: str
@@ -42,15 +40,5 @@ class Quantity:
         return dict(self.inputs)[name]
 
     def to_dict(self) -> dict[str, Any]:
-        return {
-            "name": self.name,
-            "title": self.title,
-            "value": self.value,
-            "unit": self.unit,
-            "formula": self.formula,
-            "inputs": {k: v.to_dict() for k, v in self.inputs},
-            "standard": self.standard,
-            "clause": self.clause,
-            "unverified": self.unverified,
-            "notes": list(self.notes),
-        }
+        """The record; ``inputs`` as ``{name: input record}``."""
+        return super().to_dict() | {"inputs": {k: v.to_dict() for k, v in self.inputs}}

@@ -29,6 +29,7 @@ from typing import Any
 
 from cara.config import parse_key_path, read_yaml_document
 from cara.errors import RuleError
+from cara.records import Record
 from cara.risk.elements import SCALES
 from cara.rules.parser_tables import import_rule_engine
 from cara.rules.record import FACT_FIELDS
@@ -103,7 +104,7 @@ class Rule:
 
 
 @dataclass(frozen=True)
-class Finding:
+class Finding(Record):
     """A rule that fired on one hazard zone: ``rule`` id, the ``standard`` and ``clause`` it
     implements, ``facts`` (the fact values its expression read), ``hazard_zone``, ``text``,
     ``sets`` and ``recommend`` copied from the rule, ``phase``, ``source`` (file of the rule)."""
@@ -118,20 +119,6 @@ class Finding:
     recommend: tuple[str, ...]
     phase: str
     source: str
-
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "rule": self.rule,
-            "standard": self.standard,
-            "clause": self.clause,
-            "facts": dict(self.facts),
-            "hazard_zone": self.hazard_zone,
-            "text": self.text,
-            "sets": dict(self.sets),
-            "recommend": list(self.recommend),
-            "phase": self.phase,
-            "source": self.source,
-        }
 
 
 @dataclass(frozen=True)
