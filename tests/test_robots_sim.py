@@ -81,3 +81,113 @@ def test_layout_mjcf_without_a_site_gets_its_flange_as_the_end_effector():
     assert sim.kind == "mjcf" and not sim.ee_site and sim.ee == model.flange_link
     assert sim.arm_joints == flange_chain(model)
     _agree(model)
+
+
+def test_panda_fingers_are_open_by_the_same_amount_in_both_engines():
+    """One finger opening for both engines: the registry's ``locked_joints`` (0.04 m, the
+    widest geometry) is what the assessment locks and what the simulation holds, so MuJoCo's
+    finger bodies sit where pinocchio's do (seeded arm configurations)."""
+    import mujoco
+
+    model = load_builtin("panda")
+    sim = model.sim
+    fingers = {"panda_finger_joint1": 0.04, "panda_finger_joint2": 0.04}
+    assert dict(BUILTIN_MODELS["panda"].locked_joints) == fingers
+    assert dict(sim.held) == fingers
+    compiled = robot_spec(sim).compile()
+    data = mujoco.MjData(compiled)
+    rng = np.random.default_rng(1)
+    for _ in range(3):
+        q = rng.uniform(model.lower, model.upper)
+        for name, value in [*zip(model.joint_names, q, strict=True), *sim.held]:
+            data.qpos[compiled.jnt_qposadr[compiled.joint(name).id]] = value
+        mujoco.mj_forward(compiled, data)
+        poses = model.link_poses(q)
+        for link in ("panda_leftfinger", "panda_rightfinger"):
+            np.testing.assert_allclose(
+                data.xpos[compiled.body(link).id], poses[link][:3, 3], atol=1e-9
+            )
+        gap = (
+            data.xpos[compiled.body("panda_leftfinger").id]
+            - data.xpos[compiled.body("panda_rightfinger").id]
+        )
+        assert np.linalg.norm(gap) == pytest.approx(0.08, abs=1e-9)  # 2 x 0.04 m
+
+
+def test_fetch_sim_and_assessment_share_the_description_and_differ_in_the_state():
+    """The Fetch difference written in docs/envs.md: the FetchReach scene the envs simulate and
+    the arm-only MJCF the assessment loads hold the same bodies, collision geoms, joints and
+    ranges (both from gymnasium-robotics' robot.xml and shared.xml); the sim adds the three
+    base slides and the scene's floor plane. At the same arm and torso values the two engines
+    agree on every link but the fingers (closed in the sim, 0.05 m open each in the
+    assessment) and the head (tilted by its joint's ref, 0.06 rad, in the sim)."""
+    import mujoco
+
+    from cara.robots.builtin import fetch_arm_mjcf
+
+    model = load_builtin("fetch")
+    sim = model.sim
+    scene = robot_spec(sim).compile()
+    arm = mujoco.MjModel.from_xml_path(str(fetch_arm_mjcf()))
+
+    def joints(m, prefix=""):
+        return {
+            m.joint(j).name.removeprefix(prefix): (int(m.jnt_type[j]), tuple(m.jnt_range[j]))
+            for j in range(m.njnt)
+        }
+
+    def geoms(m, prefix=""):
+        return sorted(
+            (
+                m.body(m.geom_bodyid[g]).name.removeprefix(prefix),
+                int(m.geom_type[g]),
+                tuple(np.round(m.geom_size[g], 9)),
+                tuple(np.round(m.geom_pos[g], 9)),
+            )
+            for g in range(m.ngeom)
+            if m.geom_bodyid[g] != 0
+        )
+
+    js, ja = joints(scene, sim.prefix), joints(arm)
+    assert set(js) - set(ja) == {"slide0", "slide1", "slide2"} and set(ja) <= set(js)
+    assert all(js[j] == ja[j] for j in ja)
+    assert geoms(scene, sim.prefix) == geoms(arm) and len(geoms(arm)) == 17
+    assert [scene.geom(g).name for g in range(scene.ngeom) if scene.geom_bodyid[g] == 0] == [
+        "floor0"
+    ]
+    # the state: MuJoCo's sim at home (held slides and torso) against pinocchio's model
+    data = mujoco.MjData(scene)
+    held = dict(sim.held)
+    for name, value in [*held.items(), *zip(sim.arm_joints, sim.home, strict=True)]:
+        data.qpos[scene.jnt_qposadr[scene.joint(name).id]] = value
+    mujoco.mj_forward(scene, data)
+    q = np.array(
+        [
+            held["robot0:torso_lift_joint"]
+            if n == "torso_lift_joint"
+            else sim.home[sim.arm_joints.index(sim.sim_name(n))]
+            for n in model.joint_names
+        ]
+    )
+    poses = model.link_poses(q)
+    base = scene.body(sim.sim_name("base_link")).id
+    R0, p0 = data.xmat[base].reshape(3, 3), data.xpos[base]
+    inv_base = np.linalg.inv(poses["base_link"])
+    apart, turned = {}, {}
+    for link, T in poses.items():
+        body = mujoco.mj_name2id(scene, mujoco.mjtObj.mjOBJ_BODY, sim.sim_name(link))
+        if body < 0:
+            continue
+        rel = inv_base @ T
+        apart[link] = np.abs(rel[:3, 3] - R0.T @ (data.xpos[body] - p0)).max()
+        turned[link] = np.abs(rel[:3, :3] - R0.T @ data.xmat[body].reshape(3, 3)).max()
+    fingers = {"l_gripper_finger_link", "r_gripper_finger_link"}
+    assert {k for k, v in apart.items() if v > 1e-6} <= fingers | {
+        k for k in apart if k.startswith("head_camera")
+    }
+    assert all(apart[f] == pytest.approx(0.05, abs=1e-9) for f in fingers)
+    assert {k for k, v in turned.items() if v > 1e-6} == {
+        k for k in turned if k.startswith("head_")
+    } - {"head_pan_link"}
+    assert max(apart[k] for k in apart if k.startswith("head_camera")) < 0.004
+    assert apart["gripper_link"] < 1e-6 and turned["gripper_link"] < 1e-6

@@ -82,7 +82,8 @@ class BuiltinSim:
     ee : end-effector body (``ee_site``: site) of the simulated file, the TCP without a tool;
     home : start configuration of ``arm_joints`` (rad or m); arm_joints : joints the env's IK
     moves (tests check them against the :class:`~cara.robots.RobotModel`); held : {joint: value}
-    joints the simulation holds fixed (rad or m); kind / file : a simulated file other than the
+    joints the simulation holds fixed (rad or m) besides ``locked_joints`` where the simulated
+    file is the description (those are held at the assessment's values); kind / file : a simulated file other than the
     description (``file`` relative to the gymnasium-robotics assets folder); prefix : what the
     simulated file puts before the model's joint and link names; remove_bodies : bodies of that
     file's scene that are not the robot. Names are those of the simulated file.

@@ -74,15 +74,24 @@ def flange_chain(model) -> tuple[str, ...]:
 
 def builtin_sim_robot(name: str) -> SimRobot:
     """The :class:`SimRobot` of a built-in model, from the registry alone (no model loaded:
-    a built-in env cell needs no pinocchio). ModelLoadError for an unknown id."""
+    a built-in env cell needs no pinocchio). ModelLoadError for an unknown id.
+
+    Where the simulated file is the description (UR, Panda), ``held`` starts with the
+    registry's ``locked_joints`` (the values the assessment locks them at, e.g. the Panda's
+    fingers at 0.04 m), then the ``sim`` block's own ``held``. Fetch simulates another file
+    (FetchReach): its ``held`` is the ``sim`` block's alone (see ``docs/envs.md``)."""
     from cara.robots.builtin import builtin_entry, fetch_assets_dir
 
     entry = builtin_entry(name)
     sim = entry.sim
+    held = sim.held
     if sim.file is not None:
         kind, path, dirs = str(sim.kind or entry.kind), fetch_assets_dir() / sim.file, ()
     else:
         kind, path, dirs = entry.kind, entry.description_path(), entry.package_dirs()
+        # the description itself is simulated: the joints the assessment locks are held at
+        # the same values (one number per joint: the registry's ``locked_joints``)
+        held = tuple(entry.locked_joints.items()) + held
     return SimRobot(
         name=entry.id,
         kind=kind,
@@ -91,7 +100,7 @@ def builtin_sim_robot(name: str) -> SimRobot:
         ee=sim.ee,
         home=sim.home,
         ee_site=sim.ee_site,
-        held=sim.held,
+        held=held,
         package_dirs=tuple(dirs),
         remove_bodies=sim.remove_bodies,
         prefix=sim.prefix,

@@ -60,15 +60,15 @@ models:
     title: Franka Emika Panda (arm; fingers fixed open)
     description: {kind: urdf, file: panda_description/urdf/panda.urdf}
     flange: panda_link8
+    # Fingers locked fully open (0.04 m each, the widest geometry) for the assessment and, the
+    # same number, held there in the simulation (cara.robots.sim.builtin_sim_robot).
     locked_joints: {panda_finger_joint1: 0.04, panda_finger_joint2: 0.04}
-    # cara.envs: the seven arm joints, TCP body, start pose (rad), fingers held at 0.02 m in
-    # the simulation (the assessment above holds them at 0.04 m, the widest geometry).
+    # cara.envs: the seven arm joints, TCP body, start pose (rad).
     sim:
       arm_joints: [panda_joint1, panda_joint2, panda_joint3, panda_joint4, panda_joint5,
                    panda_joint6, panda_joint7]
       ee: panda_hand_tcp
       home: [0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785]
-      held: {panda_finger_joint1: 0.02, panda_finger_joint2: 0.02}
     figures:
       reach: {value: 0.855, unit: m, source: "Franka Emika Panda datasheet (reach 855 mm)"}
       payload: {value: 3.0, unit: kg, source: "Franka Emika Panda datasheet"}
