@@ -5,8 +5,8 @@ Three kinds, each computed by the public API exactly as a user gets it:
 * ``assessment/<layout>.json``: the assessment document of every bundled layout
   (``layouts/*.yaml``) without its time stamp (``generated``), the checkout's own folder
   written ``<root>``;
-* ``envs.npz``: observations, rewards, costs and minimum distances of the built-in UR5 and Fetch
-  cells and of the UR5 workbench layout's env, for fixed seeds and fixed seeded actions;
+* ``envs.npz``: observations, rewards, costs and minimum distances of the built-in UR5, Fetch
+  and Panda cells and of the UR5 workbench layout's env, for fixed seeds and fixed seeded actions;
 * ``scenarios.json``: the sha256 of the bytes of ``cara scenarios`` files (train, validation).
 
 A refactor must leave them equal (floats to a relative 1e-9). A change of behaviour updates them
@@ -36,6 +36,7 @@ VOLATILE = ("generated",)
 ENV_CASES = (
     ("ur5_static3", {"robot": "ur5", "n_obstacles": 3}),
     ("fetch_static3", {"robot": "fetch", "n_obstacles": 3}),
+    ("panda_static3", {"robot": "panda", "n_obstacles": 3}),
     ("ur5_dynamic1", {"robot": "ur5", "n_obstacles": 1, "dynamic": True}),
     ("layout_ur5_workbench", {"layout": "layouts/ur5_workbench.yaml", "n_obstacles": 3}),
 )
