@@ -37,6 +37,7 @@ collision indicator, not a physical impact force.
 
 from __future__ import annotations
 
+from contextlib import contextmanager
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -63,6 +64,10 @@ PARK_Z = -10.0
 #: Names of the tool's collision geom and of the TCP site at its tip (robot prefix added).
 TOOL_GEOM = "cara_tool"
 TCP_SITE = "cara_tcp"
+#: Colours of the fixtures, the obstacle boxes and the person's capsules (RGBA).
+_FIXTURE_RGBA = [0.6, 0.45, 0.3, 1]
+_BOX_RGBA = [0.9, 0.2, 0.2, 0.8]
+_SKIN = [0.9, 0.75, 0.6, 0.9]
 
 
 @dataclass(frozen=True)
@@ -129,15 +134,7 @@ def _compose(cell: CellSpec, n_obstacles: int, n_capsules: int, excludes=()):
     if cell.tool is not None:
         _add_tool(robot, cell.tool, src)
     if not src.ee_site:
-        ee_body = robot.body(src.ee)
-        if ee_body is None:
-            raise ModelLoadError(
-                "end-effector link not found",
-                file=str(src.path),
-                key_path="robot.ee",
-                found=repr(src.ee),
-                expected="a link of the robot model",
-            )
+        ee_body = _found(robot.body(src.ee), src, "end-effector link", "robot.ee", src.ee, "a link")
         ee_body.add_site(name="cara_ee", size=[0.01, 0.01, 0.01], rgba=[1, 1, 0, 1])
     if src.kind == "urdf":
         world = mujoco.MjSpec()
@@ -150,14 +147,8 @@ def _compose(cell: CellSpec, n_obstacles: int, n_capsules: int, excludes=()):
     else:
         world = robot
         prefix = ""
-        if src.ee_site and world.site(src.ee) is None:
-            raise ModelLoadError(
-                "end-effector site not found",
-                file=str(src.path),
-                key_path="robot.ee",
-                found=repr(src.ee),
-                expected="a site of the MJCF",
-            )
+        if src.ee_site:
+            _found(world.site(src.ee), src, "end-effector site", "robot.ee", src.ee, "a site")
     world.option.disableflags |= int(
         mujoco.mjtDisableBit.mjDSBL_GRAVITY
         | mujoco.mjtDisableBit.mjDSBL_SPRING
@@ -174,35 +165,26 @@ def _compose(cell: CellSpec, n_obstacles: int, n_capsules: int, excludes=()):
         conaffinity=0,
         rgba=[0.8, 0.8, 0.8, 1],
     )
-    for box in (cell.table, *cell.fixtures):
-        body = wb.add_body(name=f"fixture/{box.name}", pos=box.center)
+    box, capsule = mujoco.mjtGeom.mjGEOM_BOX, mujoco.mjtGeom.mjGEOM_CAPSULE
+    # (name, pos, type, size, conaffinity, rgba, mocap): fixed fixtures, then the bodies the
+    # env moves (obstacle boxes, person capsules, parked below the floor); each holds one geom
+    # of its own name that the robot's geoms hit and that touches nothing else (contype 0).
+    solids = [
+        (f"fixture/{b.name}", b.center, box, b.half_size, ROBOT_HITS_FIXTURE, _FIXTURE_RGBA, False)
+        for b in (cell.table, *cell.fixtures)
+    ]
+    solids += [
+        (f"obstacle{k}", [0, 0, PARK_Z - k], box, [0.05] * 3, ROBOT_HITS_OBSTACLE, _BOX_RGBA, True)
+        for k in range(n_obstacles)
+    ]
+    solids += [
+        (f"human{c}", [5, 0, PARK_Z - c], capsule, [0.05, 0.1, 0], ROBOT_HITS_OBSTACLE, _SKIN, True)
+        for c in range(n_capsules)
+    ]
+    for name, pos, kind, size, conaffinity, rgba, mocap in solids:
+        body = wb.add_body(name=name, mocap=mocap, pos=pos)
         body.add_geom(
-            name=f"fixture/{box.name}",
-            type=mujoco.mjtGeom.mjGEOM_BOX,
-            size=box.half_size,
-            contype=0,
-            conaffinity=ROBOT_HITS_FIXTURE,
-            rgba=[0.6, 0.45, 0.3, 1],
-        )
-    for k in range(n_obstacles):
-        body = wb.add_body(name=f"obstacle{k}", mocap=True, pos=[0, 0, PARK_Z - k])
-        body.add_geom(
-            name=f"obstacle{k}",
-            type=mujoco.mjtGeom.mjGEOM_BOX,
-            size=[0.05, 0.05, 0.05],
-            contype=0,
-            conaffinity=ROBOT_HITS_OBSTACLE,
-            rgba=[0.9, 0.2, 0.2, 0.8],
-        )
-    for c in range(n_capsules):
-        body = wb.add_body(name=f"human{c}", mocap=True, pos=[5, 0, PARK_Z - c])
-        body.add_geom(
-            name=f"human{c}",
-            type=mujoco.mjtGeom.mjGEOM_CAPSULE,
-            size=[0.05, 0.1, 0],
-            contype=0,
-            conaffinity=ROBOT_HITS_OBSTACLE,
-            rgba=[0.9, 0.75, 0.6, 0.9],
+            name=name, type=kind, size=size, contype=0, conaffinity=conaffinity, rgba=rgba
         )
     goal = wb.add_body(name="goal", mocap=True, pos=[0, 0, PARK_Z])
     goal.add_site(
@@ -221,15 +203,14 @@ def _add_tool(robot, tool: ToolSpec, src) -> None:
     """Add the tool's convex collision mesh and the TCP site to ``tool.body`` of ``robot``."""
     import mujoco
 
-    body = robot.body(tool.body)
-    if body is None:
-        raise ModelLoadError(
-            "the tool's mounting body is not in the robot model",
-            file=str(src.path),
-            key_path="cell.tool.body",
-            found=repr(tool.body),
-            expected="a body (link) of the robot model",
-        )
+    body = _found(
+        robot.body(tool.body),
+        src,
+        "tool's mounting body",
+        "cell.tool.body",
+        tool.body,
+        "a body (link)",
+    )
     rot, pos = tool.frame[:3, :3], tool.frame[:3, 3]
     verts = tool.vertices @ rot.T + pos
     robot.add_mesh(name=TOOL_GEOM, uservert=verts.reshape(-1).tolist())
@@ -250,16 +231,35 @@ def _add_tool(robot, tool: ToolSpec, src) -> None:
     )
 
 
-def _compile(world, src) -> object:
+def _found(part, src, what: str, key_path: str, name: str, kind: str):
+    """``part`` (a body, site or joint id of the robot model), or ModelLoadError naming the
+    robot file, the key path and the missing ``name`` when it is None."""
+    if part is None:
+        raise ModelLoadError(
+            f"{what} not found",
+            file=str(src.path),
+            key_path=key_path,
+            found=repr(name),
+            expected=f"{kind} of the robot model",
+        )
+    return part
+
+
+@contextmanager
+def _mujoco_refusal(src, what: str, expected: str):
+    """Turn MuJoCo's ValueError inside the block into a ModelLoadError naming the robot file
+    (``MuJoCo cannot {what}``, found: MuJoCo's message)."""
     try:
-        return world.compile()
+        yield
     except ValueError as exc:
         raise ModelLoadError(
-            "MuJoCo cannot compile the cell",
-            file=str(src.path),
-            found=str(exc),
-            expected="a valid robot model",
+            f"MuJoCo cannot {what}", file=str(src.path), found=str(exc), expected=expected
         ) from exc
+
+
+def _compile(world, src) -> object:
+    with _mujoco_refusal(src, "compile the cell", "a valid robot model"):
+        return world.compile()
 
 
 def build_scene(cell: CellSpec, n_obstacles: int, n_capsules: int) -> Scene:
@@ -342,35 +342,19 @@ def _index(
     import mujoco
 
     src = cell.robot
-    jids = []
-    for name in src.arm_joints:
+
+    def joint_id(name: str, what: str, key_path: str) -> int:
         jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, prefix + name)
-        if jid < 0:
-            raise ModelLoadError(
-                "arm joint not found",
-                file=str(src.path),
-                key_path="robot.arm_joints",
-                found=repr(name),
-                expected="a joint of the model",
-            )
-        jids.append(jid)
-    jids = np.array(jids, dtype=int)
+        return _found(jid if jid >= 0 else None, src, what, key_path, name, "a joint")
+
+    jids = np.array([joint_id(n, "arm joint", "robot.arm_joints") for n in src.arm_joints], int)
     limited = model.jnt_limited[jids].astype(bool)
     lower = np.where(limited, model.jnt_range[jids, 0], -np.inf)
     upper = np.where(limited, model.jnt_range[jids, 1], np.inf)
     _apply_joint_limits(model, cell, jids, lower, upper)
     base_qpos = model.qpos0.copy()
     for name, value in src.held:
-        jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, prefix + name)
-        if jid < 0:
-            raise ModelLoadError(
-                "fixed joint not found",
-                file=str(src.path),
-                key_path="robot.held",
-                found=repr(name),
-                expected="a joint of the model",
-            )
-        base_qpos[model.jnt_qposadr[jid]] = value
+        base_qpos[model.jnt_qposadr[joint_id(name, "fixed joint", "robot.held")]] = value
     arm_qpos = model.jnt_qposadr[jids].astype(int)
     home = np.clip(np.asarray(src.home, dtype=float), lower, upper)
     base_qpos[arm_qpos] = home
@@ -451,7 +435,7 @@ def robot_spec(source):
     """
     import mujoco
 
-    try:
+    with _mujoco_refusal(source, "load the robot", "a valid model"):
         if source.kind == "urdf":
             spec = mujoco.MjSpec.from_string(source.urdf_text())
         elif source.kind == "mjcf":
@@ -471,13 +455,6 @@ def robot_spec(source):
                 found=repr(source.kind),
                 expected="urdf | mjcf",
             )
-    except ValueError as exc:
-        raise ModelLoadError(
-            "MuJoCo cannot load the robot",
-            file=str(source.path),
-            found=str(exc),
-            expected="a valid model",
-        ) from exc
     if len(source.home) != len(source.arm_joints):
         raise ModelLoadError(
             "home configuration does not match the arm joints",

@@ -179,14 +179,10 @@ def blocked_split(
         plan_time_mean_s=float(np.mean(times)) if times else 0.0,
         plan_time_max_s=float(np.max(times)) if times else 0.0,
     )
-    result = ScenarioSet(
-        batch=_concat(batches, picks, seed),
-        strategy=strat,
-        split=BLOCKED,
-        seed=int(seed),
-        robot_id=context.robot_id,
-        task_id=context.task_id,
-        layout_sha256=context.layout_sha256,
+    result = ScenarioSet.of_context(
+        _concat(batches, picks, seed),
+        strat,
+        context,
         warnings=(stats.note(pseed),),
         winnability=WinnabilityRecord(
             checked=True,

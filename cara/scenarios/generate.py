@@ -133,6 +133,30 @@ class ScenarioSet:
     approximations: tuple[str, ...] = field(default=APPROXIMATIONS)
     winnability: WinnabilityRecord = field(default_factory=lambda: WinnabilityRecord(checked=False))
 
+    @classmethod
+    def of_context(
+        cls,
+        batch: ScenarioBatch,
+        strategy: Strategy,
+        context: ScenarioContext,
+        *,
+        warnings: tuple[str, ...],
+        winnability: WinnabilityRecord,
+    ) -> ScenarioSet:
+        """The set of ``batch`` (its split and seed) drawn for ``context``'s robot, task and
+        layout."""
+        return cls(
+            batch=batch,
+            strategy=strategy,
+            split=batch.split,
+            seed=int(batch.seed),
+            robot_id=context.robot_id,
+            task_id=context.task_id,
+            layout_sha256=context.layout_sha256,
+            warnings=tuple(warnings),
+            winnability=winnability,
+        )
+
     def __len__(self) -> int:
         return len(self.batch)
 
@@ -283,14 +307,10 @@ def generate(
         split=split,
         index=np.arange(b, dtype=np.int64),
     )
-    return ScenarioSet(
-        batch=batch,
-        strategy=strat,
-        split=split,
-        seed=int(seed),
-        robot_id=context.robot_id,
-        task_id=context.task_id,
-        layout_sha256=context.layout_sha256,
+    return ScenarioSet.of_context(
+        batch,
+        strat,
+        context,
         warnings=tuple(warnings),
         winnability=WinnabilityRecord(
             checked=check is not None,

@@ -48,15 +48,11 @@ class Range(_Model):
         return self
 
 
-class IntRange(_Model):
+class IntRange(Range):
+    """A closed interval of counts ``[min, max]`` (integers >= 0)."""
+
     min: int = Field(ge=0)
     max: int = Field(ge=0)
-
-    @model_validator(mode="after")
-    def _order(self):
-        if self.max < self.min:
-            raise ValueError(f"max ({self.max}) must be >= min ({self.min})")
-        return self
 
 
 class Vec3Range(_Model):
