@@ -204,3 +204,30 @@ def test_yaml12_exponent_floats_and_int_edition(tmp_path):
     assert lay.robots[0].tcp_speed == 0.5
     assert lay.assessment.iso13855_edition == "2024"
     assert lay.assessment.resolution == 0.02
+
+
+def test_select_task_chooses_one_task_and_its_robot():
+    """One choice of a task for the envs, ``cara scenarios``, ``cara verify`` and ``cara train``
+    (cara.layout.select.select_task), on the bundled three-robot cell."""
+    from cara.errors import LayoutError
+    from cara.layout.select import select_task
+
+    loaded = load_layout(LAYOUTS / "three_robot_cell.yaml")
+    ids = [t.id for t in loaded.layout.tasks]
+    robots = [r.id for r in loaded.layout.robots]
+    for ti, task in enumerate(loaded.layout.tasks):
+        by_id = select_task(loaded, task_id=task.id)
+        assert (by_id.task_index, by_id.task.id, by_id.robot.id) == (ti, task.id, task.robot)
+        assert robots[by_id.robot_index] == task.robot
+        # A robot with one task: that task without an id.
+        if sum(t.robot == task.robot for t in loaded.layout.tasks) == 1:
+            assert select_task(loaded, robot_id=task.robot) == by_id
+    with pytest.raises(LayoutError, match="several tasks: choose one") as e:
+        select_task(loaded)
+    assert str(ids) in str(e.value) and str(loaded.path) in str(e.value)
+    with pytest.raises(LayoutError, match=r"tasks\[2\]\.robot: the task belongs to another robot"):
+        select_task(loaded, "ur5", "palletise")
+    with pytest.raises(LayoutError, match=r"robots: no robot with this id; found 'kuka'"):
+        select_task(loaded, "kuka")
+    with pytest.raises(LayoutError, match=r"tasks: no task with this id; found 'weld'"):
+        select_task(loaded, task_id="weld")

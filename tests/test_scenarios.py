@@ -7,7 +7,7 @@ import pytest
 from test_scenarios_support import held_out_context, ur5_context
 
 from cara.body import BODY_REGIONS
-from cara.errors import ScenarioError
+from cara.errors import LayoutError, ScenarioError
 from cara.scenarios import (
     CAPSULE_REGIONS,
     HUMAN_KINDS,
@@ -343,16 +343,21 @@ def test_held_out_layout(held_out):
 def test_context_errors_name_the_choices(tmp_path):
     from test_scenarios_support import HELD_OUT_LAYOUT, arm_reach, write_layout
 
+    from cara.envs.layout_cell import cell_from_layout
     from cara.layout import load_layout
     from cara.scenarios import context_from_layout
 
     loaded = load_layout(write_layout(tmp_path, HELD_OUT_LAYOUT))
     reach = arm_reach([-1.0, 1.0, 1.08], 0.85, 0.10)
-    with pytest.raises(ScenarioError, match="several tasks") as e:
+    with pytest.raises(LayoutError, match="several tasks") as e:
         context_from_layout(loaded, reach)
     assert "far_pick" in str(e.value) and "layout.yaml" in str(e.value)
-    with pytest.raises(ScenarioError, match=r"tasks: no task with this id; found 'nope'"):
+    with pytest.raises(LayoutError, match=r"tasks: no task with this id; found 'nope'"):
         context_from_layout(loaded, reach, task="nope")
+    # The envs choose a task by the same function (cara.layout.select.select_task).
+    with pytest.raises(LayoutError, match="several tasks") as env_err:
+        cell_from_layout(loaded)
+    assert str(env_err.value) == str(e.value)
 
 
 def test_strategy_files_and_errors(tmp_path):

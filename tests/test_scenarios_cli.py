@@ -30,10 +30,20 @@ def cell(tmp_path_factory):
         origin=reach.spec.origin_array,
         voxel_size=np.float64(reach.spec.voxel_size),
     )
-    doc = {
+    doc = {  # the fields check_document requires, and the zone's type and body regions
+        "schema": "cara.assessment/1",
+        "layout": {"name": "ur5 cell", "sha256": "0" * 64},
+        "robots": [{"id": "ur5"}],
         "hazard_zones": [
-            {"id": "ur5-impact-1", "type": "impact", "body_regions": ["hands_fingers"]}
-        ]
+            {
+                "id": "ur5-impact-1",
+                "robot": "ur5",
+                "type": "impact",
+                "body_regions": ["hands_fingers"],
+            }
+        ],
+        "risks": [],
+        "measures": [],
     }
     (out / "assessment.json").write_text(json.dumps(doc), encoding="utf-8")
     return layout, out / "zones.npz", reach, zone
@@ -145,3 +155,29 @@ def test_load_rejects_foreign_files(tmp_path):
     (tmp_path / "y.npz").write_bytes(b"not a zip")
     with pytest.raises(ScenarioError, match="y.npz: cannot read the scenario file"):
         load_scenarios(tmp_path / "y.npz")
+
+
+def test_zones_and_the_assessment_beside_them_are_read_by_the_one_reader(cell, tmp_path, capsys):
+    """``--zones`` goes through cara.report.outputs.read_outputs: the zone's body regions come
+    from the assessment.json beside it, and a broken one is an error naming it (exit 2), not
+    silently ignored."""
+    import shutil
+
+    from cara.report.outputs import read_outputs
+
+    layout, zones, _, _ = cell
+    out = read_outputs(zones=zones)
+    assert out.document_path == zones.parent / "assessment.json"
+    assert out.hazard_zone("ur5-impact-1")["body_regions"] == ["hands_fingers"]
+    assert set(out.grids) == {"ur5_reach", "ur5-impact-1"} and out.voxel_size > 0
+    assert read_outputs(zones.parent).zones_path == zones
+    folder = tmp_path / "broken"
+    folder.mkdir()
+    shutil.copy(zones, folder / "zones.npz")
+    (folder / "assessment.json").write_text('{"hazard_zones": []}', encoding="utf-8")
+    target = tmp_path / "s.npz"
+    argv = ["scenarios", str(layout), "--zones", str(folder / "zones.npz"), "-n", "5"]
+    argv += ["-o", str(target)]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert str(folder / "assessment.json") in err and "schema" in err and not target.exists()

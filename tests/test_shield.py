@@ -11,6 +11,8 @@ from cara.envs import EnvConfig, SafeReachEnv
 from cara.errors import ConfigError
 from cara.scenarios import generate
 from cara.shield import Shield, ShieldConfig, SweepBound, clearances, install_shield
+from cara.shield.config import load_shield_config
+from cara.training.config import parse_config
 from cara.training.validation import cell_context
 from cara.verify import StraightLinePolicy, rollout_episodes
 from cara.verify.baselines import RandomPolicy
@@ -221,11 +223,45 @@ def test_shield_stops_the_robot_before_the_person_can_reach_it():
     assert run()[1] > 0
 
 
+#: The smallest training config (cara.training.config), for its ``shield:`` settings.
+TRAIN = {"name": "t", "env": {"robot": "ur5"}, "agent": {"algo": "her_ddpg"}, "total_steps": 200}
+
+
 @pytest.mark.parametrize(
-    "key,value",
-    [("clearance_m", -0.1), ("stop_time_s", float("nan")), ("substeps", 0), ("fixtures", 1)],
+    "text,key,found",
+    [
+        ("clearance_m: -0.1", "clearance_m", "-0.1"),
+        ("stop_time_s: .nan", "stop_time_s", "nan"),
+        ("reaction_time_s: 0", "reaction_time_s", "0"),
+        ("substeps: 0", "substeps", "0"),
+        ("substeps: 2.5", "substeps", "2.5"),
+        ("fixtures: 1", "fixtures", "1"),
+        ("walking_speed: true", "walking_speed", "True"),
+        ("stop_tme_s: 0.3", "stop_tme_s", "'stop_tme_s'"),
+    ],
 )
-def test_bad_shield_settings_name_the_key(key, value):
+def test_bad_shield_settings_name_the_file_line_and_key(tmp_path, text, key, found):
+    path = tmp_path / "shield.yaml"
+    path.write_text("braking_factor: 1.0\n" + text + "\n", encoding="utf-8")
     with pytest.raises(ConfigError) as err:
-        ShieldConfig(**{key: value})
-    assert f"shield.{key}" in str(err.value)
+        load_shield_config(path)
+    msg = str(err.value)
+    assert msg.startswith(f"{path}:2: {key}: ") and f"; found {found}" in msg, msg
+    # The same settings inside a training config: the key path under ``shield``.
+    with pytest.raises(ConfigError) as cfg_err:
+        parse_config({**TRAIN, "shield": {key: 0 if "sub" in key else -1}})
+    assert f"shield.{key}" in str(cfg_err.value)
+
+
+def test_shield_settings_file_and_training_config_give_the_settings(tmp_path):
+    path = tmp_path / "shield.yaml"
+    path.write_text("stop_time_s: 0.3\nfixtures: true\nsubsteps: 2\n", encoding="utf-8")
+    want = ShieldConfig(stop_time_s=0.3, fixtures=True, substeps=2)
+    assert load_shield_config(path) == want
+    empty = tmp_path / "empty.yaml"
+    empty.write_text("", encoding="utf-8")
+    assert load_shield_config(empty) == ShieldConfig()
+    settings = {"stop_time_s": 0.3, "fixtures": True, "substeps": 2}
+    assert parse_config({**TRAIN, "shield": settings}).shield == want
+    assert parse_config({**TRAIN, "shield": True}).shield == ShieldConfig()
+    assert parse_config({**TRAIN, "shield": False}).shield is None

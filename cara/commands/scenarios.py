@@ -104,16 +104,11 @@ def layout_context(loaded, robot: str | None, task: str | None, zones_path: str 
     Layout problems raise the env's LayoutError / ModelLoadError (exit 2); anything else (a
     missing simulator, a bug) is not caught."""
     from cara.envs import SafeReachEnv
+    from cara.layout.select import select_task
     from cara.scenarios.context import context_from_layout
     from cara.scenarios.zones_file import read_zones_file
 
-    robot_id = robot
-    if robot_id is None:
-        tasks = list(loaded.layout.tasks or [])
-        match = [t for t in tasks if task is None or t.id == task]
-        robot_id = str(match[0].robot) if match else None
-    if robot_id is None:  # no task matches: the context raises the task error, before any reach
-        context_from_layout(loaded, None, (), robot=robot, task=task)
+    robot_id = str(select_task(loaded, robot, task).robot.id)  # task errors before any reach
     if zones_path:
         reach, zones = read_zones_file(zones_path, robot_id)
     else:

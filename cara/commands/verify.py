@@ -83,6 +83,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="run the policy through the safety shield (cara.shield, docs/shield.md)",
     )
     parser.add_argument(
+        "--shield-config",
+        metavar="SETTINGS.yaml",
+        help="the shield's settings (ShieldConfig keys, docs/shield.md); implies --shield",
+    )
+    parser.add_argument(
         "--assessment",
         metavar="DIR",
         help="cara assess folder of LAYOUT: write the verification section into its "
@@ -108,6 +113,8 @@ def _check_args(args) -> None:
         raise _bad(
             "--explain needs an HRA model", "--policy", args.policy, "a MODEL.zip (algo hra)"
         )
+    if args.shield_config is not None:
+        args.shield = True
     if args.assessment is None and args.output is None:
         raise _bad("no output folder", "-o", "nothing", "-o DIR (or --assessment DIR)")
     if args.assessment is not None:
@@ -341,8 +348,10 @@ def run(args: argparse.Namespace) -> int:
     shield = None
     if args.shield:
         from cara.shield import install_shield
+        from cara.shield.config import load_shield_config
 
-        shield = install_shield(env)
+        settings = None if args.shield_config is None else load_shield_config(args.shield_config)
+        shield = install_shield(env, settings)
     scenarios, _, stats, totals, notes, wall = _roll(args, env, policy, ctx, args.split, args.n)
     name = _policy_name(args)
     doc = {"format": "cara.verification/1"}
@@ -419,18 +428,16 @@ def _run_assessment(args) -> int:
     from cara.io import json_bytes, write_file_set
     from cara.layout import load_layout
     from cara.report import render_report
-    from cara.report.document import load_assessment, load_grids, resolve_assessment_path
+    from cara.report.outputs import read_outputs
     from cara.verify.report_section import check_same_layout, verification_section
 
-    folder = Path(args.assessment)
-    apath = resolve_assessment_path(folder)
+    outputs = read_outputs(args.assessment)
+    apath, document = outputs.document_path, outputs.document
     folder = apath.parent
-    document = load_assessment(apath)
     loaded = load_layout(args.layout)
     check_same_layout(document, apath, loaded, args.layout)
-    zones_file = folder / "zones.npz"
-    if args.zones is None and zones_file.is_file():
-        args.zones = str(zones_file)
+    if args.zones is None and outputs.zones_path is not None:
+        args.zones = str(outputs.zones_path)
     env, policy, ctx = _env_and_policy(args, loaded)
     name = _policy_name(args)
     val = _roll(args, env, policy, ctx, "validation", args.n)
@@ -471,10 +478,7 @@ def _run_assessment(args) -> int:
     from cara.verify.measured_risk import attach_verification
 
     new_doc = attach_verification(document, section)
-    grids = origin = voxel = None
-    if zones_file.is_file():
-        grids, origin, voxel = load_grids(zones_file)
-    html = render_report(new_doc, grids, origin, voxel, file=apath)
+    html = render_report(new_doc, outputs.grids, outputs.origin, outputs.voxel_size, file=apath)
     files = {"assessment.json": json_bytes(new_doc), "report.html": html.encode("utf-8")}
     generated = getattr(args, "_generated", None)
     if generated is not None:

@@ -38,7 +38,7 @@ from cara.envs.cells import BoxSpec, CellSpec, ToolSpec
 from cara.envs.scene import robot_reach_bound
 from cara.errors import LayoutError
 from cara.layout.schema import rpy_matrix
-from cara.layout.select import select_robot
+from cara.layout.select import select_task
 from cara.robots.loading import load_robot_entry
 from cara.robots.sim import SimRobot
 
@@ -92,38 +92,6 @@ def _loaded(layout):
             expected="a path or cara.layout.LoadedLayout",
         )
     return layout
-
-
-def _find_task(loaded, robot_id: str, task_id: str | None) -> tuple[int, object]:
-    tasks = [(i, t) for i, t in enumerate(loaded.layout.tasks) if t.robot == robot_id]
-    ids = [t.id for _, t in tasks]
-    if not tasks:
-        raise LayoutError(
-            "the robot has no task: the goal region comes from a task",
-            file=str(loaded.path),
-            key_path="tasks",
-            found=f"no task with robot: {robot_id}",
-            expected="a task with a region box for this robot",
-        )
-    if task_id is None:
-        if len(tasks) > 1:
-            raise LayoutError(
-                "several tasks for this robot: choose one",
-                file=str(loaded.path),
-                key_path="tasks",
-                found=str(ids),
-                expected="task=ID",
-            )
-        return tasks[0]
-    if task_id not in ids:
-        raise LayoutError(
-            "no task with this id for this robot",
-            file=str(loaded.path),
-            key_path="tasks",
-            found=repr(task_id),
-            expected=f"one of {ids}",
-        )
-    return tasks[ids.index(task_id)]
 
 
 # ------------------------------------------------------------------------------- geometry
@@ -237,8 +205,7 @@ def cell_from_layout(layout, robot_id: str | None = None, task: str | None = Non
     """
     loaded = _loaded(layout)
     file = loaded.path
-    ri, spec = select_robot(loaded, robot_id)
-    _ti, task_obj = _find_task(loaded, spec.id, task)
+    _ti, task_obj, ri, spec = select_task(loaded, robot_id, task)
     model = load_robot_entry(loaded, ri)
     source = _placed(model.sim, spec, ri, file)
     limits = _joint_limits(model, source, spec, ri, file)

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from cara.report.document import load_assessment, load_grids, resolve_assessment_path
 from cara.report.html import write_report
+from cara.report.outputs import read_outputs
 
 __all__ = ["write_report_from_files"]
 
@@ -18,12 +18,7 @@ def write_report_from_files(
     zones : defaults to ``zones.npz`` beside the assessment, if that file exists.
     out : defaults to ``report.html`` beside the assessment. Returns the path written.
     """
-    path = resolve_assessment_path(assessment)
-    document = load_assessment(path)
-    if zones is None and (path.parent / "zones.npz").is_file():
-        zones = path.parent / "zones.npz"
-    grids = origin = voxel_size = None
-    if zones is not None:
-        grids, origin, voxel_size = load_grids(zones)
+    files = read_outputs(assessment, zones)
+    path = files.document_path
     out = Path(out) if out is not None else path.parent / "report.html"
-    return write_report(out, document, grids, origin, voxel_size, file=path)
+    return write_report(out, files.document, files.grids, files.origin, files.voxel_size, file=path)

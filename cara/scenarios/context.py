@@ -16,7 +16,7 @@ import numpy as np
 from cara.errors import ScenarioError
 from cara.geometry.grid import VoxelGrid
 from cara.layout.schema import rpy_matrix
-from cara.layout.select import select_robot
+from cara.layout.select import select_task
 
 __all__ = [
     "ScenarioContext",
@@ -159,20 +159,6 @@ def _zone_info(zone) -> ZoneInfo:
     )
 
 
-def _find(items, ident: str, what: str, file) -> tuple[int, object]:
-    ids = [str(getattr(it, "id", "")) for it in items]
-    if ident not in ids:
-        raise ScenarioError(
-            f"no {what} with this id",
-            file=file,
-            key_path=f"{what}s",
-            found=repr(ident),
-            expected=f"one of {ids}",
-        )
-    i = ids.index(ident)
-    return i, items[i]
-
-
 def context_from_layout(
     loaded_layout,
     reach_grid: VoxelGrid,
@@ -189,8 +175,9 @@ def context_from_layout(
     reach_grid : VoxelGrid -- the robot's reach (``ReachVolume.grid``).
     zones : hazard zones (``cara.hazards.HazardZone``-like: ``id``, ``type``, ``body_regions``,
         ``bounds``, ``grid``) of this robot.
-    robot, task : ids; ``task`` defaults to the layout's only task (error if several), ``robot``
-        to the task's robot.
+    robot, task : ids, chosen by :func:`cara.layout.select.select_task`: ``task`` defaults to
+        the only task (of ``robot`` when given; LayoutError if several), ``robot`` to the task's
+        robot.
     keepout : ``(segments (J, 2, 3), radii (J,))``, cell frame, metres -- capsules around the
         robot's start configuration that no obstacle may touch. ``cara scenarios`` passes the
         layout env's :meth:`cara.envs.SafeReachEnv.home_keepout` (one capsule per robot and
@@ -201,37 +188,8 @@ def context_from_layout(
     layout = getattr(loaded_layout, "layout", loaded_layout)
     file = getattr(loaded_layout, "path", None)
     sha = str(getattr(loaded_layout, "sha256", "") or "")
-    tasks = list(getattr(layout, "tasks", None) or [])
-    if not tasks:
-        raise ScenarioError(
-            "the layout has no tasks",
-            file=file,
-            key_path="tasks",
-            found="none",
-            expected="at least one task with a region box",
-        )
-    if task is None:
-        if len(tasks) > 1:
-            raise ScenarioError(
-                "several tasks: choose one",
-                file=file,
-                key_path="tasks",
-                found=str([t.id for t in tasks]),
-                expected="--task ID",
-            )
-        ti, task_obj = 0, tasks[0]
-    else:
-        ti, task_obj = _find(tasks, task, "task", file)
-    robot_id = robot or str(task_obj.robot)
-    if robot is not None and str(task_obj.robot) != robot:
-        raise ScenarioError(
-            "the task belongs to another robot",
-            file=file,
-            key_path=f"tasks[{ti}].robot",
-            found=repr(str(task_obj.robot)),
-            expected=repr(robot),
-        )
-    _ri, robot_obj = select_robot(layout, robot_id, file)
+    ti, task_obj, _ri, robot_obj = select_task(loaded_layout, robot, task, file)
+    robot_id = str(robot_obj.id)
     base = np.asarray(robot_obj.base.xyz, dtype=float)
     region = getattr(task_obj, "region", None)
     box = getattr(region, "box", None)

@@ -1,16 +1,28 @@
 """Options of the safety shield (:mod:`cara.shield`), each default with its source.
 
+A pydantic model (frozen, unknown keys refused): a training config's ``shield:`` mapping and
+:func:`load_shield_config` (``cara verify --shield FILE``) read it through :mod:`cara.config`,
+with the file, line and key path of every bad value.
+
 Lengths in metres, times in seconds, speeds in m/s.
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
+from pathlib import Path
 
+from pydantic import BaseModel, ConfigDict, Field, StrictBool, StrictFloat, StrictInt
+
+from cara.config import load_yaml_model
 from cara.errors import ConfigError
 
-__all__ = ["HAND_ARM_SPEED", "ShieldConfig", "WALKING_SPEED", "default_stop_time"]
+__all__ = [
+    "HAND_ARM_SPEED",
+    "ShieldConfig",
+    "WALKING_SPEED",
+    "default_stop_time",
+    "load_shield_config",
+]
 
 #: ISO 13855:2010 approach speed K of the hand / arm, 2000 mm/s (clause 6, perpendicular approach
 #: with d <= 40 mm) [V: manufacturer manuals quoting the standard, shared standards reference].
@@ -35,23 +47,7 @@ def default_stop_time(robot_name: str) -> tuple[float, str]:
     return float(fig.value), f"datasheet of {robot_name}: {fig.source}"
 
 
-def _check(name: str, value, *, allow_none: bool = False, allow_zero: bool = True) -> None:
-    if value is None and allow_none:
-        return
-    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-    ok = ok and (value >= 0 if allow_zero else value > 0)
-    if not ok:
-        raise ConfigError(
-            f"shield.{name} is invalid",
-            key_path=f"shield.{name}",
-            found=repr(value),
-            expected=("None or " if allow_none else "")
-            + ("a finite number >= 0" if allow_zero else "a finite number > 0"),
-        )
-
-
-@dataclass(frozen=True)
-class ShieldConfig:
+class ShieldConfig(BaseModel):
     """What the shield keeps clear and how it models the robot and the person.
 
     clearance_m : distance kept to every obstacle beyond the geoms' own contact margins
@@ -74,37 +70,28 @@ class ShieldConfig:
         (each costs one kinematics pass and one distance query; cara default 4).
     """
 
-    clearance_m: float = 0.001
-    fixtures: bool = False
-    hand_arm_speed: float = HAND_ARM_SPEED
-    walking_speed: float = WALKING_SPEED
-    reaction_time_s: float | None = None
-    stop_time_s: float | None = None
-    braking_factor: float = 1.0
-    person_uncertainty_m: float = 0.0
-    substeps: int = 4
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
-    def __post_init__(self) -> None:
-        _check("clearance_m", self.clearance_m)
-        _check("hand_arm_speed", self.hand_arm_speed)
-        _check("walking_speed", self.walking_speed)
-        _check("reaction_time_s", self.reaction_time_s, allow_none=True, allow_zero=False)
-        _check("stop_time_s", self.stop_time_s, allow_none=True)
-        _check("braking_factor", self.braking_factor)
-        _check("person_uncertainty_m", self.person_uncertainty_m)
-        if not isinstance(self.fixtures, bool):
-            raise ConfigError(
-                "shield.fixtures is invalid",
-                key_path="shield.fixtures",
-                found=repr(self.fixtures),
-                expected="true or false",
-            )
-        for name in ("substeps",):
-            n = getattr(self, name)
-            if not isinstance(n, int) or isinstance(n, bool) or n < 1:
-                raise ConfigError(
-                    f"shield.{name} is invalid",
-                    key_path=f"shield.{name}",
-                    found=repr(n),
-                    expected="an integer >= 1",
-                )
+    clearance_m: StrictFloat = Field(0.001, ge=0)
+    fixtures: StrictBool = False
+    hand_arm_speed: StrictFloat = Field(HAND_ARM_SPEED, ge=0)
+    walking_speed: StrictFloat = Field(WALKING_SPEED, ge=0)
+    reaction_time_s: StrictFloat | None = Field(None, gt=0)
+    stop_time_s: StrictFloat | None = Field(None, ge=0)
+    braking_factor: StrictFloat = Field(1.0, ge=0)
+    person_uncertainty_m: StrictFloat = Field(0.0, ge=0)
+    substeps: StrictInt = Field(4, ge=1)
+
+
+def load_shield_config(path: str | Path) -> ShieldConfig:
+    """The shield settings of a YAML file (a mapping of :class:`ShieldConfig` keys; an empty
+    file: the defaults), read by :func:`cara.config.load_yaml_model`: ConfigError naming the
+    file, line, key path, what was found and what was expected."""
+    return load_yaml_model(
+        path,
+        ShieldConfig,
+        ConfigError,
+        what="shield settings",
+        expected="a mapping of shield settings (docs/shield.md)",
+        empty_ok=True,
+    )

@@ -139,7 +139,7 @@ class Shield:
 
     def describe(self) -> dict:
         """The shield's settings with their sources (JSON-able)."""
-        out = asdict(self.config)
+        out = self.config.model_dump()
         out["stop_time_s"] = self.stop_time_s
         out["stop_time_source"] = self.stop_time_source
         out["reaction_time_s"] = self.reaction_time_s

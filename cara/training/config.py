@@ -36,6 +36,7 @@ from cara.config import (
 )
 from cara.envs.config import EnvConfig
 from cara.errors import CaraError, ConfigError
+from cara.shield.config import ShieldConfig
 
 __all__ = [
     "ALGOS",
@@ -155,12 +156,28 @@ class TrainConfig(_Model):
         1, ge=1, description="torch intra-op threads (1: no oversubscription of shared cores)"
     )
     validation: ValidationSection = ValidationSection()
-    shield: bool = Field(
-        False,
-        description="act through the safety shield (cara.shield, default settings) in "
-        "training and validation",
+    shield: ShieldConfig | None = Field(
+        None,
+        description="act through the safety shield (cara.shield) in training and validation: "
+        "true (default settings), false (none, the default) or a mapping of its settings "
+        "(cara.shield.ShieldConfig)",
     )
     train_scenarios: TrainScenariosSection | None = None
+
+    @field_validator("shield", mode="before")
+    @classmethod
+    def _shield_flag(cls, value):
+        """``true``: the default settings, ``false``: no shield; a mapping is validated as
+        :class:`ShieldConfig` (its issues at ``shield.KEY``)."""
+        if isinstance(value, bool):
+            return ShieldConfig() if value else None
+        if value is None or isinstance(value, (dict, ShieldConfig)):
+            return value
+        raise PydanticCustomError(
+            "cara",
+            "not a shield setting",
+            {"found": repr(value), "expected": "true, false or a mapping of shield settings"},
+        )
 
     @field_validator("env", mode="wrap")
     @classmethod

@@ -71,15 +71,13 @@ def _up_to_date(folder: Path, sha: str) -> bool:
     """Whether ``folder`` holds a readable assessment of the layout bytes ``sha`` and its
     ``zones.npz`` (an unreadable or foreign one is assessed again, not an error)."""
     from cara.errors import CaraError
-    from cara.report.document import load_assessment
+    from cara.report.outputs import read_outputs
 
-    doc, zones = folder / "assessment.json", folder / "zones.npz"
-    if not (doc.is_file() and zones.is_file()):
-        return False
     try:
-        return load_assessment(doc)["layout"]["sha256"] == sha
+        outputs = read_outputs(folder / "assessment.json", folder / "zones.npz")
     except CaraError:
         return False
+    return outputs.document["layout"]["sha256"] == sha
 
 
 def ensure_assessment(layout: str | Path, *, log=print) -> tuple[Path, bool]:

@@ -84,8 +84,9 @@ def make_env(cfg: TrainConfig, seed: int | None = None, scenarios=None):
     ``env.robot``, or with ``env.layout`` the layout's robot and task on scenarios from its
     hazard zones (:mod:`cara.training.layout_source`); ``scenarios``: its scenario source
     (None: the env's own sampler or the layout's set; a
-    :class:`cara.training.curriculum.ScenarioMix`, ...); with ``cfg.shield`` the env acts
-    through a :class:`cara.shield.Shield` (its motion filter)."""
+    :class:`cara.training.curriculum.ScenarioMix`, ...); with ``cfg.shield`` (a
+    :class:`cara.shield.ShieldConfig`) the env acts through a :class:`cara.shield.Shield` (its
+    motion filter)."""
     from cara.envs.safe_reach import SafeReachEnv
 
     e = cfg.env
@@ -99,7 +100,7 @@ def make_env(cfg: TrainConfig, seed: int | None = None, scenarios=None):
     if cfg.shield:
         from cara.shield import install_shield
 
-        install_shield(env)
+        install_shield(env, cfg.shield)
     if seed is not None:
         env.reset(seed=seed)
     return env
