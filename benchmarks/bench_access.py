@@ -51,6 +51,12 @@ def _timed(fn):
     return time.perf_counter() - t0, out
 
 
+def mcp_within(sources, free, voxel_size, limit, thresholds):
+    """``geodesic_within`` on the MCP distances (the seam ``accessible_volume`` calls)."""
+    g = mcp_geodesic(sources, free, voxel_size, limit)
+    return [g <= t for t in thresholds]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--layout", default=str(ROOT / "layouts/ur5_workbench.yaml"))
@@ -77,7 +83,7 @@ def main() -> None:
     for _ in range(a.repeat):
         dt, acc = _timed(lambda: accessible_volume(loaded, spec))
         new_t.append(dt)
-        with mock.patch("cara.access.volume.geodesic_distance", mcp_geodesic):
+        with mock.patch("cara.access.volume.geodesic_within", mcp_within):
             dt, ref = _timed(lambda: accessible_volume(loaded, spec))
         old_t.append(dt)
         dt, zones = _timed(

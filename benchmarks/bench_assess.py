@@ -4,7 +4,8 @@ and `cara check` (load and validate only), interleaved in the same run.
 Run: ``python benchmarks/bench_assess.py [--layout layouts/ur5_workbench.yaml]
 [--resolution 0.02] [--repeat 3]``. Prints the load average, the median wall time of each
 command, the ratios, the per-step times of the last assess run, and whether torch was imported
-(it must not be). Targets: issue #15, cold assess of the bundled UR5 workbench at 2 cm (with
+(it must not be), and the same ratio in CPU time (user + system of the child processes: wall
+times on a shared machine grow with the other jobs, CPU times much less). Targets: issue #15, cold assess of the bundled UR5 workbench at 2 cm (with
 the layout's collision-aware reach) <= 1.8 x the cold
 ``python -c "import numpy, scipy.ndimage, pinocchio, trimesh, shapely, pydantic, yaml"``;
 the older absolute target < 5 s.
@@ -14,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -27,15 +29,22 @@ TARGET_RATIO = 1.8
 IMPORTS = "import numpy, scipy.ndimage, pinocchio, trimesh, shapely, pydantic, yaml"
 
 
-def _run(args: list[str]) -> tuple[float, str]:
-    t0 = time.perf_counter()
+def _cpu() -> float:
+    """CPU seconds (user + system) of the finished child processes so far."""
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def _run(args: list[str]) -> tuple[float, str, float]:
+    """(wall s, stderr, CPU s) of ``python -m cara ARGS`` in a fresh process."""
+    t0, c0 = time.perf_counter(), _cpu()
     p = subprocess.run(
         [sys.executable, "-m", "cara", *args], cwd=ROOT, capture_output=True, text=True
     )
     dt = time.perf_counter() - t0
     if p.returncode not in (0, 1):
         sys.exit(f"cara {' '.join(args)} failed ({p.returncode}):\n{p.stderr}")
-    return dt, p.stderr
+    return dt, p.stderr, _cpu() - c0
 
 
 def main() -> None:
@@ -46,13 +55,16 @@ def main() -> None:
     a = ap.parse_args()
     out = Path(tempfile.mkdtemp(prefix="cara-bench-"))
     checks, assesses, imports, log = [], [], [], ""
+    cpu_imports, cpu_assess = [], []
     for _ in range(a.repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), _cpu()
         subprocess.run([sys.executable, "-c", IMPORTS], cwd=ROOT, check=True)
         imports.append(time.perf_counter() - t0)
+        cpu_imports.append(_cpu() - c0)
         checks.append(_run(["check", a.layout])[0])
-        dt, log = _run(["assess", a.layout, "-o", str(out), "--resolution", a.resolution])
+        dt, log, cpu = _run(["assess", a.layout, "-o", str(out), "--resolution", a.resolution])
         assesses.append(dt)
+        cpu_assess.append(cpu)
     probe = (
         "import sys; from cara.cli import main; "
         f"main(['assess', {a.layout!r}, '-o', {str(out)!r}, '--resolution', '0.1', '-q']); "
@@ -69,6 +81,11 @@ def main() -> None:
     print(
         f"  assess / imports {s / m:5.2f}x   target <= {TARGET_RATIO}x: "
         f"{'met' if s / m <= TARGET_RATIO else 'NOT met'}"
+    )
+    ci, ca = statistics.median(cpu_imports), statistics.median(cpu_assess)
+    print(
+        f"  CPU time (user + system): imports {ci:.2f} s, assess {ca:.2f} s, "
+        f"ratio {ca / ci:5.2f}x (less sensitive to other jobs on the machine than wall time)"
     )
     print(f"  cara check  (baseline) {c:6.2f} s")
     print(

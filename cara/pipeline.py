@@ -129,9 +129,14 @@ def assess(
         with progress.step(f"reach volume of {rid}"):
             reaches[rid] = reach_volume(robot, spec, cache=reach_cache, **reach_kw)
     with progress.step("hazard zones"):
-        fixed = fixed_objects_grid(scene, spec)
+        # (the object grids are not bound here: freed with the step, not kept to the end)
         zones = hazard_zones(
-            loaded, list(robots), {k: v.grid for k, v in reaches.items()}, access, spec, fixed
+            loaded,
+            list(robots),
+            {k: v.grid for k, v in reaches.items()},
+            access,
+            spec,
+            fixed_objects_grid(scene, spec),
         )
         footprints = {z.id: footprint_hull(z.grid) for z in zones}
         floors = {

@@ -191,7 +191,11 @@ def test_access_volume_contains_the_one_computed_with_scikit_image_dijkstra(monk
             out[src] = 0.0
         return out
 
-    monkeypatch.setattr(volume, "geodesic_distance", mcp)
+    def mcp_within(sources, free, voxel_size, limit, thresholds):
+        g = mcp(sources, free, voxel_size, limit)
+        return [g <= t for t in thresholds]
+
+    monkeypatch.setattr(volume, "geodesic_within", mcp_within)
     old = accessible_volume(sc, spec)
     assert old.grid.occupancy.sum() > 10_000
     for name in old.regions:

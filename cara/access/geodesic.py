@@ -30,6 +30,10 @@ __all__ = [
     "path_domain_radius",
     "geodesic_distance",
     "euclidean_distance",
+    "euclidean_slabs",
+    "euclidean_within",
+    "geodesic_within",
+    "reach_limit",
     "within",
 ]
 
@@ -117,10 +121,11 @@ def _relax_sweep(dv, fv, boxes, ax: int, step: int, ver, seen) -> bool:
     return changed
 
 
-def _path_lengths(sources: np.ndarray, free: np.ndarray) -> np.ndarray:
+def _path_lengths(sources: np.ndarray, free: np.ndarray, padded: bool = False) -> np.ndarray:
     """(n, m, w) float32: shortest 26-neighbour path length (voxel units) from ``sources``
     through ``free`` voxels (both (n, m, w) bool; sources outside ``free`` ignored); ``inf``
-    where no path exists. Computed in float32: at the fixed point d[v] <= fl(d[u] + fl(w)) on
+    where no path exists. ``padded``: return the (n+2, m+2, w+2) working array itself (an
+    ``inf`` border around the same values; no copy). Computed in float32: at the fixed point d[v] <= fl(d[u] + fl(w)) on
     every edge, so d <= D (1 + 2^-24)^(k+1) for a voxel whose exact shortest path has length D
     and k <= D steps (see :func:`geodesic_distance`)."""
     shape = free.shape
@@ -146,7 +151,8 @@ def _path_lengths(sources: np.ndarray, free: np.ndarray) -> np.ndarray:
             if ax == 2:
                 np.copyto(d, np.moveaxis(zfirst, 0, 2))
         if not changed:
-            return np.array(d[1:-1, 1:-1, 1:-1])
+            del zfirst, free_t
+            return d if padded else np.array(d[1:-1, 1:-1, 1:-1])
     raise RuntimeError("geodesic sweeps did not converge")  # pragma: no cover (Bellman-Ford)
 
 
@@ -171,35 +177,84 @@ def geodesic_distance(
     if not src.any():
         return out
     sl = bounding_slices(src, int(np.ceil(limit / voxel_size)) + 1)
-    rho = float(np.expm1((2.0 * (limit / voxel_size + 1.0) + 3.0) * 2.0 * _U32))
     # float32 product: two more roundings (of the factor and of the product), inside ρ's margin
-    np.multiply(_path_lengths(src[sl], free[sl]), np.float32(voxel_size / (1.0 + rho)), out=out[sl])
+    np.multiply(_path_lengths(src[sl], free[sl]), _geodesic_scale(voxel_size, limit), out=out[sl])
     out[src] = 0.0
     return out
 
 
-def _edt(sources: np.ndarray, voxel_size: float, out: np.ndarray | None = None) -> np.ndarray:
-    """Euclidean distance transform (metres) to the nearest ``sources`` voxel: the same values,
-    bit for bit, as ``ndimage.distance_transform_edt(~sources, sampling=voxel_size)`` (same
-    feature transform, same float operations in the same order), without its full index grid
-    and its temporaries. ``out`` : optional float64 array (or view) of the same shape to fill.
-    """
+def _geodesic_scale(voxel_size: float, limit: float) -> np.float32:
+    """float32 factor turning the sweeps' voxel-unit lengths into the rounded-down metres of
+    :func:`geodesic_distance` (its ρ)."""
+    rho = float(np.expm1((2.0 * (limit / voxel_size + 1.0) + 3.0) * 2.0 * _U32))
+    return np.float32(voxel_size / (1.0 + rho))
+
+
+def geodesic_within(
+    sources: np.ndarray, free: np.ndarray, voxel_size: float, limit: float, thresholds
+) -> list[np.ndarray]:
+    """``[geodesic_distance(sources, free, voxel_size, limit) <= t for t in thresholds]``:
+    (nx, ny, nz) bool each, the same sets, without a full-grid float array (the distances
+    exist on the crop only, in the sweeps' own working array)."""
+    masks = [np.zeros(free.shape, dtype=bool) for _ in thresholds]
+    src = sources & free
+    if not src.any():
+        return masks
+    sl = bounding_slices(src, int(np.ceil(limit / voxel_size)) + 1)
+    d = _path_lengths(src[sl], free[sl], padded=True)
+    g = d[1:-1, 1:-1, 1:-1]
+    np.multiply(g, _geodesic_scale(voxel_size, limit), out=g)
+    g[src[sl]] = 0.0
+    for m, t in zip(masks, thresholds, strict=True):
+        np.less_equal(g, t, out=m[sl])
+    return masks
+
+
+#: Voxels per x-slab of the distance transforms' float work (16 MiB of float64).
+_SLAB_VOXELS = 1 << 21
+
+
+def _slabs(shape) -> list[slice]:
+    """x-slabs of a grid of ``shape`` holding about :data:`_SLAB_VOXELS` voxels each."""
+    step = max(1, _SLAB_VOXELS // max(1, int(np.prod(shape[1:]))))
+    return [slice(x, min(x + step, shape[0])) for x in range(0, shape[0], step)]
+
+
+def _edt_slabs(sources: np.ndarray, voxel_size: float):
+    """Yield ``(x-slab, distances)``: the Euclidean distance transform (metres) to the nearest
+    ``sources`` voxel, slab by slab, with the same values, bit for bit, as
+    ``ndimage.distance_transform_edt(~sources, sampling=voxel_size)`` (same feature
+    transform, same float operations in the same order) but only one slab of floats alive."""
     ft = ndimage.distance_transform_edt(
         ~sources, sampling=voxel_size, return_distances=False, return_indices=True
     )
+    nd = sources.ndim
+    for xs in _slabs(sources.shape):
+        shape = (xs.stop - xs.start,) + sources.shape[1:]
+        out = np.empty(shape)
+        tmp = np.empty(shape)
+        for a in range(nd):
+            ar = np.arange(sources.shape[a], dtype=ft.dtype)[xs if a == 0 else slice(None)]
+            rs = [1] * nd
+            rs[a] = len(ar)
+            k = np.subtract(ft[a][xs], ar.reshape(rs))
+            dst = out if a == 0 else tmp
+            np.multiply(k, voxel_size, out=dst)  # exact int -> float, one rounding (as scipy)
+            np.multiply(dst, dst, out=dst)
+            if a:
+                np.add(out, tmp, out=out)
+        yield xs, np.sqrt(out, out=out)
+
+
+def _edt(sources: np.ndarray, voxel_size: float, out: np.ndarray | None = None) -> np.ndarray:
+    """Euclidean distance transform (metres) to the nearest ``sources`` voxel: the values of
+    :func:`_edt_slabs` (scipy's, bit for bit) in one array. ``out`` : optional float64 array
+    (or view) of the same shape to fill."""
     if out is None:
         out = np.empty(sources.shape)
-    tmp = np.empty(sources.shape)
-    for a in range(sources.ndim):
-        shape = [1] * sources.ndim
-        shape[a] = sources.shape[a]
-        np.subtract(ft[a], np.arange(sources.shape[a], dtype=ft.dtype).reshape(shape), out=ft[a])
-        dst = out if a == 0 else tmp
-        np.multiply(ft[a], voxel_size, out=dst)  # exact int -> float, one rounding (as scipy)
-        np.multiply(dst, dst, out=dst)
-        if a:
-            np.add(out, tmp, out=out)
-    return np.sqrt(out, out=out)
+    for xs, v in _edt_slabs(sources, voxel_size):
+        out[xs] = v
+    return out
 
 
 #: Relative amount by which ``euclidean_distance(..., lower_bound=True)`` may lie below the
@@ -208,10 +263,10 @@ LOWER_BOUND_SLACK = 1e-12
 _MAX_COLUMN_GROUPS = 8
 
 
-def _column_interval_edt(sources: np.ndarray, voxel_size: float, out: np.ndarray) -> bool:
-    """Fill ``out`` with a lower bound (within :data:`LOWER_BOUND_SLACK`) of the distance
-    transform of ``sources`` when every voxel column of ``sources`` is one z-interval and the
-    columns take at most a few distinct intervals; return False (``out`` untouched) otherwise.
+def _interval_slabs(sources: np.ndarray, voxel_size: float):
+    """Yield ``(x-slab, distances)`` of a lower bound (within :data:`LOWER_BOUND_SLACK`) of the
+    distance transform of ``sources`` when every voxel column of ``sources`` is one z-interval
+    and the columns take at most a few distinct intervals; None (nothing to iterate) otherwise.
 
     For a group of columns C sharing the interval [lo, hi] (a prism C × [lo, hi]) the squared
     distance between voxel centres separates: |p − c|² (2-D, exact integers from scipy's
@@ -223,25 +278,61 @@ def _column_interval_edt(sources: np.ndarray, voxel_size: float, out: np.ndarray
     hi = nz - 1 - np.argmax(sources[:, :, ::-1], axis=2)
     count = sources.sum(axis=2)
     if not np.array_equal(count[has], (hi - lo + 1)[has]):
-        return False  # some column is not one interval
+        return None  # some column is not one interval
     pairs = np.unique(np.stack([lo[has], hi[has]], axis=1), axis=0)
     if len(pairs) > _MAX_COLUMN_GROUPS:
-        return False
+        return None
     k = np.arange(nz, dtype=np.int32)
     ij = np.indices(has.shape, dtype=np.int32)
-    d2 = np.empty(sources.shape, dtype=np.int32)  # squared distances in voxels² (exact)
-    g2 = np.empty(sources.shape, dtype=np.int32)
-    for n, (a, b) in enumerate(pairs):
+    groups = []  # (horizontal squared distances (nx, ny), vertical ones (nz,)), in voxels²
+    for a, b in pairs:
         cols = has & (lo == a) & (hi == b)
         ft = ndimage.distance_transform_edt(~cols, return_distances=False, return_indices=True)
-        h2 = (ft[0] - ij[0]) ** 2 + (ft[1] - ij[1]) ** 2
         dz = np.maximum(np.maximum(a - k, k - b), 0).astype(np.int32)
-        np.add(h2[:, :, None], (dz * dz)[None, None, :], out=d2 if n == 0 else g2)
-        if n:
-            np.minimum(d2, g2, out=d2)
-    np.sqrt(d2, out=out)
-    out *= voxel_size * (1.0 - LOWER_BOUND_SLACK)
+        groups.append(((ft[0] - ij[0]) ** 2 + (ft[1] - ij[1]) ** 2, dz * dz))
+
+    def gen():
+        for xs in _slabs(sources.shape):
+            d2 = g2 = None
+            for n, (h2, v2) in enumerate(groups):
+                t = np.empty((xs.stop - xs.start,) + sources.shape[1:], dtype=np.int32)
+                np.add(h2[xs, :, None], v2[None, None, :], out=t)  # exact
+                if n == 0:
+                    d2 = t
+                else:
+                    g2 = t
+                    np.minimum(d2, g2, out=d2)
+            out = np.sqrt(d2, dtype=float)
+            out *= voxel_size * (1.0 - LOWER_BOUND_SLACK)
+            yield xs, out
+
+    return gen()
+
+
+def _column_interval_edt(sources: np.ndarray, voxel_size: float, out: np.ndarray) -> bool:
+    """Fill ``out`` with the values of :func:`_interval_slabs` and return True, or return
+    False (``out`` untouched) when the sources are not a few column-interval groups."""
+    slabs = _interval_slabs(sources, voxel_size)
+    if slabs is None:
+        return False
+    for xs, v in slabs:
+        out[xs] = v
     return True
+
+
+def _distance_slabs(sources: np.ndarray, voxel_size: float, limit, lower_bound: bool):
+    """``(crop slices, iterator of (x-slab of the crop, distances))`` of
+    :func:`euclidean_distance` (same arguments, same values); None without sources."""
+    if not sources.any():
+        return None
+    sl = (
+        tuple(slice(0, n) for n in sources.shape)
+        if limit is None
+        else bounding_slices(sources, int(np.ceil(limit / voxel_size)) + 1)
+    )
+    crop = np.ascontiguousarray(sources[sl])
+    slabs = _interval_slabs(crop, voxel_size) if lower_bound and crop.ndim == 3 else None
+    return sl, (slabs if slabs is not None else _edt_slabs(crop, voxel_size))
 
 
 def euclidean_distance(
@@ -259,23 +350,55 @@ def euclidean_distance(
         ``limit`` from every source) get ``inf``.
     lower_bound : allow values up to :data:`LOWER_BOUND_SLACK` (relative) below the exact ones,
         so that sources made of vertical intervals (standing and leaning volumes) are
-        transformed by 2-D transforms (:func:`_column_interval_edt`); a test ``value <= t``
+        transformed by 2-D transforms (:func:`_interval_slabs`); a test ``value <= t``
         then keeps every voxel the exact value keeps. Otherwise the values are scipy's, bit
         for bit.
     """
-    if not sources.any():
-        return np.full(sources.shape, np.inf)
-    sl = (
-        tuple(slice(0, n) for n in sources.shape)
-        if limit is None
-        else bounding_slices(sources, int(np.ceil(limit / voxel_size)) + 1)
-    )
     out = np.full(sources.shape, np.inf)
-    crop = np.ascontiguousarray(sources[sl])
-    if lower_bound and crop.ndim == 3 and _column_interval_edt(crop, voxel_size, out[sl]):
-        return out
-    _edt(crop, voxel_size, out=out[sl])
+    got = _distance_slabs(sources, voxel_size, limit, lower_bound)
+    if got is not None:
+        sl, slabs = got
+        view = out[sl]
+        for xs, v in slabs:
+            view[xs] = v
     return out
+
+
+def euclidean_within(
+    sources: np.ndarray,
+    voxel_size: float,
+    thresholds,
+    limit: float | None = None,
+    *,
+    lower_bound: bool = False,
+) -> list[np.ndarray]:
+    """``[euclidean_distance(sources, voxel_size, limit, lower_bound=...) <= t for t in
+    thresholds]``: (nx, ny, nz) bool each, the same sets, computed slab by slab (no full-grid
+    float array)."""
+    masks = [np.zeros(sources.shape, dtype=bool) for _ in thresholds]
+    got = _distance_slabs(sources, voxel_size, limit, lower_bound)
+    if got is not None:
+        sl, slabs = got
+        for xs, v in slabs:
+            for m, t in zip(masks, thresholds, strict=True):
+                np.less_equal(v, t, out=m[sl][xs])
+    return masks
+
+
+def euclidean_slabs(sources: np.ndarray, voxel_size: float):
+    """Yield ``(x-slab, distances)``: ``euclidean_distance(sources, voxel_size)`` (scipy's
+    values, bit for bit) slab by slab along x, with one slab of floats alive at a time."""
+    if not sources.any():
+        yield slice(0, sources.shape[0]), np.full(sources.shape, np.inf)
+        return
+    yield from _edt_slabs(sources, voxel_size)
+
+
+def reach_limit(reach: float, voxel_size: float) -> float:
+    """Largest straight distance (metres) between voxel centres that :func:`within` accepts
+    for ``reach``: the reach plus the two voxels' half-diagonals."""
+    diag = np.sqrt(3.0) * voxel_size
+    return reach + diag + 1e-9
 
 
 def geodesic_budget(reach: float, voxel_size: float) -> float:
@@ -303,5 +426,6 @@ def within(geodesic: np.ndarray, euclid: np.ndarray, reach: float, voxel_size: f
     inflated by up to one voxel diagonal (reaching over one fence or table edge). Several bends in sequence may need more: that case is not proven
     conservative (recorded in the assumptions).
     """
-    diag = np.sqrt(3.0) * voxel_size
-    return (euclid <= reach + diag + 1e-9) & (geodesic <= geodesic_budget(reach, voxel_size))
+    return (euclid <= reach_limit(reach, voxel_size)) & (
+        geodesic <= geodesic_budget(reach, voxel_size)
+    )

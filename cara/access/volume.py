@@ -36,11 +36,11 @@ from scipy import ndimage
 from cara.access.anthropometry import Anthropometry, Population, load_anthropometry
 from cara.access.floor import BODY_GAP_M, FloorAccess, accessible_floor, polygon_columns
 from cara.access.geodesic import (
-    euclidean_distance,
+    euclidean_within,
     geodesic_budget,
-    geodesic_distance,
+    geodesic_within,
     path_domain_radius,
-    within,
+    reach_limit,
 )
 from cara.access.occupancy import obstacles_grid
 from cara.access.reach_over import CRoTable, load_c_ro, reach_over_mask
@@ -125,7 +125,10 @@ def _area_access(
     anthro: Anthropometry,
     population: Population,
     bands: dict[str, tuple[float, float]],
-) -> tuple[np.ndarray, dict[str, np.ndarray], np.ndarray]:
+    regions: dict[str, np.ndarray],
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(access, standing)`` (nx, ny, nz) bool of one area; the area's body-region grids are
+    OR-ed into ``regions`` {region: (nx, ny, nz) bool}."""
     s = spec.voxel_size
     stature = population.tallest
     h_up = anthro.figure("upward_high_risk").value
@@ -148,31 +151,58 @@ def _area_access(
         & (z0[None, None, :] + s > lean_floor[:, :, None] + clearance + 1e-9)
         & _z_band(spec, 0.0, stature)[None, None, :]
     )
-    # obstacle-avoiding distance from the standing volume (for leaning and the body overhang)
+    # obstacle-avoiding distance from the standing volume (for leaning and the body overhang);
+    # the distances are only compared with thresholds (geodesic.within), so only the
+    # threshold sets are kept (no full-grid float array)
     budget = geodesic_budget(max(lean, overhang), s)
     domain = path_domain_radius(max(lean, overhang), s)  # no accepted path leaves it
     # exact up to there (less 1e-12 relative: threshold tests only gain voxels)
-    e = euclidean_distance(standing & free_body, s, limit=domain, lower_bound=True)
-    g = geodesic_distance(standing, free_body & (e <= domain), s, budget)
-    leaning &= within(g, e, lean, s)
+    in_domain, near_lean, near_over = euclidean_within(
+        standing & free_body,
+        s,
+        (domain, reach_limit(lean, s), reach_limit(overhang, s)),
+        limit=domain,
+        lower_bound=True,
+    )
+    g_lean, g_over = geodesic_within(
+        standing,
+        free_body & in_domain,
+        s,
+        budget,
+        (geodesic_budget(lean, s), geodesic_budget(overhang, s)),
+    )
+    leaning &= near_lean & g_lean
     # the body of a person at the area's edge protrudes past it by up to `overhang`
     body = (
         (hdist <= overhang + s * np.sqrt(2.0))[:, :, None]
         & _z_band(spec, 0.0, stature)[None, None, :]
-        & (within(g, e, overhang, s) | standing)
+        & ((near_over & g_over) | standing)
     )
-    del e, g  # (full-grid float arrays: freed before the upper-limb transforms)
+    del in_domain, near_lean, near_over, g_lean, g_over
 
     # upper-limb volume
     low_enough = _z_band(spec, -1.0, shoulder_top)[None, None, :]
     shoulders = (standing | leaning) & low_enough & free
     budget = geodesic_budget(r_arm, s)
     domain = path_domain_radius(r_arm, s)  # no path accepted for r_arm (or r_ua) leaves it
-    e = euclidean_distance(shoulders, s, limit=domain, lower_bound=True)  # (as above)
-    g = geodesic_distance(shoulders, free & (e <= domain), s, budget)
+    in_domain, near_arm, near_ua = euclidean_within(
+        shoulders,
+        s,
+        (domain, reach_limit(r_arm, s), reach_limit(r_ua, s)),
+        limit=domain,
+        lower_bound=True,
+    )  # (as above)
+    g_arm, g_ua = geodesic_within(
+        shoulders,
+        free & in_domain,
+        s,
+        budget,
+        (geodesic_budget(r_arm, s), geodesic_budget(r_ua, s)),
+    )
     below_up = ((z0 < h_up - 1e-9) & (z0 + s > 1e-9))[None, None, :]  # above the floor
-    limbs = within(g, e, r_arm, s) & below_up
-    upper_arm = within(g, e, r_ua, s) & below_up
+    limbs = near_arm & g_arm & below_up
+    upper_arm = near_ua & g_ua & below_up
+    del in_domain, near_arm, near_ua, g_arm, g_ua, shoulders
 
     access = standing | body | leaning | limbs
     # reaching over fences and walls: at least the ISO 13855 Table 1 (C_RO) envelope
@@ -190,7 +220,7 @@ def _area_access(
         touched = occ & grown
         if touched.any():
             r_through = s_r + np.sqrt(3.0) * s
-            near = euclidean_distance(touched, s, limit=r_through) <= r_through
+            (near,) = euclidean_within(touched, s, (r_through,), limit=r_through)
             through |= near & below_up
     through &= ~access
     access |= through
@@ -201,22 +231,20 @@ def _area_access(
     )
     legs &= _z_band(spec, 0.0, bands["thighs_knees"][1])[None, None, :]
     access |= legs
-    regions = {}
-    for region in BODY_REGIONS:
+    for region in BODY_REGIONS:  # OR-ed into the caller's grids one at a time
         lo, hi = bands[region]
-        band = body & _z_band(spec, lo, hi)[None, None, :]
+        m = regions[region]
         if region in ("hands_fingers", "lower_arms_wrists"):
-            m = access.copy()
-        elif region == "upper_arms_elbows":
-            m = band | (upper_arm & access)
+            m |= access
+            continue
+        m |= body & _z_band(spec, lo, hi)[None, None, :]
+        if region == "upper_arms_elbows":
+            m |= upper_arm & access
         elif region in LEANING_REGIONS:
-            m = band | (leaning & _z_band(spec, -1.0, hi)[None, None, :])
+            m |= leaning & _z_band(spec, -1.0, hi)[None, None, :]
         elif region in ("lower_legs", "thighs_knees"):
-            m = band | (legs & _z_band(spec, -1.0, hi)[None, None, :])
-        else:
-            m = band
-        regions[region] = m
-    return access, regions, standing
+            m |= legs & _z_band(spec, -1.0, hi)[None, None, :]
+    return access, standing
 
 
 def _legs_under(spec, under, body_cols, free_body, reach: float) -> np.ndarray:
@@ -234,7 +262,7 @@ def _legs_under(spec, under, body_cols, free_body, reach: float) -> np.ndarray:
         if not at.any() or not below.any():
             continue  # the gap is narrower than a voxel: closed by the voxelisation
         src = at[:, :, None] & below[None, None, :]
-        out |= euclidean_distance(src, s, limit=r) <= r
+        out |= euclidean_within(src, s, (r,), limit=r)[0]
     return out & free_body
 
 
@@ -373,6 +401,7 @@ def accessible_volume(
             occ_arm |= occ[o.id].occupancy
         if not o.body_passes:
             occ_body |= occ[o.id].occupancy
+    del occ  # (one full grid per object; the meshed ones stay referenced above)
     z0 = spec.origin[2] + s * np.arange(spec.shape[2])
     # people are above the floor (z = 0) and below the upward reach: nothing passes under it
     below_up = ((z0 < anthro.figure("upward_high_risk").value) & (z0 + s > 1e-9))[None, None, :]
@@ -414,14 +443,24 @@ def accessible_volume(
                 found=f"polygon bounds {tuple(round(v, 3) for v in area.polygon.bounds)}",
                 expected=f"a polygon overlapping the grid {spec.origin} + {spec.upper.tolist()}",
             )
-        acc, reg, stand = _area_access(
-            cols, spec, occ_low, free, free_body, meshed, barriers, under, c_ro, anthro, pop, bands
+        acc, stand = _area_access(
+            cols,
+            spec,
+            occ_low,
+            free,
+            free_body,
+            meshed,
+            barriers,
+            under,
+            c_ro,
+            anthro,
+            pop,
+            bands,
+            regions,
         )
         per_area[area.id] = VoxelGrid(spec, acc)
         standing[area.id] = VoxelGrid(spec, stand)
         total |= acc
-        for r in BODY_REGIONS:
-            regions[r] |= reg[r]
     return AccessVolume(
         floor=fl,
         undeclared=undeclared,

@@ -108,43 +108,30 @@ class Profile:
         (an upper bound of the point's ``asin(radius / rho)``)."""
         if len(x) == 0:
             return
-        radius = float(radius) + _GUARD
         rho = np.hypot(x, y) if rho is None else rho
+        span = (float(rho.min()), float(rho.max()), float(h.min()), float(h.max()))
+        self.add_chunks([(x, y, h, rho)], radius, span, sub)
+
+    def add_chunks(self, chunks, radius: float, span, sub: int = 3) -> None:
+        """:meth:`add` of the union of ``chunks``, an iterable of ``(x, y, h, rho)`` arrays
+        (``rho`` = ``np.hypot(x, y)``), without holding more than one chunk's temporaries:
+        marking is an OR over points, so the marks are the same as one :meth:`add` of all
+        of them. ``span`` = ``(rho_min, rho_max, h_min, h_max)`` of all the points (m)."""
+        radius = float(radius) + _GUARD
         if self.full:
-            self._add_full(rho, h, radius, 4)
+            self._add_full(chunks, span, radius, 4)
             return
         c, K = self.cell, self.bins
         W = self.words
         q = c / sub
-        # (in-place forms of the same float operations: fewer temporaries of n points)
-        t = np.divide(rho, c)
-        ir = t.astype(np.int64)  # rho >= 0 and h - h0 >= 2 cell: truncation = floor
-        hr = np.subtract(h, self.h0)
-        np.divide(hr, c, out=t)
-        ih = t.astype(np.int64)
-        np.multiply(ir, c, out=t)
-        np.subtract(rho, t, out=t)  # position inside the cell, [0, c)
-        np.divide(t, q, out=t)
-        cls = t.astype(np.int64)
-        np.minimum(cls, sub - 1, out=cls)
-        cls *= sub
-        np.multiply(ih, c, out=t)
-        np.subtract(hr, t, out=t)
-        np.divide(t, q, out=t)
-        fh = t.astype(np.int64)
-        np.minimum(fh, sub - 1, out=fh)
-        cls += fh
-        psi = np.arctan2(y, x, out=hr)
-        np.mod(psi, _TWO_PI, out=psi)
-        np.divide(psi, _TWO_PI / K, out=psi)
-        b = psi.astype(np.int64)
-        np.minimum(b, K - 1, out=b)
-        del t, hr, psi, fh
         k = int(np.floor(radius / c)) + 1
         # only the window of the occupied cells grown by k is touched (shifts beyond it fall
-        # past the array edges, where they are dropped anyway)
-        r0, r1 = max(0, int(ir.min()) - k), min(self.nr, int(ir.max()) + k + 1)
-        c0, c1 = max(0, int(ih.min()) - k), min(self.nh, int(ih.max()) + k + 1)
+        # past the array edges, where they are dropped anyway); the cell index is monotone
+        # in rho and h, so the extreme points give its range
+        i_lo, i_hi = int(span[0] / c), int(span[1] / c)
+        j_lo, j_hi = int((span[2] - self.h0) / c), int((span[3] - self.h0) / c)
+        r0, r1 = max(0, i_lo - k), min(self.nr, i_hi + k + 1)
+        c0, c1 = max(0, j_lo - k), min(self.nh, j_hi + k + 1)
         nr, nh = r1 - r0, c1 - c0
         # classes with the same stencil (the cells that a disc about a point of the sub-square
         # can meet) are marked together; for radius < cell there is one group
@@ -157,8 +144,43 @@ class Profile:
         n_raw = sub * sub if per_class else len(groups)
         size = nr * nh * W
         raws = np.zeros(n_raw * size, dtype=np.uint64)
-        lin = gid[cls] * size + ((ir - r0) * nh + (ih - c0)) * W + (b >> 6)
-        np.bitwise_or.at(raws, lin, np.left_shift(np.uint64(1), (b & 63).astype(np.uint64)))
+        for x, y, h, rho in chunks:
+            # (in-place forms of the same float operations: fewer temporaries of n points)
+            t = np.divide(rho, c)
+            ir = t.astype(np.int64)  # rho >= 0 and h - h0 >= 2 cell: truncation = floor
+            hr = np.subtract(h, self.h0)
+            np.divide(hr, c, out=t)
+            ih = t.astype(np.int64)
+            np.multiply(ir, c, out=t)
+            np.subtract(rho, t, out=t)  # position inside the cell, [0, c)
+            np.divide(t, q, out=t)
+            cls = t.astype(np.int64)
+            np.minimum(cls, sub - 1, out=cls)
+            cls *= sub
+            np.multiply(ih, c, out=t)
+            np.subtract(hr, t, out=t)
+            np.divide(t, q, out=t)
+            fh = t.astype(np.int64)
+            np.minimum(fh, sub - 1, out=fh)
+            cls += fh
+            psi = np.arctan2(y, x, out=hr)
+            np.mod(psi, _TWO_PI, out=psi)
+            np.divide(psi, _TWO_PI / K, out=psi)
+            b = psi.astype(np.int64)
+            np.minimum(b, K - 1, out=b)
+            del t, hr, psi, fh
+            lin = gid[cls]
+            lin *= size
+            ir -= r0
+            ir *= nh
+            ih -= c0
+            ir += ih
+            ir *= W
+            lin += ir
+            lin += b >> 6
+            del cls, ir, ih
+            np.bitwise_or.at(raws, lin, np.left_shift(np.uint64(1), (b & 63).astype(np.uint64)))
+            del lin, b
         raws = raws.reshape(n_raw, nr, nh, W)
         dst = self.bits[r0:r1, c0:c1]
         # the angle spread depends on the source row only and is linear in the bit sets: it
@@ -183,16 +205,18 @@ class Profile:
                 a0, a1 = max(0, oi), min(nr, nr + oi)  # rows below rho = 0 do not exist
                 dst[a0:a1] |= spread[a0 - oi : a1 - oi]
 
-    def _add_full(self, rho: np.ndarray, h: np.ndarray, radius: float, sub: int = 4) -> None:
+    def _add_full(self, chunks, span, radius: float, sub: int = 4) -> None:
         """Full-turn marking: points are binned into sub-squares of ``cell / sub``; a cell is
         marked when the disc of ``radius`` about some point of an occupied sub-square can
         meet it (gap between the sub-square and the cell <= radius)."""
         c = self.cell
         q = c / sub
-        fi = np.floor(rho / q).astype(np.int64)
-        fj = np.floor((h - self.h0) / q).astype(np.int64)
         G = np.zeros((self.nr * sub, self.nh * sub), dtype=bool)
-        G[fi, fj] = True
+        for _, _, h, rho in chunks:
+            fi = np.floor(rho / q).astype(np.int64)
+            fj = np.floor((h - self.h0) / q).astype(np.int64)
+            G[fi, fj] = True
+            del fi, fj
         out = np.zeros((self.nr, self.nh), dtype=bool)
         k = int(np.floor(radius / c)) + 1
         nr, nh = self.nr, self.nh
@@ -315,11 +339,22 @@ class Profile:
         n = np.maximum(1, np.ceil((ir + 1) * c * span / (2 * eps))).astype(np.int64)
         rep = np.repeat(np.arange(len(n)), n)
         m = np.arange(len(rep)) - np.repeat(np.cumsum(n) - n, n)
-        ang = np.concatenate([start[rep] + (m + 0.5) * (span / n)[rep], faces[:, 2] * w])
+        # the arcs repeat (every ring of one rho row has the same n): the angles of each
+        # distinct (start, span, n) and their cosines and sines are computed once, with the
+        # same float operations as per point, and gathered
+        keys = np.stack([start, span, n.astype(float)], axis=1)
+        uk, first, inv = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+        un = n[first]
+        off = np.cumsum(un) - un
+        urep = np.repeat(np.arange(len(un)), un)
+        um = np.arange(len(urep)) - np.repeat(off, un)
+        ang = np.concatenate([start[first][urep] + (um + 0.5) * (span[first] / un)[urep], faces[:, 2] * w])
+        cos, sin = np.cos(ang), np.sin(ang)
+        at = np.concatenate([off[inv.reshape(-1)][rep] + m, len(urep) + np.arange(len(faces))])
         r = (np.concatenate([ir[rep], faces[:, 0]]) + 0.5) * c
         pts = np.empty((len(r), 3))
-        pts[:, 0] = r * np.cos(ang)
-        pts[:, 1] = r * np.sin(ang)
+        pts[:, 0] = r * cos[at]
+        pts[:, 1] = r * sin[at]
         pts[:, 2] = self.h0 + (np.concatenate([ih[rep], faces[:, 1]]) + 0.5) * c
         return pts, radius
 

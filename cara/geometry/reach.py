@@ -60,6 +60,11 @@ def _double(a: np.ndarray, axis: int, step: int) -> None:
         a[:, :-step] |= a[:, step:].copy()
 
 
+#: Points per chunk of a profile's marking (bounds the per-point temporaries).
+_CHUNK = 1 << 20
+#: Largest piece whose profile-frame coordinates are kept between the two passes of
+#: :meth:`_Ctx.profile` (larger ones are computed again, chunk by chunk).
+_KEEP = 1 << 21
 #: Voxels per block edge of the rasterisation's pre-pass (:meth:`_World.rasterise`).
 _BLOCK = 8
 
@@ -139,6 +144,7 @@ class ReachCache:
     its subtree (joint kinds, origins, axes, effective limits, collision meshes), the voxel
     size and the options are all equal (keyed by a SHA-1 of them). Holds at most
     ``max_entries`` sweeps (least recently used dropped); the cached arrays are read-only.
+    A revolution is kept as its filled profile and emitted again on a hit (the same points).
     ``outermost_only``: store only the sweeps that hang directly below the first moving
     joint from the base (all that re-runs narrowing only that joint can reuse; the deeper
     sweeps are about 40 % of the memory).
@@ -327,22 +333,33 @@ class _Ctx:
             key = (self._joint_key(j), self.h, self.opt)
             hit = self.cache.get(key)
             if hit is not None:
-                pieces, r_max = hit
+                stored, r_max = hit
                 self.max_rho = max(self.max_rho, r_max)
                 self.levels.append({"joint": j.name, "cached": True})
-                return pieces
+                # a revolution is stored as its filled profile (a fraction of the memory of
+                # its emitted points) and emitted again: the same points, bit for bit
+                return self._emitted(stored) if isinstance(stored, Profile) else stored
         before, self.max_rho = self.max_rho, 0.0
         self._depth += 1
         try:
             sub = self.cover(j.child)
-            pieces = self._prismatic(sub, j) if j.kind == "prismatic" else self._revolve(sub, j)
+            if j.kind == "prismatic":
+                stored = pieces = self._prismatic(sub, j)
+            else:
+                stored = self.profile(sub, j)
+                filled = stored.fill()
+                pieces = self._emitted(stored)
+                self.levels[-1].update(filled_cells=filled, points_out=len(pieces[0][0]))
         finally:
             self._depth -= 1
         inner, self.max_rho = self.max_rho, max(before, self.max_rho)
         if key is not None and not (self.cache.outermost_only and self._depth > 0):
-            for p, _, _ in pieces:
-                p.setflags(write=False)
-            self.cache.put(key, (pieces, inner))
+            if isinstance(stored, Profile):
+                stored.bits.setflags(write=False)
+            else:
+                for p, _, _ in stored:
+                    p.setflags(write=False)
+            self.cache.put(key, (stored, inner))
         return pieces
 
     def cover(self, link: str, split=None) -> list[tuple[np.ndarray, float, np.ndarray]]:
@@ -425,11 +442,8 @@ class _Ctx:
                 hit = []
             else:
                 prof.fill()
-                pts, r = prof.emit(self.opt.arc_step * self.h)
-                frame = np.eye(4)
-                frame[:3, :3] = prof.frame()
-                hit = [(pts, r, frame)]
-                self.max_rho = max(self.max_rho, r)
+                hit = self._emitted(prof)
+                self.max_rho = max(self.max_rho, hit[0][1])
             self._split[key] = hit
         return hit
 
@@ -463,25 +477,46 @@ class _Ctx:
         u = np.asarray(j.axis, dtype=float)
         e1, e2 = perpendicular_basis(u / np.linalg.norm(u))
         F = np.column_stack([e1, e2, u / np.linalg.norm(u)])
-        coords = []
+        def chunks(p, T):
+            """(x, y, h, rho) of the points of ``p`` in the profile frame, in chunks."""
+            A = F.T @ T[:3, :3]
+            b = F.T @ T[:3, 3]
+            for i in range(0, len(p), _CHUNK):
+                q = p[i : i + _CHUNK]
+                # explicit multiply-adds: predictable on a shared machine (no BLAS threads)
+                xyz = [
+                    q[:, 0] * A[a, 0] + q[:, 1] * A[a, 1] + q[:, 2] * A[a, 2] + b[a]
+                    for a in range(3)
+                ]
+                yield (*xyz, np.hypot(xyz[0], xyz[1]))
+
+        # pass 1: bounds; the coordinates are kept for small pieces and computed again,
+        # chunk by chunk, for large ones (the same operations: the same values)
+        kept, n_in = [], 0
         rho_max, h_lo, h_hi, big_r = 0.0, np.inf, -np.inf, 0.0
         for p, r, T in sub:
             if len(p) == 0:
                 continue
-            A = F.T @ T[:3, :3]
-            b = F.T @ T[:3, 3]
-            # explicit multiply-adds: predictable on a shared machine (no BLAS threads)
-            xyz = [
-                p[:, 0] * A[i, 0] + p[:, 1] * A[i, 1] + p[:, 2] * A[i, 2] + b[i] for i in range(3)
-            ]
-            rho = np.hypot(xyz[0], xyz[1])
-            rho_max = max(rho_max, float(rho.max()) + r)
-            h_lo = min(h_lo, float(xyz[2].min()) - r)
-            h_hi = max(h_hi, float(xyz[2].max()) + r)
+            keep = len(p) <= _KEEP
+            span = [np.inf, 0.0, np.inf, -np.inf]  # rho min, max, h min, max
+            held = []
+            for x, y, hh, rho in chunks(p, T):
+                span = [
+                    min(span[0], float(rho.min())),
+                    max(span[1], float(rho.max())),
+                    min(span[2], float(hh.min())),
+                    max(span[3], float(hh.max())),
+                ]
+                if keep:
+                    held.append((x, y, hh, rho))
+            rho_max = max(rho_max, span[1] + r)
+            h_lo = min(h_lo, span[2] - r)
+            h_hi = max(h_hi, span[3] + r)
             big_r = max(big_r, r)
-            coords.append((xyz, r, rho))
+            kept.append((p, r, T, held if keep else None, span))
+            n_in += len(p)
         self.max_rho = max(self.max_rho, big_r)
-        if not coords:
+        if not kept:
             h_lo = h_hi = 0.0
         if bounds is not None:
             if rho_max > bounds[0] or h_lo < bounds[1] or h_hi > bounds[2]:
@@ -495,16 +530,15 @@ class _Ctx:
         prof = Profile(
             u, lo, hi, self.opt.profile_cell * self.h, self.opt.angle_bins, rho_max, h_lo, h_hi
         )
-        for xyz, r, rho in coords:
-            prof.add(xyz[0], xyz[1], xyz[2], r, rho=rho)
-        self.levels.append({"joint": j.name, "points_in": sum(len(x[0]) for x, _, _ in coords)})
+        # pass 2: mark
+        for p, r, T, held, span in kept:
+            prof.add_chunks(held if held is not None else chunks(p, T), r, span)
+        self.levels.append({"joint": j.name, "points_in": n_in})
         return prof
 
-    def _revolve(self, sub, j):
-        prof = self.profile(sub, j)
-        filled = prof.fill()
+    def _emitted(self, prof: Profile) -> list[tuple[np.ndarray, float, np.ndarray]]:
+        """The boundary cover of a filled profile as one piece (points in the profile frame)."""
         pts, r = prof.emit(self.opt.arc_step * self.h)
-        self.levels[-1].update(filled_cells=filled, points_out=len(pts))
         frame = np.eye(4)
         frame[:3, :3] = prof.frame()  # emitted points are in the profile frame
         return [(pts, r, frame)]
@@ -650,6 +684,7 @@ class _World:
         occ = self.occ.reshape(-1)
         ny, nz = self.shape[1], self.shape[2]
         todo = []  # (voxel, r0, h0, r1, h1, k0, span) of the voxels that need the bit sets
+        small = np.int32 if occ.size < 2**31 else np.int64  # (half the memory)
         per = 200_000
         for st in range(0, len(idx), per):
             vox = idx[st : st + per]
@@ -705,7 +740,9 @@ class _World:
                 k0 = span = np.zeros(len(keep), dtype=np.int64)
             sel = np.flatnonzero(ok)
             todo.append(
-                np.stack([vox[keep[sel]], r0[sel], h0[sel], r1[sel], h1[sel], k0[sel], span[sel]])
+                np.stack(
+                    [vox[keep[sel]], r0[sel], h0[sel], r1[sel], h1[sel], k0[sel], span[sel]]
+                ).astype(small)
             )
         if not todo:
             return

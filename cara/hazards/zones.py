@@ -21,7 +21,7 @@ import numpy as np
 from scipy import ndimage
 
 from cara.access.anthropometry import Anthropometry, load_anthropometry
-from cara.access.geodesic import bounding_slices, euclidean_distance
+from cara.access.geodesic import bounding_slices, euclidean_distance, euclidean_slabs
 from cara.access.occupancy import fixed_objects_grid
 from cara.access.volume import AccessVolume
 from cara.body import BODY_REGIONS
@@ -126,11 +126,12 @@ class _CropDistance:
 
     def below(self, mask: np.ndarray, t: float) -> np.ndarray:
         """Flat indices (C order, full grid) of the ``mask`` voxels with a value below ``t``."""
+        small = np.int32 if np.prod(self.shape) < 2**31 else np.int64  # (half the memory)
         if self.box is None:
-            return np.zeros(0, dtype=np.int64)
+            return np.zeros(0, dtype=small)
         local = np.nonzero(mask[self.box] & (self.values < t))
         idx = tuple(a + b.start for a, b in zip(local, self.box, strict=True))
-        return np.ravel_multi_index(idx, self.shape)
+        return np.ravel_multi_index(idx, self.shape).astype(small)
 
     def at(self, flat: np.ndarray) -> np.ndarray:
         """Values at flat indices of the full grid (all inside the box: from :meth:`below`)."""
@@ -196,7 +197,12 @@ def _nearest_approach(standing: np.ndarray, reach: np.ndarray, s: float) -> floa
     if (reach & standing).any():
         return 0.0
     sl = bounding_slices(reach | standing)
-    d = euclidean_distance(np.ascontiguousarray(standing[sl]), s)[reach[sl]].min()
+    # the same transform values, slab by slab: only the minimum over the reach is kept
+    r = reach[sl]
+    d = min(
+        float(v[r[xs]].min()) if r[xs].any() else np.inf
+        for xs, v in euclidean_slabs(np.ascontiguousarray(standing[sl]), s)
+    )
     return float(max(d - np.sqrt(3.0) * s, 0.0))
 
 
@@ -249,6 +255,7 @@ def hazard_zones(
             where |= g.occupancy
     where &= access.grid.occupancy
     obj_dist = {oid: _crop_lower_bound(g.occupancy, s, g_max, where) for oid, g in fixed.items()}
+    del fixed  # (a full grid per object; the crops hold all that is used)
     # robot against robot: every other robot may be anywhere in its reach, so its reach is a
     # clamping object for this one (id ``robot:<other>``)
     robot_dist = {
