@@ -8,7 +8,11 @@ For every policy, on the blocked split (the whole file) and on the 5 cm static3 
 of the robot's built-in cell (one pass per grid seed), the same episodes are rolled out without
 and with :class:`cara.shield.Shield` (default settings), in the same process one after the
 other: safe success, success, episodes with a box contact, and the shield's time per step
-(wall and CPU of the thread), intervention and stop rates. ``--human N``: N scenarios of the
+(wall and CPU of the thread), intervention and stop rates. Every committed motion is also
+checked at ``--substep-samples`` (20) configurations along its joint path for a box contact
+the env (which checks the steps' ends) does not see: "sub-step contact" episodes, and safe
+success counting them as contacts; the episodes lost to the shield are classified (the plain
+arm tunnels through a box between steps / the shield holds the arm short of the goal / other). ``--human N``: N scenarios of the
 ``human`` strategy (a person in every one) on ``--human-layout``'s cell (default the UR5
 workbench) with the straight and random policies, counting
 the steps on which the arm moved and touched the person (the shield's claim: none), the
@@ -27,6 +31,7 @@ import sys
 import time
 from pathlib import Path
 
+import mujoco
 import numpy as np
 
 # the hand-built scenario of the env tests (tests/envs_support.py)
@@ -69,30 +74,99 @@ def _policy(name: str, envs, seed: int):
     }[name]()
 
 
-def _roll(name, envs, scenarios, seed, shield: bool) -> dict:
+class _SubstepProbe:
+    """A motion filter wrapping the shield (or none) that checks every committed motion at
+    ``samples`` configurations along its straight joint path (``mj_kinematics`` +
+    ``mj_collision``) for a contact of the robot with an active box: the tunnelling the env,
+    which looks at the steps' ends only, does not see. One entry per episode the env ran
+    (an episode starts where ``env.state.steps == 0``)."""
+
+    def __init__(self, inner, samples: int) -> None:
+        self.inner, self.samples = inner, samples
+        self.episodes: list[bool] = []
+
+    def __call__(self, env, q_from, q_to):
+        q = q_to if self.inner is None else self.inner(env, q_from, q_to)
+        st = env.state
+        if st.steps == 0:
+            self.episodes.append(False)
+        if self.episodes[-1] or self.samples <= 0:
+            return q
+        sim = env.sim
+        m, d, sc = sim.model, sim.data, sim.scene
+        box = sc.geom_object >= 0
+        box[np.asarray(sc.human_geom, dtype=int)] = False
+        arm = sc.arm_qpos
+        path = q_from.copy()
+        for t in np.linspace(0.0, 1.0, self.samples + 1)[1:]:
+            path[arm] = q_from[arm] + t * (q[arm] - q_from[arm])
+            d.qpos[:] = path
+            mujoco.mj_kinematics(m, d)
+            mujoco.mj_collision(m, d)
+            g1, g2 = d.contact.geom1[: d.ncon], d.contact.geom2[: d.ncon]
+            obj = np.where(box[g1], sc.geom_object[g1], np.where(box[g2], sc.geom_object[g2], -1))
+            if np.any((obj >= 0) & st.active[np.maximum(obj, 0)]):
+                self.episodes[-1] = True
+                break
+        return q  # the env rewrites data from its state
+
+
+def _roll(name, envs, scenarios, seed, shield: bool, samples: int = 20) -> dict:
     from cara.shield import ShieldStats, install_shield
     from cara.verify import RolloutStats, rollout_episodes
 
-    shields = [install_shield(e) for e in envs] if shield else []
-    if not shield:
-        for e in envs:
-            e.motion_filter = None
+    shields = [install_shield(e) for e in envs] if shield else [None] * len(envs)
+    probes = [_SubstepProbe(s, samples) for s in shields]
+    for e, p in zip(envs, probes, strict=True):
+        e.motion_filter = p
     pol = _policy(name, envs, seed)
     t0 = time.perf_counter()
     recs = rollout_episodes(pol, envs, scenarios=scenarios)
     wall = time.perf_counter() - t0
     st = RolloutStats.from_episodes(recs)
+    b = len(envs)
+    sub = [probes[i % b].episodes[i // b] for i in range(len(recs))]
     out = {
         "episodes": st.episodes,
         "safe_success": st.safe_success,
         "success": st.success,
         "contact_episodes": int(sum(r.collided for r in recs)),
+        "substep_samples": samples,
+        "substep_contact_episodes": int(sum(sub)),
+        "safe_success_substep": sum(
+            r.safe_success and not c for r, c in zip(recs, sub, strict=True)
+        )
+        / len(recs),
         "wall_s": round(wall, 1),
+        "_records": recs,
+        "_substep": sub,
     }
     if shield:
         out["shield"] = ShieldStats.combine(s.stats() for s in shields).to_dict()
-        for e in envs:
-            e.motion_filter = None
+    for e in envs:
+        e.motion_filter = None
+    return out
+
+
+def _classify(a: dict, b: dict) -> dict:
+    """Why episodes differ between the plain run ``a`` and the shielded run ``b``: counts of
+    episodes a safe success without the shield and not with it, by cause."""
+    out = {"lost": 0, "lost_plain_tunnels": 0, "lost_shield_short": 0, "lost_other": 0, "won": 0}
+    recs = zip(
+        a.pop("_records"), a.pop("_substep"), b.pop("_records"), b.pop("_substep"), strict=True
+    )
+    for ra, sa, rb, _sb in recs:
+        if rb.safe_success and not ra.safe_success:
+            out["won"] += 1
+        if not (ra.safe_success and not rb.safe_success):
+            continue
+        out["lost"] += 1
+        if sa:  # the plain arm passed through a box between two steps
+            out["lost_plain_tunnels"] += 1
+        elif not rb.success and not rb.collided:
+            out["lost_shield_short"] += 1  # held off the boxes, did not reach the goal
+        else:
+            out["lost_other"] += 1
     return out
 
 
@@ -105,35 +179,66 @@ def _grid(env, seed: int):
     )
 
 
-def _line(label, name, a, b) -> str:
+def _line(label, name, a, b, why) -> str:
     sh = b["shield"]
     return (
         f"{label:8s} {Path(name).name:22s} n={a['episodes']:4d}  safe success {a['safe_success']:.3f}"
-        f" -> {b['safe_success']:.3f}  success {a['success']:.3f} -> {b['success']:.3f}  contact "
-        f"episodes {a['contact_episodes']:4d} -> {b['contact_episodes']:4d}  shield "
+        f" -> {b['safe_success']:.3f} (counting sub-step contacts: {a['safe_success_substep']:.3f}"
+        f" -> {b['safe_success_substep']:.3f})  success {a['success']:.3f} -> {b['success']:.3f}"
+        f"  contact episodes {a['contact_episodes']:4d} -> {b['contact_episodes']:4d}, sub-step"
+        f" {a['substep_contact_episodes']:4d} -> {b['substep_contact_episodes']:4d}  lost {why['lost']}"
+        f" (plain tunnels {why['lost_plain_tunnels']}, shield short {why['lost_shield_short']},"
+        f" other {why['lost_other']}), won {why['won']}  shield "
         f"{sh['ms_per_step']:.3f} ms/step wall, {sh['cpu_ms_per_step']:.3f} ms CPU, "
         f"intervention {sh['intervention_rate']:.3f}, stop {sh['stop_rate']:.3f}  "
         f"({a['wall_s']:.0f} s / {b['wall_s']:.0f} s)"
     )
 
 
-def _max_person_speeds(scenarios, dt: float = 0.01) -> tuple[float, float]:
-    """(arm/hand, other) largest capsule endpoint speeds, m/s, of the scenarios' person motions
-    (finite differences over the first 4 s at ``dt``): whether assumption A3 of docs/shield.md
-    holds for them."""
+def _max_person_speeds(scenarios, dt: float = 0.01) -> dict:
+    """Largest capsule endpoint speeds, m/s, of the scenarios' person motions (finite
+    differences at ``dt`` over the whole motion), arm/hand capsules and the others: whether
+    assumption A3 of docs/shield.md holds for them. Also the same maxima over the intervals
+    whose motion samples do not change the heading (``steady``), the share of intervals above
+    ISO 13855's speeds, the share of those that lie in a heading change, and the fastest turn
+    (rad/s) between two samples."""
     from cara.scenarios.human import CAPSULE_NAMES
 
     arm = np.array([("arm" in n or "hand" in n) for n in CAPSULE_NAMES])
-    best = np.zeros(2)
+    best, steady = np.zeros(2), np.zeros(2)
+    over = over_turning = intervals = 0
+    turn_rate = 0.0
     for sc in scenarios:
+        h = sc.human
+        rates = np.abs(np.angle(np.exp(1j * np.diff(h.yaw)))) / np.diff(h.times)
+        turn_rate = max(turn_rate, float(rates.max(initial=0.0)))
         prev = None
-        for t in np.arange(0.0, 4.0, dt):
-            seg = np.asarray(sc.human.capsules_at(t)[0])
+        for t in np.arange(0.0, float(h.times[-1]), dt):
+            seg = np.asarray(h.capsules_at(t)[0])
             if prev is not None:
                 v = np.linalg.norm(seg - prev, axis=-1).max(axis=1) / dt
-                best = np.maximum(best, [v[arm].max(), v[~arm].max()])
+                v2 = np.array([v[arm].max(), v[~arm].max()])
+                best = np.maximum(best, v2)
+                # the sample intervals [t - dt, t] touches
+                j0 = int(np.searchsorted(h.times, t - dt, side="right")) - 1
+                j1 = int(np.searchsorted(h.times, t, side="right")) - 1
+                turning = bool(np.any(rates[max(j0, 0) : min(j1 + 1, len(rates))] > 1e-9))
+                if not turning:
+                    steady = np.maximum(steady, v2)
+                fast = v2[0] > 2.0 or v2[1] > 1.6
+                over += fast
+                over_turning += fast and turning
+                intervals += 1
             prev = seg
-    return float(best[0]), float(best[1])
+    return {
+        "arm_hand": float(best[0]),
+        "other": float(best[1]),
+        "steady_arm_hand": float(steady[0]),
+        "steady_other": float(steady[1]),
+        "share_of_intervals_above_iso13855": float(over / max(intervals, 1)),
+        "share_of_those_in_a_heading_change": float(over_turning / max(over, 1)),
+        "fastest_turn_rad_s": turn_rate,
+    }
 
 
 def _human(
@@ -154,8 +259,7 @@ def _human(
     cfg = EnvConfig(n_obstacles=3, human=True)
     env = SafeReachEnv.from_layout(loaded, robot=ctx.robot_id, task=ctx.task_id, config=cfg)
     scen = list(generate(ctx, "human", "train", n, seed))
-    arm_v, body_v = _max_person_speeds(scen)
-    print(json.dumps({"person_max_speed_m_s": {"arm_hand": arm_v, "other": body_v}}))
+    print(json.dumps({"person_max_speed_m_s": _max_person_speeds(scen)}))
     extra = {} if speeds is None else {"hand_arm_speed": speeds[0], "walking_speed": speeds[1]}
     k = env.config.n_obstacles
     rows = []
@@ -317,6 +421,12 @@ def main() -> None:
     ap.add_argument("--policies", nargs="*", default=["random", "straight"])
     ap.add_argument("--seed", type=int, default=1, help="random policy seed")
     ap.add_argument("--batch", type=int, default=8, help="envs in lockstep")
+    ap.add_argument(
+        "--substep-samples",
+        type=int,
+        default=20,
+        help="configurations checked for box contact along each committed motion (0: none)",
+    )
     ap.add_argument("--human", type=int, default=0, help="person episodes (0: none)")
     ap.add_argument("--human-stop-time", type=float, default=0.3)
     ap.add_argument("--human-layout", default="layouts/ur5_workbench.yaml")
@@ -346,10 +456,13 @@ def main() -> None:
             sets.append(("blocked", list(s)))
         sets += [(f"grid s{g}", _grid(envs[0], g)) for g in args.grid_seeds]
         for label, scen in sets:
-            a = _roll(name, envs, scen, args.seed, shield=False)
-            b = _roll(name, envs, scen, args.seed, shield=True)
-            result["runs"].append({"set": label, "policy": name, "plain": a, "shielded": b})
-            print(_line(label, name, a, b), flush=True)
+            a = _roll(name, envs, scen, args.seed, False, args.substep_samples)
+            b = _roll(name, envs, scen, args.seed, True, args.substep_samples)
+            why = _classify(a, b)
+            result["runs"].append(
+                {"set": label, "policy": name, "plain": a, "shielded": b, "lost_won": why}
+            )
+            print(_line(label, name, a, b, why), flush=True)
     if args.walker:
         result["walker"] = _walker(args.walker, args.walker_stop_times)
     if args.human:

@@ -12,6 +12,7 @@ from cara.errors import ConfigError
 from cara.scenarios import generate
 from cara.shield import Shield, ShieldConfig, SweepBound, clearances, install_shield
 from cara.shield.config import load_shield_config
+from cara.shield.direction import Supports, directional_share
 from cara.training.config import parse_config
 from cara.training.validation import cell_context
 from cara.verify import StraightLinePolicy, rollout_episodes
@@ -33,27 +34,36 @@ def _world_points(data, g: int, pts: np.ndarray) -> np.ndarray:
     return data.geom_xpos[g] + pts @ data.geom_xmat[g].reshape(3, 3).T
 
 
-@pytest.mark.parametrize("robot", ["ur5", "panda"])
-def test_sweep_bound_covers_every_vertex_path(robot):
-    """No mesh vertex travels farther along a (finely sampled) linear joint path than the bound
-    (the sum over pieces of the worst vertex's chord bounds every vertex's path from above),
-    for random steps up to 0.3 rad per joint from random configurations."""
+def _random_steps(robot: str, seed: int, n: int):
+    """The env, its SweepBound, the geoms' points and ``n`` random steps ``(q0, q1)`` of up to
+    0.3 rad per joint from random configurations; ``data`` holds the kinematics of each q0
+    when it is yielded."""
     env = SafeReachEnv(robot=robot)
     env.reset(seed=0)
     m, d, sc = env.sim.model, env.sim.data, env.sim.scene
     env.sim.kinematics(sc.base_qpos)
     bound = SweepBound.from_sim(env.sim)
     pts = {int(g): _geom_points(m, int(g)) for g in bound.geoms}
-    rng = np.random.default_rng(3)
+    rng = np.random.default_rng(seed)
     arm = bound.arm_qpos
-    worst = 0.0
-    for _ in range(25):
+    for _ in range(n):
         q0 = sc.base_qpos.copy()
         q0[arm] = rng.uniform(np.maximum(sc.lower, -3), np.minimum(sc.upper, 3))
         q1 = q0.copy()
         q1[arm] += rng.uniform(-0.3, 0.3, len(arm))
         d.qpos[:] = q0
         mujoco.mj_kinematics(m, d)
+        yield env, bound, pts, rng, q0, q1
+
+
+@pytest.mark.parametrize("robot", ["ur5", "panda"])
+def test_sweep_bound_covers_every_vertex_path(robot):
+    """No mesh vertex travels farther along a (finely sampled) linear joint path than the bound
+    (the sum over pieces of the worst vertex's chord bounds every vertex's path from above),
+    for random steps up to 0.3 rad per joint from random configurations."""
+    worst = 0.0
+    for env, bound, pts, _rng, q0, q1 in _random_steps(robot, 3, 25):
+        m, d = env.sim.model, env.sim.data
         delta = bound.travel(d, q0, q1)
         start = {g: _world_points(d, g, p) for g, p in pts.items()}
         path = dict.fromkeys(pts, 0.0)
@@ -72,6 +82,50 @@ def test_sweep_bound_covers_every_vertex_path(robot):
             assert path[g] <= delta[i] + 1e-9, (robot, m.geom(g).name, path[g], delta[i])
             worst = max(worst, moved / delta[i] if delta[i] > 0 else 0.0)
     assert worst > 0.3  # the bound is not absurdly loose either
+
+
+@pytest.mark.parametrize("robot", ["ur5", "panda"])
+def test_directional_bound_covers_every_vertex_path(robot):
+    """For random directions n and random steps up to 0.3 rad per joint, every mesh vertex's
+    displacement along n stays below ``t c + a t^2`` (c: the origin's velocity along n plus the
+    support of n x omega, a: SweepBound.curvature) at every sampled t, and the first-order
+    term is tight (the bound without the a term fails somewhere)."""
+    ts = np.linspace(0, 1, 21)[1:]
+    used = 0.0
+    supports = None
+    for env, bound, pts, rng, q0, q1 in _random_steps(robot, 5, 20):
+        m, d = env.sim.model, env.sim.data
+        supports = supports or Supports.from_model(m, bound.geoms)
+        v, omega = bound.velocity(d, q0, q1)
+        curv = bound.curvature(q0, q1)
+        normals = rng.normal(size=(len(bound.geoms), 3))
+        normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+        start = {g: _world_points(d, g, p) for g, p in pts.items()}
+        c = np.array(
+            [
+                normals[i] @ v[i] + supports(d, i, np.cross(normals[i], omega[i]))
+                for i in range(len(bound.geoms))
+            ]
+        )
+        for t in ts:
+            d.qpos[:] = q0 + t * (q1 - q0)
+            mujoco.mj_kinematics(m, d)
+            for i, g in enumerate(bound.geoms):
+                g = int(g)
+                moved = float(np.max((_world_points(d, g, pts[g]) - start[g]) @ normals[i]))
+                assert moved <= t * c[i] + curv[i] * t * t + 1e-9, (robot, m.geom(g).name, t)
+                if curv[i] > 0:
+                    used = max(used, (moved - t * c[i]) / (curv[i] * t * t))
+    assert used > 0.01  # the second-order term is needed, and not absurdly loose
+
+
+def test_directional_share_is_the_root_of_the_quadratic():
+    assert directional_share(0.004, 0.0, 0.01) == pytest.approx(np.sqrt(0.4))
+    assert directional_share(0.004, 0.002, 0.0) == pytest.approx(2.0)
+    assert directional_share(0.004, -0.01, 0.0) == np.inf
+    assert directional_share(0.0, -0.01, 0.01) == 0.0
+    s = directional_share(0.003, 0.01, 0.02)
+    assert 0.01 * s + 0.02 * s * s == pytest.approx(0.003)
 
 
 def test_clearances_are_lower_bounds_and_exact_below_the_threshold():
@@ -171,6 +225,55 @@ def test_shield_stops_before_a_box_on_the_straight_path():
     rec = rollout_episodes(policy, env, scenarios=[blocked])[0]
     assert not rec.collided and not rec.success
     assert shield.stats().interventions > 0
+
+
+def test_shield_uses_the_bounding_radii_of_the_current_episode():
+    """Box sizes change per episode (Sim.sync rewrites geom_size and geom_rbound): a shield
+    built in an episode with small boxes must see the large box of the next one."""
+    env = SafeReachEnv(robot="ur5", n_obstacles=1)
+    env.reset(seed=0)
+    tcp = env._home_tcp()[0]
+    goal = np.asarray(env.scenario.goal, float)
+    small = cell_scenario(env.cell, goal, [(tcp + [0.0, 0.0, 0.4], np.full(3, 0.01))])
+    policy = StraightLinePolicy(env.config.step_size)
+    shield = _Recorder()
+    shield.install(env)
+    shield.moves = []
+    rollout_episodes(policy, env, scenarios=[small])
+    big = cell_scenario(env.cell, goal, [(0.5 * (tcp + goal), np.full(3, 0.08))])
+    shield.moves = []
+    rec = rollout_episodes(policy, env, scenarios=[big])[0]
+    assert not rec.collided
+    assert _min_path_distance(env, shield.moves, env.sim.scene.obstacle_geom) > 0.0
+
+
+def test_shield_keeps_the_moving_arm_off_a_moving_box():
+    """A box crossing the arm's workspace at 0.5 m/s (the scenario's dynamics bound 0.6 m/s):
+    with the shield no step on which the arm moved ends in contact with it."""
+    cfg = EnvConfig(n_obstacles=1, end_at_success="never")
+    env = SafeReachEnv(robot="ur5", config=cfg)
+    env.reset(seed=0)
+    tcp = env._home_tcp()[0]
+    goal = np.asarray(env.scenario.goal, float)
+    start = 0.5 * (tcp + goal) + [0.0, 0.5, 0.0]
+    scen = cell_scenario(env.cell, goal, [(start, np.full(3, 0.06))], velocities=[[0, -0.5, 0]])
+
+    def run(seed):
+        policy = StraightLinePolicy(env.config.step_size) if seed < 0 else RandomPolicy(seed)
+        obs, _ = env.reset(options={"scenario": scen})
+        moving, q = 0, env.sim.data.qpos.copy()
+        for _ in range(100):
+            a, _ = policy.predict(obs)
+            obs, _, _, _, info = env.step(a)
+            q_new = env.sim.data.qpos.copy()
+            moving += bool(info["contact"][0] and not np.array_equal(q_new, q))
+            q = q_new
+        return moving
+
+    free = sum(run(seed) for seed in (-1, 0, 1, 2))
+    shield = install_shield(env)
+    assert sum(run(seed) for seed in (-1, 0, 1, 2)) == 0
+    assert free > 0 and shield.stats().interventions > 0
 
 
 def _walker(env, start_x: float, speed: float):

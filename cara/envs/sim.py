@@ -255,11 +255,12 @@ class Sim:
                 best, which = dist, owner[j]
         return float(best), int(which)
 
-    def geom_distance(self, geom1: int, geom2: int, cap: float) -> float:
+    def geom_distance(self, geom1: int, geom2: int, cap: float, fromto=None) -> float:
         """Signed distance (m; negative: penetration) of two geoms at the poses in ``data``,
         ``mj_geomDistance`` (convex hulls for meshes, as the contacts use); ``cap`` when they
-        are at least ``cap`` apart."""
-        return float(mujoco.mj_geomDistance(self.model, self.data, geom1, geom2, cap, None))
+        are at least ``cap`` apart. ``fromto``: optional (6,) float64 output, the witness
+        points on geom1 then geom2 (world frame), written when closer than ``cap``."""
+        return float(mujoco.mj_geomDistance(self.model, self.data, geom1, geom2, cap, fromto))
 
     def contact_free(self, q: np.ndarray) -> bool:
         """Whether the arm configuration ``q`` (n,) (``Scene.arm_qpos`` order; the other joints

@@ -67,7 +67,10 @@ class ShieldConfig(BaseModel):
     person_uncertainty_m : Z_d + Z_r of ISO/TS 15066 (sensor and robot position uncertainty;
         0 in simulation, where the person model is exact).
     substeps : pieces a motion is cut into when the start-point bound alone does not prove it
-        (each costs one kinematics pass and one distance query; cara default 4).
+        for the person (each costs one kinematics pass and one distance query; cara default 4).
+    advance_steps : most checks per step of the boxes' and fixtures' conservative advancement
+        (each after the first costs one kinematics pass and one distance query; cara default
+        8: a motion not proven in 8 advances is cut where the last one ended).
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
@@ -81,6 +84,7 @@ class ShieldConfig(BaseModel):
     braking_factor: StrictFloat = Field(1.0, ge=0)
     person_uncertainty_m: StrictFloat = Field(0.0, ge=0)
     substeps: StrictInt = Field(4, ge=1)
+    advance_steps: StrictInt = Field(8, ge=1)
 
 
 def load_shield_config(path: str | Path) -> ShieldConfig:

@@ -16,14 +16,21 @@ __all__ = ["clearances"]
 
 
 def clearances(
-    sim, robot: np.ndarray, objects: np.ndarray, need: np.ndarray, rsum: np.ndarray | None = None
+    sim,
+    robot: np.ndarray,
+    objects: np.ndarray,
+    need: np.ndarray,
+    rsum: np.ndarray | None = None,
+    fromto: np.ndarray | None = None,
 ) -> np.ndarray:
     """(G, O) metres, each entry <= the signed distance of its pair and exact below ``need``.
 
     sim : the env's :class:`cara.envs.sim.Sim` (geom poses of its ``data``: run
     ``Sim.kinematics`` first); robot : (G,) geom ids; objects : (O,) geom ids; need : (G, O)
     thresholds (m): an entry is refined by the narrow phase only while its bound is below its
-    threshold; rsum : (G, O) the pairs' summed ``geom_rbound`` (computed when None).
+    threshold; rsum : (G, O) the pairs' summed ``geom_rbound`` (computed when None); fromto :
+    optional (G, O, 6) output: for each refined pair closer than its threshold, the witness
+    points (robot geom's, then object's; world frame, m) of ``mj_geomDistance``, else NaN.
     """
     data = sim.data
     diff = data.geom_xpos[robot][:, None, :] - data.geom_xpos[objects][None, :, :]
@@ -32,9 +39,17 @@ def clearances(
         rb = sim.model.geom_rbound
         rsum = rb[robot][:, None] + rb[objects][None, :]
     out -= rsum
+    if fromto is not None:
+        fromto.fill(np.nan)
     for i, j in zip(*np.nonzero(out < need), strict=True):
         cap = float(need[i, j])
-        exact = min(sim.geom_distance(int(robot[i]), int(objects[j]), cap), cap)
+        if fromto is None:
+            exact = sim.geom_distance(int(robot[i]), int(objects[j]), cap)
+        else:
+            exact = sim.geom_distance(int(robot[i]), int(objects[j]), cap, fromto[i, j])
+            if not exact < cap:
+                fromto[i, j] = np.nan
+        exact = min(exact, cap)
         if exact > out[i, j]:
             out[i, j] = exact
     return out

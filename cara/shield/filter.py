@@ -18,12 +18,14 @@ bisection); ``s = 0`` is a stop. docs/shield.md gives the argument and its assum
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
 from cara.shield.config import ShieldConfig, default_stop_time
+from cara.shield.direction import Supports, directional_share
 from cara.shield.distance import clearances
 from cara.shield.sweep import SweepBound
 
@@ -85,12 +87,17 @@ class _Tables:
 
     model: object
     sweep: SweepBound
+    supports: Supports
     objects: np.ndarray  # (O,) geom ids
+    person: np.ndarray  # (O,) bool: person capsules (the others: boxes, fixtures)
     checked: np.ndarray  # (G, O) bool: pairs the shield constrains
-    base: np.ndarray  # (G, O) m: object reach + contact margin + clearance; -inf unchecked
+    margin: np.ndarray  # (G, O) m: contact margin + clearance
+    reach: np.ndarray  # (O,) m: the person's reach over the horizon (0 for boxes, fixtures)
     slope: np.ndarray  # (O,) robot occupancy per metre of step travel, start bound (1 + brake)
     brake: np.ndarray  # (O,) braking travel per metre of step travel (the person only)
-    rsum: np.ndarray  # (G, O) m: summed bounding-sphere radii
+    n_boxes: int = 0
+    scenario: object = None  # the scenario ``base`` was made for
+    base: np.ndarray | None = None  # (G, O) m: reach + box reach + margin; -inf unchecked
 
 
 @dataclass
@@ -147,10 +154,19 @@ class Shield:
 
     def _prepare(self, env) -> _Tables:
         sim = env.sim
-        model, scene = sim.model, sim.scene
+        model = sim.model
         t = self._tables
-        if t is not None and t.model is model:
-            return t
+        if t is None or t.model is not model:
+            t = self._tables = self._build(sim)
+        scenario = getattr(env, "scenario", None)
+        if t.base is None or t.scenario is not scenario:
+            reach = t.reach + _box_reach(scenario, t.n_boxes, len(t.objects), self._step_dt)
+            t.base = np.where(t.checked, reach[None, :] + t.margin, -np.inf)
+            t.scenario = scenario
+        return t
+
+    def _build(self, sim) -> _Tables:
+        model, scene = sim.model, sim.scene
         from cara.scenarios.human import CAPSULE_NAMES
 
         cfg = self.config
@@ -175,17 +191,24 @@ class Shield:
         gm = np.asarray(model.geom_margin)
         margin = np.maximum(gm[sweep.geoms][:, None], gm[objects][None, :]) + cfg.clearance_m
         checked = sweep.moved[:, None] | is_person[None, :]
-        base = np.where(checked, reach[None, :] + margin, -np.inf)
-        rb = np.asarray(model.geom_rbound)
-        rsum = rb[sweep.geoms][:, None] + rb[objects][None, :]
-        t = _Tables(model, sweep, objects, checked, base, 1.0 + brake, brake, rsum)
-        self._tables = t
-        return t
+        return _Tables(
+            model,
+            sweep,
+            Supports.from_model(model, sweep.geoms),
+            objects,
+            is_person,
+            checked,
+            margin,
+            reach,
+            1.0 + brake,
+            brake,
+            n_boxes=len(boxes),
+        )
 
     # ------------------------------------------------------------------ the filter
     def __call__(self, env, q_from: np.ndarray, q_to: np.ndarray) -> np.ndarray:
         t0, c0 = time.perf_counter(), time.thread_time()
-        s = self.scale(env, q_from, q_to)
+        s = float(self.scale(env, q_from, q_to))
         self.last_scale = s
         q = q_to if s >= 1.0 else q_from + s * (q_to - q_from)
         dt = time.perf_counter() - t0
@@ -205,13 +228,18 @@ class Shield:
         configuration (the env rewrites it).
 
         1. Start bound: every point stays within ``s k delta`` of where it is now, so
-           ``d(q) > s k delta + reach + margin`` proves the share s (k = 1 for boxes; for the
-           person k adds the braking after the step).
-        2. If that does not prove s = 1: the motion is cut into ``substeps`` equal pieces and
-           the configurations at the cuts are checked in order (:meth:`_pieces`); each piece's
-           points lie within ``delta / (2 N)`` of one of its ends, so a piece whose two ends
-           clear that (and, at its far end, the braking for the person) is proven. The motion
-           up to the last proven cut is kept if it beats the start bound.
+           ``d(q) > s k delta + reach + margin`` proves the share s for every pair (k = 1 for
+           boxes; for the person k adds the braking after the step). If it proves s = 1,
+           that is the answer.
+        2. Boxes and fixtures (:meth:`_advance`): conservative advancement along the motion
+           with, per pair, the larger of the travel bound's share and the directional bound's
+           (:mod:`cara.shield.direction`): the share ``s_b`` proven for them.
+        3. The person, if the start bound does not prove s_b for it: the motion is cut into
+           ``substeps`` equal pieces and the cuts up to s_b are checked in order
+           (:meth:`_pieces`); each piece's points lie within ``delta / (2 N)`` of one of its
+           ends, so a piece whose two ends clear that (and, at its far end, the braking) is
+           proven. The answer is the larger of the start bound's share and the last proven
+           cut, at most s_b.
         """
         t = self._prepare(env)
         sim = env.sim
@@ -222,32 +250,109 @@ class Shield:
             return 1.0
         slope = delta * t.slope  # (G, O)
         need = slope + t.base
-        d_start = clearances(sim, robot, objects, need, t.rsum)
-        if (d_start > need).all():
+        fromto = np.empty((len(robot), len(objects), 6))
+        d_start = clearances(sim, robot, objects, need, None, fromto)
+        ok = d_start > need
+        if ok.all():
             return 1.0
-        room = d_start - t.base
+        static = ~t.person
+        s_box = 1.0
+        if not ok[:, static].all():
+            s_box = self._advance(sim, t, q_from, q_to, delta, d_start, fromto)
+        if ok[:, t.person].all():
+            return s_box
+        room = (d_start - t.base)[:, t.person]
+        sl = slope[:, t.person]
         with np.errstate(divide="ignore", invalid="ignore"):
-            bound = np.where(slope > 0, room / slope, np.where(room > 0, np.inf, 0.0))
-        lo = float(np.clip(np.min(bound[t.checked], initial=1.0), 0.0, 1.0))
-        return max(lo, self._pieces(sim, t, q_from, q_to, delta, d_start))
+            bound = np.where(sl > 0, room / sl, np.where(room > 0, np.inf, 0.0))
+        lo = float(np.clip(np.min(bound[t.checked[:, t.person]], initial=1.0), 0.0, 1.0))
+        if s_box <= lo:
+            return s_box
+        return max(lo, self._pieces(sim, t, q_from, q_to, delta, d_start, s_box))
 
-    def _pieces(self, sim, t: _Tables, q_from, q_to, delta, d_start) -> float:
-        """The longest prefix ``[0, i / N]`` of the motion proven piece by piece (step 2 of
-        :meth:`scale`, N = ``substeps``): the configurations at the cuts are checked in order
-        until one fails."""
+    def _advance(self, sim, t: _Tables, q_from, q_to, delta, d_start, fromto) -> float:
+        """The share of the motion proven clear of the boxes and fixtures by conservative
+        advancement: from the last proven configuration, each failing pair allows the larger
+        of its travel-bound share ``room / delta`` and its directional share
+        (:func:`cara.shield.direction.directional_share`); the motion advances by the
+        smallest over the pairs and is checked again there, at most ``advance_steps`` times
+        (stops early when a share is below ``1e-3`` of what is left)."""
+        cols = np.flatnonzero(~t.person)
+        base = t.base[:, cols]
+        checked = t.checked[:, cols]
+        robot, objects = t.sweep.geoms, t.objects[cols]
+        sweep, arm = t.sweep, t.sweep.arm_qpos
+        d = d_start[:, cols]
+        ft = fromto[:, cols]
+        delta = delta[:, 0]
+        directional = sweep.directional
+        done = 0.0  # share of the motion proven so far
+        q = q_from
+        open_ = checked.copy()  # pairs not yet proven for the rest of the motion
+        for k in range(self.config.advance_steps):
+            if k:
+                q = q_from.copy()
+                q[arm] = q_from[arm] + done * (q_to[arm] - q_from[arm])
+                sim.kinematics(q)
+                delta = sweep.travel(sim.data, q, q_to)
+                ft = np.empty((len(robot), len(objects), 6))
+                need = np.where(open_, delta[:, None] + base, -np.inf)
+                d = clearances(sim, robot, objects, need, None, ft)
+            # a pair clear of its travel for the rest of the motion stays proven
+            open_ &= ~(d > delta[:, None] + base)
+            if not open_.any():
+                return 1.0
+            share = np.inf
+            if directional:
+                v, omega = sweep.velocity(sim.data, q, q_to)
+                curv = sweep.curvature(q, q_to)
+            for i, j in zip(*np.nonzero(open_), strict=True):
+                room = float(d[i, j] - base[i, j])
+                s = room / delta[i] if room > 0 else 0.0
+                if directional and room > 0 and ft[i, j, 0] == ft[i, j, 0]:  # not NaN
+                    n = ft[i, j, 3:] - ft[i, j, :3]
+                    norm = math.sqrt(n @ n)
+                    if norm > 1e-9:
+                        n = n / norm
+                        w = omega[i]
+                        u = (
+                            n[1] * w[2] - n[2] * w[1],
+                            n[2] * w[0] - n[0] * w[2],
+                            n[0] * w[1] - n[1] * w[0],
+                        )
+                        c = float(n @ v[i]) + t.supports(sim.data, i, np.array(u))
+                        s = max(s, directional_share(room, c, float(curv[i])))
+                share = min(share, s)
+                if share <= 0.0:
+                    return done
+            if share >= 1.0:
+                return 1.0
+            done += share * (1.0 - done)
+            if share < 1e-3:
+                return done
+        return done
+
+    def _pieces(self, sim, t: _Tables, q_from, q_to, delta, d_start, limit: float) -> float:
+        """The longest prefix ``[0, i / N]``, ``i / N <= limit``, of the motion proven for the
+        person piece by piece (step 3 of :meth:`scale`, N = ``substeps``): the configurations
+        at the cuts are checked in order until one fails."""
         n = self.config.substeps
-        robot, objects, arm = t.sweep.geoms, t.objects, t.sweep.arm_qpos
+        cols = t.person
+        robot, objects, arm = t.sweep.geoms, t.objects[cols], t.sweep.arm_qpos
+        base = t.base[:, cols]
         piece = delta / (2 * n)
-        if not (d_start > piece + t.base).all():
+        if not (d_start[:, cols] > piece + base).all():
             return 0.0
-        brake = delta * t.brake  # (G, O), zero for boxes
+        brake = delta * t.brake[cols]  # (G, P)
         step = q_to[arm] - q_from[arm]
         q = q_from.copy()
         for i in range(1, n + 1):
+            if i / n > limit:
+                return (i - 1) / n
             q[arm] = q_from[arm] + (i / n) * step
             sim.kinematics(q)
-            need = np.maximum(piece, (i / n) * brake) + t.base
-            if not (clearances(sim, robot, objects, need, t.rsum) > need).all():
+            need = np.maximum(piece, (i / n) * brake) + base
+            if not (clearances(sim, robot, objects, need) > need).all():
                 return (i - 1) / n
         return 1.0
 
@@ -267,6 +372,20 @@ class Shield:
 
     def reset_stats(self) -> None:
         self._n = _Counters()
+
+
+def _box_reach(scenario, n_boxes: int, n_objects: int, dt: float) -> np.ndarray:
+    """(O,) m: how far each box slot can move during one step of ``dt`` s -- the scenario's
+    ``dynamics.max_speed`` times ``dt`` for a moving box (``cara.scenarios.dynamics``: every
+    velocity is clipped to it), 0 for static boxes, fixtures and the person's columns."""
+    out = np.zeros(n_objects)
+    if scenario is None:
+        return out
+    vmax = float(scenario.dynamics.max_speed)
+    for k, ob in enumerate(scenario.obstacles[:n_boxes]):
+        if ob.dynamic:
+            out[k] = vmax * dt
+    return out
 
 
 def install_shield(env, config: ShieldConfig | None = None) -> Shield:

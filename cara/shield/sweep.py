@@ -135,6 +135,45 @@ class SweepBound:
             ell[:, ~self.hinge] = self.lever[:, ~self.hinge]
         return ell @ dq
 
+    def velocity(self, data, q_from: np.ndarray, q_to: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(v, omega)``, each (G, 3): the velocity of each geom frame's origin and the geom's
+        angular velocity at the start of the straight joint path ``q_from -> q_to`` (full qpos
+        (nq,)), per unit of the path parameter t in [0, 1] (so in m and rad per step);
+        ``data`` must hold the kinematics of ``q_from``. Rows of unmoved geoms are zero."""
+        dq = q_to[self.arm_qpos] - q_from[self.arm_qpos]
+        axis = data.xaxis[self.joints]  # (n, 3)
+        moves = self.lever > 0  # (G, n)
+        rate = np.where(moves, dq[None, :], 0.0)  # (G, n)
+        rel = data.geom_xpos[self.geoms][:, None, :] - data.xanchor[self.joints][None]
+        hinge = np.where(self.hinge[:, None], axis, 0.0)
+        lin = _cross(hinge[None], rel) + np.where(self.hinge[:, None], 0.0, axis)[None]
+        v = np.einsum("gn,gnk->gk", rate, lin)
+        omega = rate @ hinge
+        return v, omega
+
+    def curvature(self, q_from: np.ndarray, q_to: np.ndarray) -> np.ndarray:
+        """(G,) metres: ``a_g = 1.5 W_g L_g`` with ``W_g`` the summed ``|dq_j|`` of the hinges
+        moving geom g and ``L_g = sum_j |dq_j| R[g, j]``; half the bound ``3 W_g L_g`` on the
+        second derivative ``|p''(t)|`` of every point p of g along the straight joint path
+        (docs/shield.md, "The directional bound"), so ``p(t) = p(0) + t p'(0) + r`` with
+        ``|r| <= a_g t^2``. For hinge arms only (:attr:`directional`)."""
+        dq = np.abs(q_to[self.arm_qpos] - q_from[self.arm_qpos])
+        w = (self.lever > 0) @ dq
+        return 1.5 * w * (self.lever @ dq)
+
+    @property
+    def directional(self) -> bool:
+        """Whether :meth:`curvature` applies (every arm joint a hinge)."""
+        return bool(self.hinge.all())
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a x b`` over the last axis (length 3), broadcast (numpy's ``cross`` is slow on the
+    small arrays of one step)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+
 
 def _slide_range(model, j: int) -> float:
     lo, hi = (float(x) for x in model.jnt_range[j])
