@@ -18,7 +18,9 @@ workbench) with the straight and random policies, counting
 the steps on which the arm moved and touched the person (the shield's claim: none), the
 shield's stop time set to ``--human-stop-time``. ``--timing N``: N random-policy steps on one
 env, env step time without the shield against shield time in the same run (state load
-printed). ``--walker N``: a person walking through the UR5 cell against N random-policy
+printed). ``--dynamic N``: N ``dynamic3`` scenarios (three boxes moving at up to 0.6 m/s)
+with the straight and random policies, box contacts on steps the arm moved / stood still.
+``--walker N``: a person walking through the UR5 cell against N random-policy
 episodes, without the shield and with it for each ``--walker-stop-times``. A ``MODEL.zip`` is a ``cara train`` model (its run folder's config builds the env).
 """
 
@@ -250,8 +252,7 @@ def _human(
     from cara.envs import EnvConfig, SafeReachEnv
     from cara.layout import load_layout
     from cara.scenarios import generate
-    from cara.shield import ShieldConfig, install_shield
-    from cara.verify import baselines as b
+    from cara.shield import ShieldConfig
 
     loaded = load_layout(layout)
     ctx, probe = layout_context(loaded, None, None, None)
@@ -262,14 +263,24 @@ def _human(
     print(json.dumps({"person_max_speed_m_s": _max_person_speeds(scen)}))
     extra = {} if speeds is None else {"hand_arm_speed": speeds[0], "walking_speed": speeds[1]}
     k = env.config.n_obstacles
+    return _motion_contacts(
+        env, scen, seed, ShieldConfig(stop_time_s=stop_time, **extra), [k], "person"
+    )
+
+
+def _motion_contacts(env, scen, seed: int, config, cols, label: str) -> list[dict]:
+    """The straight and random policies on ``scen`` without and with a shield of ``config``:
+    steps on which the arm moved (its joint positions changed) and ended in contact with one
+    of the collision objects ``cols`` (``info["contact"]`` indices), and those on which it
+    stood still and was touched."""
+    from cara.shield import install_shield
+    from cara.verify import baselines as b
+
+    cols = np.asarray(cols, dtype=int)
     rows = []
     for name in ("straight", "random"):
         for shielded in (False, True):
-            shield = (
-                install_shield(env, ShieldConfig(stop_time_s=stop_time, **extra))
-                if shielded
-                else None
-            )
+            shield = install_shield(env, config) if shielded else None
             if not shielded:
                 env.motion_filter = None
             pol = (
@@ -288,7 +299,7 @@ def _human(
                     obs, _, term, trunc, info = env.step(a)
                     q_new = env.sim.data.qpos.copy()
                     moved = not np.array_equal(q, q_new)
-                    touch = bool(info["contact"][k])
+                    touch = bool(np.any(info["contact"][cols]))
                     steps += 1
                     moved_steps += moved
                     moving_contacts += moved and touch
@@ -303,16 +314,30 @@ def _human(
                 "episodes": len(scen),
                 "steps": steps,
                 "moved_steps": moved_steps,
-                "person_contact_steps_while_moving": moving_contacts,
-                "person_contact_steps_while_stopped": stopped_contacts,
+                f"{label}_contact_steps_while_moving": moving_contacts,
+                f"{label}_contact_steps_while_stopped": stopped_contacts,
                 "safe_success": safe / len(scen),
             }
             if shield is not None:
                 row["shield"] = shield.stats().to_dict()
             rows.append(row)
-            print(json.dumps(row))
+            print(json.dumps(row), flush=True)
     env.motion_filter = None
     return rows
+
+
+def _dynamic(robot: str, n: int, seed: int) -> list[dict]:
+    """N training scenarios of the ``dynamic3`` strategy (three boxes moving at up to 0.6 m/s)
+    in the robot's built-in cell: steps on which the arm moved and ended in contact with a box
+    (the shield's claim for moving boxes: none), default shield settings."""
+    from cara.scenarios import generate
+    from cara.shield import ShieldConfig
+    from cara.training.validation import cell_context
+
+    (env,) = _envs(robot, 1, None)
+    scen = list(generate(cell_context(env, env.cell.robot.name), "dynamic3", "train", n, seed))
+    k = env.config.n_obstacles
+    return _motion_contacts(env, scen, seed, ShieldConfig(), range(k), "box")
 
 
 def _walker_scenario(env, start_x: float = 1.8, speed: float = 1.0):
@@ -438,6 +463,7 @@ def main() -> None:
         help="the shield's person speeds (m/s) instead of ISO 13855's 2.0 / 1.6",
     )
     ap.add_argument("--walker", type=int, default=0, help="walking-person episodes (0: none)")
+    ap.add_argument("--dynamic", type=int, default=0, help="moving-box episodes (0: none)")
     ap.add_argument("--walker-stop-times", type=float, nargs="*", default=[0.1, 0.3, 1.0])
     ap.add_argument("--timing", type=int, default=0, help="steps of the timing run (0: none)")
     ap.add_argument("--json", help="write all figures to this file")
@@ -465,6 +491,8 @@ def main() -> None:
             print(_line(label, name, a, b, why), flush=True)
     if args.walker:
         result["walker"] = _walker(args.walker, args.walker_stop_times)
+    if args.dynamic:
+        result["dynamic"] = _dynamic(args.robot, args.dynamic, args.seed)
     if args.human:
         speeds = tuple(args.human_speeds) if args.human_speeds else None
         result["human"] = _human(

@@ -12,7 +12,7 @@ from cara.errors import ConfigError
 from cara.scenarios import generate
 from cara.shield import Shield, ShieldConfig, SweepBound, clearances, install_shield
 from cara.shield.config import load_shield_config
-from cara.shield.direction import Supports, directional_share
+from cara.shield.direction import Supports, directional_share, directional_shares
 from cara.training.config import parse_config
 from cara.training.validation import cell_context
 from cara.verify import StraightLinePolicy, rollout_episodes
@@ -126,6 +126,11 @@ def test_directional_share_is_the_root_of_the_quadratic():
     assert directional_share(0.0, -0.01, 0.01) == 0.0
     s = directional_share(0.003, 0.01, 0.02)
     assert 0.01 * s + 0.02 * s * s == pytest.approx(0.003)
+    cases = [(0.004, 0.0, 0.01), (0.004, 0.002, 0.0), (0.004, -0.01, 0.0), (0.0, -0.01, 0.01)]
+    cases += [(0.003, 0.01, 0.02), (-0.001, 0.01, 0.02)]
+    np.testing.assert_allclose(
+        directional_shares(*np.array(cases).T), [directional_share(*x) for x in cases]
+    )
 
 
 def test_clearances_are_lower_bounds_and_exact_below_the_threshold():

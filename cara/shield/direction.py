@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-__all__ = ["Supports", "directional_share"]
+__all__ = ["Supports", "directional_share", "directional_shares"]
 
 _BOX, _SPHERE, _CAPSULE, _CYLINDER, _ELLIPSOID, _MESH = (
     int(mujoco.mjtGeom.mjGEOM_BOX),
@@ -119,3 +119,13 @@ def directional_share(room: float, c: float, a: float) -> float:
     if a <= 0.0:
         return float("inf") if c <= 0.0 else room / c
     return float((-c + np.sqrt(c * c + 4.0 * a * room)) / (2.0 * a))
+
+
+def directional_shares(room: np.ndarray, c: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """:func:`directional_share` over arrays of equal shape (one entry per pair)."""
+    room, c, a = (np.asarray(x, dtype=float) for x in (room, c, a))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        quad = (-c + np.sqrt(c * c + 4.0 * a * np.maximum(room, 0.0))) / (2.0 * a)
+        lin = np.where(c <= 0.0, np.inf, room / c)
+    out = np.where(a > 0.0, quad, lin)
+    return np.where(room > 0.0, out, 0.0)

@@ -18,14 +18,13 @@ bisection); ``s = 0`` is a stop. docs/shield.md gives the argument and its assum
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
 from cara.shield.config import ShieldConfig, default_stop_time
-from cara.shield.direction import Supports, directional_share
+from cara.shield.direction import Supports, directional_shares
 from cara.shield.distance import clearances
 from cara.shield.sweep import SweepBound
 
@@ -126,6 +125,9 @@ class Shield:
     reaction_time_s: float | None = None
     #: The share of the last checked motion the shield let through (1.0: unchanged).
     last_scale: float = 1.0
+    #: Conservative advancement stops once an advance is below this share of what is left
+    #: (an arm pressed against a box gains little from more queries).
+    min_advance: float = 0.01
     _tables: _Tables | None = field(default=None, repr=False)
     _n: _Counters = field(default_factory=_Counters, repr=False)
 
@@ -276,7 +278,7 @@ class Shield:
         of its travel-bound share ``room / delta`` and its directional share
         (:func:`cara.shield.direction.directional_share`); the motion advances by the
         smallest over the pairs and is checked again there, at most ``advance_steps`` times
-        (stops early when a share is below ``1e-3`` of what is left)."""
+        (stops early when an advance is below :attr:`min_advance` of what is left)."""
         cols = np.flatnonzero(~t.person)
         base = t.base[:, cols]
         checked = t.checked[:, cols]
@@ -302,42 +304,56 @@ class Shield:
             open_ &= ~(d > delta[:, None] + base)
             if not open_.any():
                 return 1.0
-            share = np.inf
+            ii, jj = np.nonzero(open_)
+            room = d[ii, jj] - base[ii, jj]
+            pos = room > 0
+            if not pos.all():
+                return done  # a pair already within its margin: no motion is proven
+            shares = room / delta[ii]  # the travel bound's
             if directional:
-                v, omega = sweep.velocity(sim.data, q, q_to)
-                curv = sweep.curvature(q, q_to)
-            for i, j in zip(*np.nonzero(open_), strict=True):
-                room = float(d[i, j] - base[i, j])
-                s = room / delta[i] if room > 0 else 0.0
-                if directional and room > 0 and ft[i, j, 0] == ft[i, j, 0]:  # not NaN
-                    n = ft[i, j, 3:] - ft[i, j, :3]
-                    norm = math.sqrt(n @ n)
-                    if norm > 1e-9:
-                        n = n / norm
-                        w = omega[i]
-                        u = (
-                            n[1] * w[2] - n[2] * w[1],
-                            n[2] * w[0] - n[0] * w[2],
-                            n[0] * w[1] - n[1] * w[0],
-                        )
-                        c = float(n @ v[i]) + t.supports(sim.data, i, np.array(u))
-                        s = max(s, directional_share(room, c, float(curv[i])))
-                share = min(share, s)
-                if share <= 0.0:
-                    return done
+                shares = np.maximum(
+                    shares, self._directional(sim, t, q, q_to, ii, ft[ii, jj], room)
+                )
+            share = float(shares.min())
             if share >= 1.0:
                 return 1.0
             done += share * (1.0 - done)
-            if share < 1e-3:
+            if share < self.min_advance:
                 return done
         return done
 
-    def _pieces(self, sim, t: _Tables, q_from, q_to, delta, d_start, limit: float) -> float:
+    def _directional(self, sim, t: _Tables, q, q_to, rows, fromto, room) -> np.ndarray:
+        """(P,) the directional shares of the remaining motion ``q -> q_to`` for P pairs
+        (robot geom rows ``rows``, witness points ``fromto`` (P, 6), ``room`` (P,) m the
+        distance each may use up); 0 where the witness is unknown or degenerate."""
+        sweep = t.sweep
+        v, omega = sweep.velocity(sim.data, q, q_to)
+        curv = sweep.curvature(q, q_to)[rows]
+        n = fromto[:, 3:] - fromto[:, :3]
+        norm = np.sqrt(np.einsum("pk,pk->p", n, n))
+        good = norm > 1e-9  # False for NaN (no witness) too
+        n = np.where(good[:, None], n / np.where(good, norm, 1.0)[:, None], 0.0)
+        w = omega[rows]
+        u = np.stack(
+            [
+                n[:, 1] * w[:, 2] - n[:, 2] * w[:, 1],
+                n[:, 2] * w[:, 0] - n[:, 0] * w[:, 2],
+                n[:, 0] * w[:, 1] - n[:, 1] * w[:, 0],
+            ],
+            axis=1,
+        )
+        c = np.einsum("pk,pk->p", n, v[rows])
+        c += [t.supports(sim.data, int(i), u[p]) if good[p] else 0.0 for p, i in enumerate(rows)]
+        return np.where(good, directional_shares(room, c, curv), 0.0)
+
+    def _pieces(
+        self, sim, t: _Tables, q_from, q_to, delta, d_start, limit: float, cols=None
+    ) -> float:
         """The longest prefix ``[0, i / N]``, ``i / N <= limit``, of the motion proven for the
         person piece by piece (step 3 of :meth:`scale`, N = ``substeps``): the configurations
         at the cuts are checked in order until one fails."""
         n = self.config.substeps
-        cols = t.person
+        cols = t.person if cols is None else cols
         robot, objects, arm = t.sweep.geoms, t.objects[cols], t.sweep.arm_qpos
         base = t.base[:, cols]
         piece = delta / (2 * n)
