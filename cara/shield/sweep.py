@@ -142,13 +142,20 @@ class SweepBound:
         ``data`` must hold the kinematics of ``q_from``. Rows of unmoved geoms are zero."""
         dq = q_to[self.arm_qpos] - q_from[self.arm_qpos]
         axis = data.xaxis[self.joints]  # (n, 3)
-        moves = self.lever > 0  # (G, n)
-        rate = np.where(moves, dq[None, :], 0.0)  # (G, n)
-        rel = data.geom_xpos[self.geoms][:, None, :] - data.xanchor[self.joints][None]
-        hinge = np.where(self.hinge[:, None], axis, 0.0)
-        lin = _cross(hinge[None], rel) + np.where(self.hinge[:, None], 0.0, axis)[None]
-        v = np.einsum("gn,gnk->gk", rate, lin)
-        omega = rate @ hinge
+        rate = np.where(self.lever > 0, dq[None, :], 0.0)  # (G, n)
+        if self.hinge.all():
+            # sum_j rate_j a_j x (x_g - o_j) = omega x x_g - sum_j rate_j (a_j x o_j)
+            omega = rate @ axis
+            v = _cross(omega, data.geom_xpos[self.geoms]) - rate @ _cross(
+                axis, data.xanchor[self.joints]
+            )
+        else:
+            hinge = np.where(self.hinge[:, None], axis, 0.0)
+            omega = rate @ hinge
+            v = _cross(omega, data.geom_xpos[self.geoms]) - rate @ _cross(
+                hinge, data.xanchor[self.joints]
+            )
+            v += rate @ np.where(self.hinge[:, None], 0.0, axis)
         return v, omega
 
     def curvature(self, q_from: np.ndarray, q_to: np.ndarray) -> np.ndarray:
