@@ -463,6 +463,8 @@ def main() -> None:
         help="the shield's person speeds (m/s) instead of ISO 13855's 2.0 / 1.6",
     )
     ap.add_argument("--walker", type=int, default=0, help="walking-person episodes (0: none)")
+    ap.add_argument("--no-plain", action="store_true", help="shielded runs only")
+    ap.add_argument("--limit", type=int, default=0, help="first N episodes of each set (0: all)")
     ap.add_argument("--dynamic", type=int, default=0, help="moving-box episodes (0: none)")
     ap.add_argument("--walker-stop-times", type=float, nargs="*", default=[0.1, 0.3, 1.0])
     ap.add_argument("--timing", type=int, default=0, help="steps of the timing run (0: none)")
@@ -482,6 +484,13 @@ def main() -> None:
             sets.append(("blocked", list(s)))
         sets += [(f"grid s{g}", _grid(envs[0], g)) for g in args.grid_seeds]
         for label, scen in sets:
+            scen = scen[: args.limit] if args.limit else scen
+            if args.no_plain:  # the shielded run only
+                b = _roll(name, envs, scen, args.seed, True, args.substep_samples)
+                b.pop("_records"), b.pop("_substep")
+                result["runs"].append({"set": label, "policy": name, "shielded": b})
+                print(label, name, json.dumps(b), flush=True)
+                continue
             a = _roll(name, envs, scen, args.seed, False, args.substep_samples)
             b = _roll(name, envs, scen, args.seed, True, args.substep_samples)
             why = _classify(a, b)
