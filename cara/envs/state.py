@@ -7,7 +7,7 @@ its episode in this record and rebuilds the model from it.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -32,6 +32,10 @@ class EpisodeState:
         step, or without a person); ik_error : m, position error of the last IK solve.
     clearance : m, the robot-obstacle distance last reported (``info["min_obstacle_distance_m"]``;
         None before the first report), so the env can report the previous state's.
+
+    :meth:`capsules` keeps its last result (read-only arrays) for its time: a step asks for
+    the capsules of the same time up to three times (previous midpoints, MuJoCo sync,
+    observation), and the pose computation is most of a step's cost with a person.
     """
 
     qpos: np.ndarray
@@ -51,6 +55,7 @@ class EpisodeState:
     caps_prev: np.ndarray | None = None
     ik_error: float = 0.0
     clearance: float | None = None
+    _caps_cache: tuple | None = field(default=None, repr=False)
 
     @classmethod
     def start(
@@ -98,8 +103,15 @@ class EpisodeState:
         """The person's capsules now: ``(segments (C, 2, 3) m, radii (C,) m)``, or None."""
         if self.human is None:
             return None
+        cache = self._caps_cache
+        if cache is not None and cache[0] == self.time and cache[1] is self.human:
+            return cache[2]
         seg, radii, _ = self.human.capsules_at(self.time)
-        return np.asarray(seg, dtype=float), np.asarray(radii, dtype=float)
+        seg = np.array(seg, dtype=float)
+        radii = np.array(radii, dtype=float)
+        seg.flags.writeable = radii.flags.writeable = False
+        self._caps_cache = (self.time, self.human, (seg, radii))
+        return seg, radii
 
     def advance(self, dt: float, track_capsules: bool) -> None:
         """Move the boxes and the clock on by ``dt`` s (the arm is set separately); with
