@@ -137,3 +137,27 @@ def test_builtin_blocked_split_is_saved_for_reuse(tmp_path):
         name="again",
     )
     assert rc == 0 and again["episodes"] == 1 and "scenarios_file" not in again
+
+
+def test_episodes_in_lockstep_give_the_one_env_figures_with_a_person(
+    layout_cell, tmp_path, monkeypatch
+):
+    """`cara verify` runs ROLLOUT_ENVS copies of the env in lockstep; with a person (whose
+    capsules the env caches per time step) and a shield on each copy the file equals the
+    one-env run's, and the shield's counters add up over the copies."""
+    from cara.commands import verify as verify_cmd
+
+    layout, zones = layout_cell
+    argv = [str(layout), "--zones", str(zones), "--strategy", "human_only", "-n", "20"]
+    docs = {}
+    for n_envs in (1, verify_cmd.ROLLOUT_ENVS):
+        monkeypatch.setattr(verify_cmd, "ROLLOUT_ENVS", n_envs)
+        for policy in ("straight", "liftover"):
+            rc, doc = _verify(tmp_path, *argv, "--policy", policy, "--shield", name="o")
+            assert rc == 0 and doc["episodes"] == 20
+            doc.pop("wall_s")
+            sh = doc.pop("shield")
+            docs[n_envs, policy] = doc, {k: sh[k] for k in ("steps", "interventions", "stops")}
+    for policy in ("straight", "liftover"):
+        assert docs[1, policy] == docs[verify_cmd.ROLLOUT_ENVS, policy]
+    assert docs[1, "straight"][1]["steps"] > 20  # every episode took steps through a shield

@@ -36,8 +36,13 @@ and ``DIR/explain.json``; ``verification.json`` lists them under ``explain``.
 
 ``--shield`` (not with ``--assessment``): the policy acts through :class:`cara.shield.Shield`
 (installed as the env's motion filter); ``verification.json`` then has ``shield`` with
-``ms_per_step``, ``intervention_rate``, ``stop_rate``, ``mean_scale`` and the shield's settings
-with their sources.
+``ms_per_step``, ``intervention_rate``, ``stop_rate``, ``mean_scale`` (totals over the envs'
+shields) and the shield's settings with their sources.
+
+Episodes run :data:`ROLLOUT_ENVS` at a time in lockstep on copies of the env
+(:func:`cara.verify.rollout_episodes`): one batched policy query per step. The records are
+those of one env except through the float rounding of a batched network evaluation (and the
+``random`` policy's draws, which follow the batching).
 """
 
 from __future__ import annotations
@@ -305,8 +310,32 @@ def _scenarios(args, env, ctx):
             return out, notes
 
 
+#: Envs a rollout steps in lockstep: the policy is queried once per step for all of them (one
+#: batched network evaluation instead of one per episode), cara default.
+ROLLOUT_ENVS = 16
+
+
+def _env_group(env, n: int, args) -> tuple[list, list]:
+    """``(envs, shields)``: ``env`` and ``n - 1`` copies of it (each builds its own MuJoCo
+    model; at most :data:`ROLLOUT_ENVS` in all), with ``args.shield`` one
+    :class:`cara.shield.Shield` (``args._shield_settings``: ``--shield-config``'s, read
+    by :func:`run` before any work; None: the defaults)
+    installed on each (else ``shields`` is empty)."""
+    import copy
+
+    envs = [env] + [copy.deepcopy(env) for _ in range(max(min(n, ROLLOUT_ENVS), 1) - 1)]
+    if not getattr(args, "shield", False):
+        return envs, []
+    from cara.shield import install_shield
+
+    settings = getattr(args, "_shield_settings", None)
+    return envs, [install_shield(e, settings) for e in envs]
+
+
 def _roll(args, env, policy, ctx, split: str, n):
-    """One split: (scenarios, records, stats, totals, notes, wall_s) (see :func:`_scenarios`)."""
+    """One split: (scenarios, records, stats, totals, notes, wall_s, shields) (see
+    :func:`_scenarios`); the episodes run :data:`ROLLOUT_ENVS` at a time on copies of
+    ``env`` (with ``args.shield``, each through its own shield)."""
     from cara.verify.measured_risk import verification_counts
     from cara.verify.rollout import RolloutStats, rollout_episodes
 
@@ -314,13 +343,14 @@ def _roll(args, env, policy, ctx, split: str, n):
     t0 = time.perf_counter()
     scenarios, notes = _scenarios(args, env, ctx)
     t_scen = time.perf_counter() - t0
+    envs, shields = _env_group(env, len(scenarios), args)
     t1 = time.perf_counter()
-    records = rollout_episodes(policy, env, scenarios=scenarios)
+    records = rollout_episodes(policy, envs, scenarios=scenarios)
     t_roll = time.perf_counter() - t1
-    stats = verification_counts(env, scenarios, records)
+    stats = verification_counts(envs, scenarios, records)
     totals = RolloutStats.from_episodes(records)
     wall = {"scenarios": round(t_scen, 3), "rollouts": round(t_roll, 3)}
-    return scenarios, records, stats, totals, notes, wall
+    return scenarios, records, stats, totals, notes, wall, shields
 
 
 def _policy_name(args) -> str:
@@ -345,14 +375,13 @@ def run(args: argparse.Namespace) -> int:
         return _run_assessment(args)
     out = Path(args.output)
     env, policy, ctx = _env_and_policy(args)
-    shield = None
-    if args.shield:
-        from cara.shield import install_shield
+    if args.shield and args.shield_config is not None:
         from cara.shield.config import load_shield_config
 
-        settings = None if args.shield_config is None else load_shield_config(args.shield_config)
-        shield = install_shield(env, settings)
-    scenarios, _, stats, totals, notes, wall = _roll(args, env, policy, ctx, args.split, args.n)
+        args._shield_settings = load_shield_config(args.shield_config)
+    scenarios, _, stats, totals, notes, wall, shields = _roll(
+        args, env, policy, ctx, args.split, args.n
+    )
     name = _policy_name(args)
     doc = {"format": "cara.verification/1"}
     doc.update(measured_risk(stats, policy=name))
@@ -371,8 +400,11 @@ def run(args: argparse.Namespace) -> int:
             "wall_s": wall,
         }
     )
-    if shield is not None:
-        doc["shield"] = dict(shield.stats().to_dict(), settings=shield.describe())
+    if shields:
+        from cara.shield import ShieldStats
+
+        stats_all = ShieldStats.combine(sh.stats() for sh in shields)
+        doc["shield"] = dict(stats_all.to_dict(), settings=shields[0].describe())
     if args.explain:
         doc["explain"] = _explain(args, env, policy, scenarios[: args.explain], out)
     plans = getattr(policy, "plans", None)
@@ -386,7 +418,7 @@ def run(args: argparse.Namespace) -> int:
         save_scenarios(generated, out / "scenarios.npz")
         doc["scenarios_file"] = "scenarios.npz"
     atomic_write_json(out / "verification.json", doc)
-    label = name + (" (shielded)" if shield is not None else "")
+    label = name + (" (shielded)" if shields else "")
     line = _summary_line(label, len(scenarios), args.split, ctx, doc, wall["rollouts"])
     print(f"{line} -> {out / 'verification.json'}")
     return 0
