@@ -17,9 +17,12 @@ agent:
   algo: her_td3
   net_arch: [256, 256, 256]
   action_noise: 0.1
+  # The 187 person-capsule inputs outweigh the 9 goal and TCP inputs without it: the actor
+  # saturated at one constant action in the first 1,000 updates (docs/results.md, section 5).
+  normalize_observations: true
   hyperparameters: {learning_rate: 0.001, batch_size: 512, learning_starts: 1000, gamma: 0.95,
                     train_freq: 1, gradient_steps: 1}
-total_steps: 16000
+total_steps: 12000
 epoch_steps: 2000
 n_envs: 4
 seed: 0

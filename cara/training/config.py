@@ -102,6 +102,11 @@ class AgentSection(_Model):
     shaping: ShapingSection | None = Field(
         None, description="dense distance shaping (off-policy agents): cara.training.shaping"
     )
+    normalize_observations: bool = Field(
+        False,
+        description="normalise every observation entry by its running mean and std inside "
+        "the networks (cara.training.normalize; HER baselines do)",
+    )
 
 
 class TrainScenariosSection(_Model):

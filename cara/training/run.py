@@ -196,11 +196,20 @@ def _make_model(cfg: TrainConfig, venv):
     hp = dict(a.hyperparameters)
     common = dict(seed=cfg.seed, device=cfg.device, verbose=0)
     act_dim = venv.action_space.shape[0]
+    features = {}
+    if a.normalize_observations:
+        from cara.training.normalize import RunningNormExtractor
+
+        features = dict(features_extractor_class=RunningNormExtractor)
     if a.algo == "ppo":
         kw = dict(n_steps=1024, batch_size=256, gamma=0.98, learning_rate=3e-4)
         kw.update(hp)
         return PPO(
-            "MultiInputPolicy", venv, policy_kwargs=dict(net_arch=list(a.net_arch)), **kw, **common
+            "MultiInputPolicy",
+            venv,
+            policy_kwargs=dict(net_arch=list(a.net_arch), **features),
+            **kw,
+            **common,
         )
     kw = dict(_OFF_POLICY_DEFAULTS)
     # The buffer never needs more rows than the run has steps (a 1e6-row buffer costs memory
@@ -239,7 +248,7 @@ def _make_model(cfg: TrainConfig, venv):
             venv,
             replay_buffer_class=ComponentHerReplayBuffer,
             replay_buffer_kwargs=buffer_kwargs,
-            policy_kwargs=dict(net_arch=list(a.net_arch)),
+            policy_kwargs=dict(net_arch=list(a.net_arch), **features),
             **kw,
             **common,
         )
@@ -262,6 +271,7 @@ def _make_model(cfg: TrainConfig, venv):
         activation_fn=th.nn.ReLU,
         ensemble_critic=True,
         optimizer_kwargs=dict(fused=True),
+        **features,
     )
     return HRA(
         HRAMultiInputPolicy,
