@@ -48,6 +48,11 @@ __all__ = [
 #: MuJoCo's joint type codes (``MjModel.jnt_type``) of hinge and slide joints.
 JOINT_HINGE = int(mujoco.mjtJoint.mjJNT_HINGE)
 JOINT_SLIDE = int(mujoco.mjtJoint.mjJNT_SLIDE)
+#: MuJoCo geom type codes (``model.geom_type``) for users of a Sim that do not import mujoco.
+GEOM_TYPES = {
+    name: int(getattr(mujoco.mjtGeom, f"mjGEOM_{name.upper()}"))
+    for name in ("box", "sphere", "capsule", "cylinder", "ellipsoid", "mesh")
+}
 
 #: x (m) where unused person capsule slots wait (beside the parked boxes, below the floor).
 _PARK_X_HUMAN = 5.0

@@ -26,18 +26,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import mujoco
 import numpy as np
+
+from cara.envs.sim import GEOM_TYPES
 
 __all__ = ["Supports", "directional_share", "directional_shares"]
 
 _BOX, _SPHERE, _CAPSULE, _CYLINDER, _ELLIPSOID, _MESH = (
-    int(mujoco.mjtGeom.mjGEOM_BOX),
-    int(mujoco.mjtGeom.mjGEOM_SPHERE),
-    int(mujoco.mjtGeom.mjGEOM_CAPSULE),
-    int(mujoco.mjtGeom.mjGEOM_CYLINDER),
-    int(mujoco.mjtGeom.mjGEOM_ELLIPSOID),
-    int(mujoco.mjtGeom.mjGEOM_MESH),
+    GEOM_TYPES[k] for k in ("box", "sphere", "capsule", "cylinder", "ellipsoid", "mesh")
 )
 
 
