@@ -9,7 +9,7 @@ from __future__ import annotations
 import bisect
 
 from cara.measures.quantity import Input, Quantity, check_inputs
-from cara.risk.tables import load_standard, marked
+from cara.risk.tables import Marked, load_standard, marked
 
 __all__ = [
     "EDITIONS",
@@ -109,9 +109,16 @@ def parallel_height_range(d: float, *, edition: str = "2010") -> tuple[float, fl
     """Allowed detection-plane heights (mm) of a parallel approach for ESPE resolution ``d``
     (mm): ``(max(0, 15·(d − 50)), 1000)``."""
     check_inputs("parallel_height_range", d=d)
-    p = _ed(edition)["parallel"]
+    h_min, h_max = _parallel_heights(_ed(edition)["parallel"], d)
+    return h_min, float(h_max.value)
+
+
+def _parallel_heights(p, d: float) -> tuple[float, Marked]:
+    """(lowest, highest) detection-plane height (mm) of a parallel approach for ESPE resolution
+    ``d`` (mm) from the edition's ``parallel`` table ``p``: max(0, 15·(d − 50)), and the
+    highest with its verification mark."""
     h_min = marked(p["H_min_per_d"]).value * (d - marked(p["H_min_d_offset_mm"]).value)
-    return max(0.0, float(h_min)), float(marked(p["H_max_mm"]).value)
+    return max(0.0, float(h_min)), marked(p["H_max_mm"])
 
 
 def parallel_distance(
@@ -137,11 +144,10 @@ def parallel_distance(
     )
     e = _ed(edition)
     p = e["parallel"]
-    h_max = marked(p["H_max_mm"])
-    h_min = marked(p["H_min_per_d"]).value * (d - marked(p["H_min_d_offset_mm"]).value)
-    if not (max(0.0, h_min) <= H <= h_max.value):
+    h_min, h_max = _parallel_heights(p, d)
+    if not (h_min <= H <= h_max.value):
         raise ValueError(
-            f"detection-plane height H = {H} mm outside {max(0.0, h_min):g} <= H <= {h_max.value:g} "
+            f"detection-plane height H = {H} mm outside {h_min:g} <= H <= {h_max.value:g} "
             f"(15(d − 50) for d = {d} mm)"
         )
     K = float(marked(e["K_walk_mm_s"]).value)
