@@ -65,15 +65,21 @@ def _which_run(folder: Path, digests) -> str:
 
 
 def test_killed_writers_never_leave_a_mixed_set(runs, tmp_path):
-    """30 writer processes (forked, each alternating A and B in a loop) killed at seeded
-    random moments: the folder always holds one complete run, and the next write cleans up."""
+    """Writer processes (forked, each alternating A and B in a loop) killed at seeded random
+    moments, at least 30 and until kills have landed in both halves of the loop: the folder
+    always holds one complete run, and the next write cleans up."""
     a, b, digests = runs
     out = tmp_path / "report"
     write_outputs(a, out)
     (out / "notes.txt").write_text("the engineer's notes\n")  # a file of the user's: kept
     rng = np.random.default_rng(14)
     seen = set()
-    for delay in rng.uniform(0.0, 0.5, size=30):
+    kills = 0
+    # At least 30 kills, and on until both halves of the loop were hit (a loaded machine
+    # can delay the writer so that the first kills all land in one half): at most 300.
+    while kills < 30 or (seen != {"A", "B"} and kills < 300):
+        delay = rng.uniform(0.0, 0.5)
+        kills += 1
         pid = os.fork()
         if pid == 0:  # the writer: never returns into pytest
             try:
