@@ -161,16 +161,11 @@ def test_replacements_are_aimed_towards_the_goal_within_the_jitter_cone():
 
 
 def test_distance_counts_the_person_capsules():
-    from test_envs_layout_scenarios import SHOULDER, ball_reach, zone_in
-    from test_verify_loop import UR5
+    from test_envs_layout_scenarios import ur5_context
 
-    from cara.layout import load_layout
-    from cara.scenarios import context_from_layout, generate
+    from cara.scenarios import generate
 
-    loaded = load_layout(UR5)
-    reach = ball_reach(SHOULDER, 1.0)
-    zone = zone_in(reach, "ur5-impact-1", [0.0, -0.8, 0.8], [1.2, -0.3, 1.4])
-    ctx = context_from_layout(loaded, reach, (zone,), robot="ur5")
+    loaded, ctx = ur5_context()
     val = generate(ctx, "human", "validation", None, seed=3)
     env = SafeReachEnv.from_layout(loaded, scenarios=val, n_obstacles=3, human=True)
     m, d, sc = env.sim.model, env.sim.data, env.sim.scene

@@ -52,12 +52,18 @@ def zone_in(reach: VoxelGrid, zid: str, lo, hi) -> HazardZone:
     )
 
 
-@pytest.fixture(scope="module")
-def ur5():
+def ur5_context():
+    """(loaded layout, scenario context) of the bundled UR5 workbench with a 1 m ball reach
+    about the shoulder and one hazard zone in the operator's side of it."""
     loaded = load_layout(UR5)
     reach = ball_reach(SHOULDER, 1.0)
     zone = zone_in(reach, "ur5-impact-1", [0.0, -0.8, 0.8], [1.2, -0.3, 1.4])
-    ctx = context_from_layout(loaded, reach, (zone,), robot="ur5")
+    return loaded, context_from_layout(loaded, reach, (zone,), robot="ur5")
+
+
+@pytest.fixture(scope="module")
+def ur5():
+    loaded, ctx = ur5_context()
     return loaded, ctx, cell_from_layout(loaded, "ur5")
 
 

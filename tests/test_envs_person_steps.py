@@ -11,16 +11,11 @@ from cara.envs.safe_reach import SafeReachEnv
 
 @pytest.fixture(scope="module")
 def person_env():
-    from test_envs_layout_scenarios import SHOULDER, ball_reach, zone_in
-    from test_verify_loop import UR5
+    from test_envs_layout_scenarios import ur5_context
 
-    from cara.layout import load_layout
-    from cara.scenarios import context_from_layout, generate
+    from cara.scenarios import generate
 
-    loaded = load_layout(UR5)
-    reach = ball_reach(SHOULDER, 1.0)
-    zone = zone_in(reach, "ur5-impact-1", [0.0, -0.8, 0.8], [1.2, -0.3, 1.4])
-    ctx = context_from_layout(loaded, reach, (zone,), robot="ur5")
+    loaded, ctx = ur5_context()
     val = generate(ctx, "human_only", "validation", None, seed=3)
     env = SafeReachEnv.from_layout(loaded, scenarios=val, n_obstacles=0, human=True)
     return env, val
